@@ -1,0 +1,28 @@
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: demo test install install-test clean bench
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+
+install: $(BIN)/python
+	$(BIN)/pip install -q -e .
+
+install-test: $(BIN)/python
+	$(BIN)/pip install -q -e ".[test,cluster]"
+
+demo: install
+	MPLBACKEND=Agg $(BIN)/python examples/demo_all.py
+
+test: install-test
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n 0 2>/dev/null || MPLBACKEND=Agg $(BIN)/python -m pytest
+
+bench: install
+	$(BIN)/python benchmarks/arm.py
+	$(BIN)/python benchmarks/grid.py
+
+clean:
+	rm -rf $(VENV) out build *.egg-info
