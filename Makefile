@@ -18,7 +18,7 @@ demo: install
 	MPLBACKEND=Agg $(BIN)/python examples/demo_all.py
 
 test: install-test
-	MPLBACKEND=Agg $(BIN)/python -m pytest -n 0 2>/dev/null || MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 bench: install
 	$(BIN)/python benchmarks/arm.py

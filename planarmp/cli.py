@@ -1,0 +1,153 @@
+"""The `planarmp` command.  Every error: one line on stderr, exit status 2, no partial output."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+
+from .errors import PlanarmpError, PlannerError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2
+        sys.stderr.write(f"planarmp: error: {message}\n")
+        raise SystemExit(2)
+
+
+def write_json_atomic(path: str, data) -> None:
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=d, suffix=".json")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=1)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def parse_params(items: list[str]) -> dict[str, str]:
+    out = {}
+    for it in items or []:
+        if "=" not in it:
+            raise PlannerError(f"--param expects KEY=VALUE, got {it!r}")
+        k, v = it.split("=", 1)
+        out[k.strip()] = v.strip()
+    return out
+
+
+def cmd_scenarios(args):
+    from .scene import load_scenario, shipped_scenarios
+    for name in shipped_scenarios():
+        sc = load_scenario(name)
+        print(f"{name:16s} {sc.robot.kind:7s} {len(sc.scene.obstacles)} obstacles, {len(sc.goals)} goal(s)")
+
+
+def cmd_planners(args):
+    from .planners import planners
+    for name, spec in planners().items():
+        print(f"{name}  [{', '.join(spec.robots)}]  {spec.description}")
+        for p in spec.all_params:
+            print(f"    {p.name} ({p.type.__name__}, default {p.default!r}): {p.help}")
+
+
+def cmd_show(args):
+    from .scene import load_scenario
+    from .viz import plot_problem
+    sc = load_scenario(args.scenario)
+    plot_problem(sc, args.out)
+    print(f"wrote {args.out}")
+
+
+def cmd_plan(args):
+    from .planners import Problem, get, run
+    from .scene import load_scenario
+    sc = load_scenario(args.scenario)
+    spec = get(args.planner)
+    params = parse_params(args.param)
+    goals = range(len(sc.goals)) if args.goal is None else [args.goal]
+    if args.goal is not None and not 0 <= args.goal < len(sc.goals):
+        raise PlannerError(f"--goal {args.goal} out of range (the scenario has {len(sc.goals)} goals)")
+    results = []
+    for gi in goals:
+        res = run(Problem.from_scenario(sc, gi), spec.name, seed=args.seed, time_limit=args.time_limit,
+                  params=params, scenario_params=sc.planner_params)
+        results.append(res)
+        status = f"ok, length {res.path_length:.4g}, {len(res.states)} states" if res.success else f"FAILED: {res.reason}"
+        print(f"{sc.name} goal {gi} {spec.name}: {status} ({res.time_s:.3f} s, "
+              f"{res.stats.get('collision_checks', 0)} collision checks)")
+    if args.json:
+        write_json_atomic(args.json, {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
+                                      "results": [r.to_json() for r in results]})
+    if args.plot:
+        from .viz import plot_result
+        if len(results) == 1:
+            plot_result(sc, results[0], args.plot)
+        else:
+            base, ext = os.path.splitext(args.plot)
+            for r in results:
+                plot_result(sc, r, f"{base}-goal{r.goal_index}{ext}")
+    if args.animate:
+        from .viz import animate_result
+        for r in results:
+            if r.success:
+                out = args.animate
+                if len(results) > 1:
+                    b, e = os.path.splitext(args.animate)
+                    out = f"{b}-goal{r.goal_index}{e}"
+                out = animate_result(sc, r, out)
+                print(f"wrote {out}")
+    return 0 if all(r.success for r in results) else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="planarmp", description="Motion planning for planar robots on OMPL")
+    sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
+    sub.add_parser("scenarios", help="list the shipped scenarios").set_defaults(fn=cmd_scenarios)
+    sub.add_parser("planners", help="list planners with their parameters").set_defaults(fn=cmd_planners)
+    s = sub.add_parser("show", help="draw a scenario")
+    s.add_argument("scenario")
+    s.add_argument("--out", required=True)
+    s.set_defaults(fn=cmd_show)
+    s = sub.add_parser("plan", help="plan on a scenario (every goal, or --goal i)")
+    s.add_argument("scenario")
+    s.add_argument("--planner", required=True)
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--time-limit", type=float, default=60.0)
+    s.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
+    s.add_argument("--goal", type=int, default=None)
+    s.add_argument("--json")
+    s.add_argument("--plot")
+    s.add_argument("--animate", metavar="OUT.mp4|OUT.gif")
+    s.set_defaults(fn=cmd_plan)
+    try:
+        from .grid_cli import add_grid_commands
+        add_grid_commands(sub)
+    except ImportError:
+        pass
+    try:
+        from .bench import add_bench_command
+        add_bench_command(sub)
+    except ImportError:
+        pass
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        rc = args.fn(args)
+    except PlanarmpError as exc:
+        sys.stderr.write(f"planarmp: error: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("planarmp: interrupted\n")
+        return 130
+    return int(rc or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

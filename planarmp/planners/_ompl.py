@@ -1,0 +1,141 @@
+"""The one place that knows OMPL 2.0.1's Python binding quirks.
+
+* states: no ScopedState; states come from `si.allocState()` and are copied by value;
+  conversion to and from numpy rows lives here only (`to_ompl`, `from_ompl`);
+* the global RNG can be seeded once per process, before any sampler exists (`seed_ompl`);
+* the default log level is DEBUG (lowered on import);
+* validity callbacks must return a Python bool;
+* approximate solutions are failures (`exact_solution`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from ..spaces import Arm, Car, Needle
+from ..spaces.base import Robot, wrap
+from ..validity.fcl_checker import FclChecker
+
+ou.setLogLevel(ou.LOG_ERROR)
+
+_seed_state = {"seed": None}
+
+
+def seed_ompl(seed: int) -> bool:
+    """Seed OMPL's process-global RNG.  Only the first call in a process takes effect; returns
+    whether `seed` is the seed in force (i.e. whether this run is reproducible)."""
+    if _seed_state["seed"] is None:
+        # OMPL rejects 0 as "no seed": map the user's seed to a positive value.
+        ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
+        _seed_state["seed"] = int(seed)
+    return _seed_state["seed"] == int(seed)
+
+
+def geometric_space(robot: Robot, bounds) -> ob.StateSpace:
+    if isinstance(robot, Arm):
+        sp = ob.CompoundStateSpace()
+        for _ in range(robot.dim):
+            sp.addSubspace(ob.SO2StateSpace(), 1.0)
+        return sp
+    if isinstance(robot, (Car, Needle)):
+        sp = ob.SE2StateSpace()
+        bd = ob.RealVectorBounds(2)
+        (x0, x1), (y0, y1) = bounds
+        bd.setLow(0, x0); bd.setHigh(0, x1); bd.setLow(1, y0); bd.setHigh(1, y1)
+        sp.setBounds(bd)
+        return sp
+    raise TypeError(f"no OMPL space for {type(robot).__name__}")
+
+
+def to_ompl(robot: Robot, st, q) -> None:
+    """Write numpy configuration q into OMPL state st."""
+    if isinstance(robot, Arm):
+        for i in range(robot.dim):
+            st[i].value = float(q[i])
+    else:
+        st.setX(float(q[0])); st.setY(float(q[1])); st.setYaw(float(q[2]))
+
+
+def from_ompl(robot: Robot, st) -> list[float]:
+    if isinstance(robot, Arm):
+        return [st[i].value for i in range(robot.dim)]
+    return [st.getX(), st.getY(), st.getYaw()]
+
+
+def path_array(robot: Robot, path) -> np.ndarray:
+    return wrap_rows(robot, np.array([from_ompl(robot, s) for s in path.getStates()], float))
+
+
+def wrap_rows(robot: Robot, Q: np.ndarray) -> np.ndarray:
+    return robot.normalize(Q)
+
+
+class CertifiedMotionValidator(ob.MotionValidator):
+    """OMPL motion validator: conservative advancement over FCL distances (never clips corners)."""
+
+    def __init__(self, si, robot: Robot, fcl: FclChecker):
+        super().__init__(si)
+        self.robot, self.fcl = robot, fcl
+        self.calls = 0
+
+    def checkMotion(self, s1, s2, *rest):  # (s1, s2) or (s1, s2, lastValid) overloads
+        self.calls += 1
+        return bool(self.fcl.motion_valid(from_ompl(self.robot, s1), from_ompl(self.robot, s2)))
+
+
+def make_checker(robot: Robot, fcl: FclChecker):
+    """A Python function validity checker (returns a Python bool, as the bindings require)."""
+    if isinstance(robot, Arm):
+        n = robot.dim
+        return lambda s: fcl.is_valid([s[i].value for i in range(n)])
+    return lambda s: fcl.is_valid((s.getX(), s.getY(), s.getYaw()))
+
+
+def geometric_setup(problem, goal_threshold: float = 1e-9):
+    """SimpleSetup for a geometric problem with the FCL checker and certified motions.
+
+    Returns (ss, si, fcl_checker, motion_validator).
+    """
+    robot = problem.robot
+    space = geometric_space(robot, problem.scene.bounds)
+    ss = og.SimpleSetup(space)
+    si = ss.getSpaceInformation()
+    fcl = FclChecker(robot, problem.scene)
+    ss.setStateValidityChecker(make_checker(robot, fcl))
+    mv = CertifiedMotionValidator(si, robot, fcl)
+    si.setMotionValidator(mv)
+    s, g = si.allocState(), si.allocState()
+    to_ompl(robot, s, problem.start)
+    to_ompl(robot, g, problem.goal.state)
+    ss.setStartAndGoalStates(s, g, goal_threshold)
+    return ss, si, fcl, mv
+
+
+def exact_solution(status) -> bool:
+    return status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
+
+
+def planner_data(robot: Robot, si, planner) -> dict[str, np.ndarray]:
+    """Roadmap or tree of an OMPL planner as numpy vertices and edges (for plots)."""
+    pd = ob.PlannerData(si)
+    planner.getPlannerData(pd)
+    V = np.array([from_ompl(robot, pd.getVertex(i).getState()) for i in range(pd.numVertices())], float)
+    E = [(i, j) for i in range(pd.numVertices()) for j in pd.getEdges(i) if i < j or True]
+    E = np.array(sorted({(min(i, j), max(i, j)) for i, j in E}), int).reshape(-1, 2)
+    return {"vertices": V.reshape(-1, robot.dim), "edges": E}
+
+
+def ptc_time(seconds: float):
+    return ob.timedPlannerTerminationCondition(float(seconds))
+
+
+def ptc_fn(fn):
+    return ob.PlannerTerminationCondition(fn)
+
+
+__all__ = ["og", "ob", "ou", "math", "seed_ompl", "geometric_setup", "path_array", "exact_solution", "planner_data",
+           "to_ompl", "from_ompl", "ptc_time", "ptc_fn", "geometric_space", "make_checker"]

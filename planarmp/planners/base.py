@@ -1,0 +1,151 @@
+"""The planner contract: Problem in, Result out; parameters declared; one registry by name."""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import PlannerError
+from ..scene import Goal, Scenario, Scene
+from ..spaces.base import Robot
+from ..validity.batch import NumpyChecker
+
+
+@dataclass
+class Problem:
+    """One planning query: a robot in a scene, a start configuration and one goal."""
+
+    scene: Scene
+    robot: Robot
+    start: np.ndarray
+    goal: Goal
+    name: str = "problem"
+    goal_index: int = 0
+    checker: NumpyChecker | None = None
+
+    def __post_init__(self):
+        self.start = np.asarray(self.start, float)
+        if self.checker is None:
+            self.checker = NumpyChecker(self.robot, self.scene)
+
+    @classmethod
+    def from_scenario(cls, sc: Scenario, goal_index: int = 0) -> "Problem":
+        return cls(sc.scene, sc.robot, sc.start, sc.goals[goal_index], sc.name, goal_index)
+
+
+@dataclass
+class Result:
+    """What a planner returns.  `states` (k, dim) in radians for angles; empty on failure."""
+
+    planner: str
+    success: bool
+    states: np.ndarray
+    time_s: float = 0.0
+    path_length: float = math.nan
+    stats: dict[str, Any] = field(default_factory=dict)
+    reason: str | None = None
+    controls: np.ndarray | None = None
+    durations: np.ndarray | None = None
+    seed: int | None = None
+    goal_index: int = 0
+    #: roadmap or tree for plotting: {"vertices": (V, dim), "edges": (E, 2) int}; not serialised
+    graph: dict[str, np.ndarray] | None = None
+
+    @classmethod
+    def failure(cls, planner: str, reason: str, **kw) -> "Result":
+        return cls(planner=planner, success=False, states=np.zeros((0, 0)), reason=reason, **kw)
+
+    def to_json(self) -> dict:
+        out = {
+            "goal_index": self.goal_index,
+            "planner": self.planner,
+            "seed": self.seed,
+            "success": bool(self.success),
+            "time_s": float(self.time_s),
+            "path_length": float(self.path_length) if self.success else None,
+            "states": np.asarray(self.states).tolist() if self.success else [],
+            "controls": None if self.controls is None or not self.success else np.asarray(self.controls).tolist(),
+            "durations": None if self.durations is None or not self.success else np.asarray(self.durations).tolist(),
+            "stats": {k: _plain(v) for k, v in self.stats.items()},
+        }
+        if not self.success:
+            out["reason"] = self.reason or "failed"
+        return out
+
+
+def _plain(v):
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.floating,)):
+        return float(v)
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return v
+
+
+@dataclass(frozen=True)
+class Param:
+    """A declared planner parameter: name, type, default, meaning (with units)."""
+
+    name: str
+    type: type
+    default: Any
+    help: str
+    choices: tuple | None = None
+
+    def convert(self, value: Any, where: str = "") -> Any:
+        """Coerce a TOML value or a command-line string to the declared type."""
+        t = self.type
+        try:
+            if isinstance(value, str):
+                if t is bool:
+                    low = value.strip().lower()
+                    if low not in ("true", "false", "1", "0", "yes", "no"):
+                        raise ValueError
+                    value = low in ("true", "1", "yes")
+                elif t is int:
+                    value = int(value)
+                elif t is float:
+                    value = float(value)
+            elif t is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+                value = float(value)
+            if t is int and isinstance(value, float) and value.is_integer():
+                value = int(value)
+            if not isinstance(value, t) or (t is not bool and isinstance(value, bool)):
+                raise ValueError
+        except ValueError:
+            raise PlannerError(f"{where}parameter {self.name!r} expects {t.__name__}, got {value!r}") from None
+        if t is float and not math.isfinite(value):
+            raise PlannerError(f"{where}parameter {self.name!r} must be finite, got {value!r}")
+        if self.choices is not None and value not in self.choices:
+            raise PlannerError(f"{where}parameter {self.name!r} must be one of {list(self.choices)}, got {value!r}")
+        return value
+
+
+SolveFn = Callable[..., Result]
+
+#: parameters every planner accepts; handled by `run`
+COMMON_PARAMS = (
+    Param("simplify", bool, False, "shortcut the returned path (every shortcut motion-checked)"),
+)
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    name: str
+    robots: tuple[str, ...]
+    params: tuple[Param, ...]
+    solve: SolveFn
+    description: str
+    #: scenario tables whose shared keys this planner also reads (e.g. ompl:PRM reads [planner.prm])
+    families: tuple[str, ...] = ()
+
+    @property
+    def all_params(self) -> tuple[Param, ...]:
+        return self.params + COMMON_PARAMS
+
+    def param(self, name: str) -> Param | None:
+        return next((p for p in self.all_params if p.name == name), None)

@@ -1,0 +1,162 @@
+"""OMPL's geometric planners behind the planarmp contract (arm and car).
+
+Every OMPL planner here uses the python-fcl validity checker and a certified motion
+validator (conservative advancement), so OMPL cannot return a path that clips a corner.
+Approximate solutions are failures.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from . import _ompl as O
+from .base import Param, Problem, Result
+from .registry import register
+
+GEOMETRIC = ("arm", "car")
+
+
+def _step(problem: Problem, step: float, step_deg: float) -> float:
+    """Extension step in the robot's metric: `step` if given, else radians(step_deg) for the arm,
+    else 0 (OMPL's default range)."""
+    if step > 0:
+        return step
+    if problem.robot.kind == "arm" and step_deg > 0:
+        return math.radians(step_deg)
+    return 0.0
+
+
+def _finish(problem, name, ss, si, status, fcl, mv, planner, t0, reproducible, extra=None) -> Result:
+    stats = {"collision_checks": fcl.state_checks, "motion_checks": mv.calls, "reproducible_seed": reproducible}
+    stats.update(extra or {})
+    try:
+        graph = O.planner_data(problem.robot, si, planner)
+        stats["nodes"] = int(len(graph["vertices"]))
+        stats["edges"] = int(len(graph["edges"]))
+    except Exception:  # some planners expose no planner data
+        graph = None
+    if not O.exact_solution(status):
+        return Result.failure(name, f"no exact solution ({status}) within the time limit", stats=stats, graph=graph)
+    Q = O.path_array(problem.robot, ss.getSolutionPath())
+    Q[0] = problem.start
+    if problem.robot.distance(Q[-1], problem.goal.state) > 0:
+        if problem.robot.distance(Q[-1], problem.goal.state) > 1e-6:
+            if not fcl.motion_valid(Q[-1], problem.goal.state):
+                return Result.failure(name, "reached the goal tolerance but the join to the exact goal collides",
+                                      stats=stats, graph=graph)
+            Q = np.vstack([Q, problem.goal.state])
+        else:
+            Q[-1] = problem.goal.state
+    return Result(planner=name, success=True, states=Q, stats=stats, graph=graph)
+
+
+def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
+    def solve(problem: Problem, *, time_limit: float, seed: int, **p) -> Result:
+        reproducible = O.seed_ompl(seed)
+        t0 = time.perf_counter()
+        thr = 1e-9
+        if tolerance:
+            thr = math.radians(p["goal_tolerance_deg"]) if problem.robot.kind == "arm" else p["goal_tolerance"]
+        ss, si, fcl, mv = O.geometric_setup(problem, goal_threshold=max(thr, 1e-9))
+        planner = make(si)
+        if uses_range:
+            rng = _step(problem, p.get("step", 0.0), p.get("step_deg", 0.0))
+            if rng > 0:
+                planner.setRange(rng)
+        if "goal_bias" in p:
+            planner.setGoalBias(p["goal_bias"])
+        if objective:
+            ss.setOptimizationObjective(O.ob.PathLengthOptimizationObjective(si))
+        ss.setPlanner(planner)
+        budget = min(time_limit, p["max_time"]) if "max_time" in p else time_limit
+        if objective:
+            status = ss.solve(O.ptc_time(budget))
+        else:
+            ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(budget),
+                                                     O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
+            status = ss.solve(ptc)
+        return _finish(problem, name, ss, si, status, fcl, mv, planner, t0, reproducible)
+    return solve
+
+
+_RANGE = (Param("step_deg", float, 0.0, "arm: extension range in degrees of the joint-space L1 metric (0: OMPL default)"),
+          Param("step", float, 0.0, "extension range in the robot's metric; overrides step_deg (0: unused)"))
+
+register("ompl:RRTConnect", GEOMETRIC, _RANGE, "OMPL RRTConnect (bidirectional RRT)")(
+    _simple("ompl:RRTConnect", lambda si: O.og.RRTConnect(si)))
+register("ompl:RRT", GEOMETRIC, _RANGE + (
+    Param("goal_bias", float, 0.05, "probability of sampling the goal"),
+    Param("goal_tolerance_deg", float, 0.0, "arm: stop within this L1 joint distance (deg), then join the exact goal"),
+    Param("goal_tolerance", float, 0.0, "car: stop within this metric distance, then join the exact goal")),
+    "OMPL RRT", families=("rrt",))(_simple("ompl:RRT", lambda si: O.og.RRT(si), tolerance=True))
+register("ompl:RRTstar", GEOMETRIC, _RANGE + (
+    Param("max_time", float, 1.0, "seconds of optimisation (RRT* uses its whole budget)"),),
+    "OMPL RRT* (asymptotically optimal; path length objective)")(
+    _simple("ompl:RRTstar", lambda si: O.og.RRTstar(si), objective=True))
+register("ompl:BITstar", GEOMETRIC, (Param("max_time", float, 1.0, "seconds of optimisation"),),
+         "OMPL BIT* (batch informed trees; path length objective)")(
+    _simple("ompl:BITstar", lambda si: O.og.BITstar(si), objective=True, uses_range=False))
+register("ompl:PRMstar", GEOMETRIC, (Param("max_time", float, 1.0, "seconds of roadmap growth and optimisation"),),
+         "OMPL PRM* (k grows with the roadmap; multi-threaded query, not reproducible)")(
+    _simple("ompl:PRMstar", lambda si: O.og.PRMstar(si), objective=True, uses_range=False))
+
+
+@register("ompl:PRM", GEOMETRIC, (
+    Param("samples", int, 1000, "exact number of roadmap milestones"),
+    Param("neighbors", int, 15, "nearest neighbours tried per milestone (k)")),
+    "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "
+    "deterministic query: start and goal joined to their k nearest milestones, shortest path",
+    families=("prm",))
+def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int) -> Result:
+    reproducible = O.seed_ompl(seed)
+    t0 = time.perf_counter()
+    ss, si, fcl, mv = O.geometric_setup(problem)
+    prm = O.og.PRM(si)
+    prm.setMaxNearestNeighbors(int(neighbors))
+    ss.setPlanner(prm)
+    ss.setup()  # required before growRoadmap
+    deadline = t0 + time_limit
+    prm.growRoadmapPtc(O.ptc_fn(lambda: prm.milestoneCount() >= samples or time.perf_counter() > deadline))
+    graph = O.planner_data(problem.robot, si, prm)
+    stats = {"nodes": int(len(graph["vertices"])), "edges": int(len(graph["edges"])), "reproducible_seed": reproducible}
+    if prm.milestoneCount() < samples:
+        stats.update(collision_checks=fcl.state_checks, motion_checks=mv.calls)
+        return Result.failure("ompl:PRM", f"time limit reached after {prm.milestoneCount()} of {samples} milestones",
+                              stats=stats, graph=graph)
+    path = _query(problem, graph, neighbors, fcl)
+    stats.update(collision_checks=fcl.state_checks, motion_checks=mv.calls + fcl.motion_checks)
+    if path is None:
+        return Result.failure("ompl:PRM", "the roadmap does not connect start and goal", stats=stats, graph=graph)
+    return Result(planner="ompl:PRM", success=True, states=path, stats=stats, graph=graph)
+
+
+def _query(problem, graph, k, fcl):
+    """Join start and goal to their k nearest milestones with certified motions; Dijkstra."""
+    robot = problem.robot
+    V, E = graph["vertices"], graph["edges"]
+    n = len(V)
+    s, g = n, n + 1
+    W = robot.distance(V[E[:, 0]], V[E[:, 1]]) if len(E) else np.zeros(0)
+    I, J, Wl = [E[:, 0]], [E[:, 1]], [W]
+    for idx, q in ((s, problem.start), (g, problem.goal.state)):
+        d = robot.distance(V, q)
+        for j in np.argsort(d, kind="stable")[:k]:
+            if fcl.motion_valid(q, V[j]):
+                I.append(np.array([idx])); J.append(np.array([j])); Wl.append(np.array([d[j]]))
+    if fcl.motion_valid(problem.start, problem.goal.state):
+        I.append(np.array([s])); J.append(np.array([g])); Wl.append(np.array([robot.distance(problem.start, problem.goal.state)]))
+    I, J, Wl = np.concatenate(I), np.concatenate(J), np.concatenate(Wl)
+    Wl = np.maximum(Wl, 1e-12)
+    G = coo_matrix((Wl, (I, J)), shape=(n + 2, n + 2)).tocsr()
+    dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
+    if not np.isfinite(dist[g]):
+        return None
+    chain = [g]
+    while chain[-1] != s:
+        chain.append(int(pred[chain[-1]]))
+    Vx = np.vstack([V, problem.start, problem.goal.state])
+    return Vx[chain[::-1]]

@@ -1,0 +1,139 @@
+"""Probabilistic roadmap, hand-written and batched: any robot with a geometric space.
+
+Plan/query split: `Roadmap.build` samples `samples` collision-free milestones in batches,
+links each to its `neighbors` nearest under the robot's metric (a periodic cKDTree for
+angles), and certifies all candidate edges in batched calls; `Roadmap.query` joins a start and
+a goal to the roadmap with checked edges and returns the shortest path (Dijkstra).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components, dijkstra
+from scipy.spatial import cKDTree
+
+from .base import Param, Problem, Result
+from .registry import register
+
+
+class BudgetExceeded(Exception):
+    pass
+
+
+@dataclass
+class Roadmap:
+    robot: object
+    checker: object
+    bounds: tuple
+    V: np.ndarray  # (n, dim) milestones
+    E: np.ndarray  # (e, 2) certified edges
+    W: np.ndarray  # (e,) edge lengths in the robot's metric
+    k: int
+    samples_drawn: int = 0
+
+    @classmethod
+    def build(cls, robot, checker, bounds, samples: int, neighbors: int, rng: np.random.Generator,
+              deadline: float = float("inf"), edge_batch: int = 4096) -> "Roadmap":
+        V, drawn = sample_free(robot, checker, bounds, samples, rng, deadline)
+        X, box, p = robot.kdtree_coords(V, bounds)
+        tree = cKDTree(X, boxsize=box)
+        k = min(neighbors + 1, len(V))
+        _, nb = tree.query(X, k=k, p=p)
+        nb = nb.reshape(len(V), -1)
+        I = np.repeat(np.arange(len(V)), nb.shape[1])
+        J = nb.ravel()
+        keep = (I != J) & (J < len(V))
+        pairs = np.unique(np.sort(np.stack([I[keep], J[keep]], 1), axis=1), axis=0)
+        ok = np.zeros(len(pairs), bool)
+        for i in range(0, len(pairs), edge_batch):
+            if time.perf_counter() > deadline:
+                raise BudgetExceeded(f"time limit reached while checking roadmap edges ({i} of {len(pairs)})")
+            P = pairs[i:i + edge_batch]
+            ok[i:i + edge_batch] = checker.motions_valid(V[P[:, 0]], V[P[:, 1]])
+        E = pairs[ok]
+        return cls(robot, checker, bounds, V, E, robot.distance(V[E[:, 0]], V[E[:, 1]]), neighbors, drawn)
+
+    @property
+    def components(self) -> np.ndarray:
+        n = len(self.V)
+        G = coo_matrix((np.ones(len(self.E)), (self.E[:, 0], self.E[:, 1])), shape=(n, n))
+        return connected_components(G, directed=False)[1]
+
+    def _connect(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Certified edges from q to its k nearest milestones: (milestone indices, lengths)."""
+        d = self.robot.distance(self.V, q)
+        idx = np.argsort(d, kind="stable")[:self.k]
+        ok = self.checker.motions_valid(np.repeat(q[None], len(idx), 0), self.V[idx])
+        return idx[ok], d[idx][ok]
+
+    def query(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
+        """Shortest roadmap path start -> goal as states (k, dim), or None if not connected."""
+        n = len(self.V)
+        s, g = n, n + 1
+        si, sd = self._connect(start)
+        gi, gd = self._connect(goal)
+        I = [self.E[:, 0], np.full(len(si), s), np.full(len(gi), g)]
+        J = [self.E[:, 1], si, gi]
+        W = [self.W, sd, gd]
+        if self.checker.motion_valid(start, goal):
+            I.append(np.array([s])); J.append(np.array([g])); W.append(np.array([self.robot.distance(start, goal)]))
+        I, J, W = np.concatenate(I), np.concatenate(J), np.maximum(np.concatenate(W), 1e-12)
+        G = coo_matrix((W, (I, J)), shape=(n + 2, n + 2)).tocsr()
+        dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
+        if not np.isfinite(dist[g]):
+            return None
+        chain = [g]
+        while chain[-1] != s:
+            chain.append(int(pred[chain[-1]]))
+        Vx = np.vstack([self.V, start, goal])
+        return Vx[chain[::-1]]
+
+    def graph(self) -> dict[str, np.ndarray]:
+        return {"vertices": self.V, "edges": self.E}
+
+
+def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
+                deadline: float = float("inf")) -> tuple[np.ndarray, int]:
+    """n collision-free configurations (and how many were drawn), sampled in batches sized by
+    the observed free fraction."""
+    got, drawn, batch = [], 0, max(256, 2 * n)
+    count = 0
+    while count < n:
+        if time.perf_counter() > deadline:
+            raise BudgetExceeded(f"time limit reached after {count} of {n} free samples")
+        Q = robot.sample(rng, batch, bounds)
+        F = Q[checker.valid_mask(Q)]
+        drawn += batch
+        got.append(F)
+        count += len(F)
+        rate = max(count / drawn, 1e-4)
+        batch = int(min(200000, max(256, 1.2 * (n - count) / rate)))
+    return np.concatenate(got)[:n], drawn
+
+
+@register("prm", ("arm", "car"), (
+    Param("samples", int, 1000, "number of collision-free milestones (N)"),
+    Param("neighbors", int, 15, "nearest neighbours linked per milestone (K)")),
+    "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "
+    "certified batched edge checks, Dijkstra query")
+def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int) -> Result:
+    if samples < 1 or neighbors < 1:
+        from ..errors import PlannerError
+        raise PlannerError("prm needs samples >= 1 and neighbors >= 1")
+    rng = np.random.default_rng(seed)
+    deadline = time.perf_counter() + time_limit
+    try:
+        rm = Roadmap.build(problem.robot, problem.checker, problem.scene.bounds, samples, neighbors, rng, deadline)
+    except BudgetExceeded as exc:
+        return Result.failure("prm", str(exc))
+    path = rm.query(problem.start, problem.goal.state)
+    stats = {"nodes": len(rm.V), "edges": len(rm.E), "samples_drawn": int(rm.samples_drawn),
+             "components": int(rm.components.max() + 1) if len(rm.V) else 0}
+    if path is None:
+        return Result.failure("prm", "the roadmap does not connect start and goal "
+                              f"({stats['components']} components); try more samples or neighbors",
+                              stats=stats, graph=rm.graph())
+    return Result(planner="prm", success=True, states=path, stats=stats, graph=rm.graph())

@@ -1,0 +1,147 @@
+"""Planner registry by name, parameter resolution, and the one `run` every caller uses.
+
+`run` times the planner, optionally shortcuts the path, and re-verifies every returned path
+with the certified numpy checker: a path that fails verification is reported as a failure.
+"""
+from __future__ import annotations
+
+import importlib
+import time
+from typing import Any
+
+import numpy as np
+
+from ..errors import PlannerError
+from .base import Param, PlannerSpec, Problem, Result
+
+_REGISTRY: dict[str, PlannerSpec] = {}
+_MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice")
+_loaded = False
+
+
+def register(name: str, robots, params=(), description: str = "", families=()):
+    """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`."""
+    def deco(fn):
+        _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families))
+        return fn
+    return deco
+
+
+def _load():
+    global _loaded
+    if not _loaded:
+        _loaded = True
+        for mod in _MODULES:
+            try:
+                importlib.import_module(f"{__package__}.{mod}")
+            except ModuleNotFoundError as exc:  # a planner module not written yet
+                if exc.name != f"{__package__}.{mod}":
+                    raise
+
+
+def planners() -> dict[str, PlannerSpec]:
+    _load()
+    return dict(sorted(_REGISTRY.items()))
+
+
+def get(name: str) -> PlannerSpec:
+    _load()
+    if name not in _REGISTRY:
+        raise PlannerError(f"unknown planner {name!r} (known: {', '.join(sorted(_REGISTRY))})")
+    return _REGISTRY[name]
+
+
+def validate_params(planner: str, table: dict[str, Any], family_ok: bool = False, where: str = "") -> dict[str, Any]:
+    """Check that `planner` exists and every key is one of its parameters; return converted values.
+
+    With `family_ok`, a key may also belong to a planner that reads this table as a family
+    (e.g. [planner.prm] may hold keys for prm and ompl:PRM).
+    """
+    spec = get(planner)
+    readers = [spec] + ([s for s in planners().values() if planner in s.families] if family_ok else [])
+    out = {}
+    for k, v in table.items():
+        p = next((s.param(k) for s in readers if s.param(k) is not None), None)
+        if p is None:
+            known = sorted({q.name for s in readers for q in s.all_params})
+            raise PlannerError(f"{where}unknown parameter {k!r} for planner {planner!r} (known: {', '.join(known)})")
+        out[k] = p.convert(v, where)
+    return out
+
+
+def resolve_params(spec: PlannerSpec, scenario_params: dict[str, dict] | None,
+                   overrides: dict[str, Any] | None) -> dict[str, Any]:
+    """Defaults <- scenario family tables (shared keys) <- the planner's own table <- overrides."""
+    vals = {p.name: p.default for p in spec.all_params}
+    scenario_params = scenario_params or {}
+    for fam in spec.families:
+        for k, v in scenario_params.get(fam, {}).items():
+            if k in vals:
+                vals[k] = spec.param(k).convert(v)
+    for k, v in scenario_params.get(spec.name, {}).items():
+        vals[k] = spec.param(k).convert(v)
+    for k, v in (overrides or {}).items():
+        p = spec.param(k)
+        if p is None:
+            raise PlannerError(f"unknown parameter {k!r} for planner {spec.name!r} "
+                               f"(known: {', '.join(q.name for q in spec.all_params)})")
+        vals[k] = p.convert(v)
+    return vals
+
+
+def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30.0,
+        params: dict[str, Any] | None = None, scenario_params: dict[str, dict] | None = None) -> Result:
+    """Solve `problem` with the named planner; the result is verified before it is returned."""
+    spec = get(planner)
+    if problem.robot.kind not in spec.robots:
+        raise PlannerError(f"planner {planner!r} does not plan for the {problem.robot.kind} "
+                           f"(it plans for: {', '.join(spec.robots)})")
+    vals = resolve_params(spec, scenario_params, params)
+    simplify = vals.pop("simplify")
+    if simplify and problem.robot.kind == "needle":
+        raise PlannerError("simplify is not available for the needle (its paths are control sequences)")
+    chk = problem.checker
+    n0, m0 = chk.state_checks, chk.motion_checks
+    t0 = time.perf_counter()
+    res = spec.solve(problem, time_limit=float(time_limit), seed=int(seed), **vals)
+    if res.success and simplify:
+        from .shortcut import shortcut
+        res.states = shortcut(problem, res.states, np.random.default_rng(seed))
+    res.time_s = time.perf_counter() - t0
+    res.planner, res.seed, res.goal_index = planner, seed, problem.goal_index
+    res.stats.setdefault("collision_checks", chk.state_checks - n0)
+    res.stats.setdefault("motion_checks", chk.motion_checks - m0)
+    res.stats["params"] = {k: v for k, v in vals.items()}
+    if res.success:
+        ok, why = verify(problem, res)
+        if not ok:
+            res.success, res.reason = False, f"returned path failed verification: {why}"
+            res.states = np.zeros((0, problem.robot.dim))
+        else:
+            res.path_length = problem.robot.path_length(res.states)
+    return res
+
+
+def verify(problem: Problem, res: Result) -> tuple[bool, str]:
+    """Independent of the planner: endpoints, goal, every state and every motion (certified)."""
+    from ..validity.batch import NumpyChecker
+    Q = np.asarray(res.states, float)
+    robot = problem.robot
+    if Q.ndim != 2 or len(Q) < 1 or Q.shape[1] != robot.dim:
+        return False, "empty or malformed path"
+    if robot.distance(Q[0], problem.start) > 1e-6:
+        return False, "path does not begin at the start"
+    if not problem.goal.reached(robot, Q[-1]):
+        return False, "path does not end in the goal"
+    chk = NumpyChecker(robot, problem.scene)  # a fresh checker: does not disturb the planner's counts
+    if not chk.valid_mask(Q).all():
+        return False, "a state is in collision or out of bounds"
+    if res.controls is not None:
+        from .needle_common import arcs_valid, controls_reproduce
+        if not controls_reproduce(robot, Q, res.controls, res.durations):
+            return False, "controls and durations do not reproduce the states"
+        if not arcs_valid(chk, Q[:-1], np.asarray(res.controls)[:, 1], np.asarray(res.durations)).all():
+            return False, "an arc between states collides"
+    elif len(Q) > 1 and not chk.motions_valid(Q[:-1], Q[1:]).all():
+        return False, "a motion between states collides"
+    return True, ""

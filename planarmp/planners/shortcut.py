@@ -1,0 +1,51 @@
+"""Random shortcutting for geometric paths: every shortcut is a certified motion check."""
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Problem
+
+
+def shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rounds: int = 60, batch: int = 32) -> np.ndarray:
+    """Shorten path Q (k, dim) by replacing sub-paths i..j with the straight motion i -> j.
+
+    Each round proposes `batch` random pairs at once, checks them in one batched call, and
+    applies the valid non-overlapping ones that save the most length.  A final greedy pass
+    tries to jump from each state to the farthest state it sees directly.
+    """
+    robot, chk = problem.robot, problem.checker
+    Q = np.asarray(Q, float)
+    for _ in range(rounds):
+        k = len(Q)
+        if k < 3:
+            break
+        i = rng.integers(0, k - 2, batch)
+        j = rng.integers(i + 2, k)
+        seg = robot.distance(Q[:-1], Q[1:])
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        gain = cum[j] - cum[i] - robot.distance(Q[i], Q[j])
+        good = gain > 1e-9
+        i, j, gain = i[good], j[good], gain[good]
+        if not len(i):
+            continue
+        ok = chk.motions_valid(Q[i], Q[j])
+        i, j, gain = i[ok], j[ok], gain[ok]
+        if not len(i):
+            continue
+        used = np.zeros(k, bool)
+        drop = np.zeros(k, bool)
+        for a in np.argsort(-gain):
+            if used[i[a]:j[a] + 1].any():
+                continue
+            used[i[a]:j[a] + 1] = True
+            drop[i[a] + 1:j[a]] = True
+        Q = Q[~drop]
+    # greedy pass from the start
+    out = [0]
+    k = len(Q)
+    while out[-1] < k - 1:
+        a = out[-1]
+        cand = np.arange(k - 1, a, -1)
+        ok = chk.motions_valid(np.repeat(Q[a:a + 1], len(cand), 0), Q[cand])
+        out.append(int(cand[np.argmax(ok)]) if ok.any() else a + 1)
+    return Q[out]

@@ -1,0 +1,380 @@
+"""Workspaces, convex obstacles and scenario files (TOML, format version 1).
+
+`load_scenario` validates a file completely: every problem raises a ScenarioError (or a
+subclass) whose message names the file, the key or obstacle, and the reason.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import geometry as geo
+from .errors import IKError, InvalidStartError, ScenarioError
+from .spaces import Arm, Car, Needle, Robot, wrap
+
+FORMAT_VERSION = 1
+IK_SEED = 20240601  # IK is seeded independently of planners: every planner gets the same problem
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Axis-aligned workspace bounds ((xmin, xmax), (ymin, ymax)) and convex CCW obstacles."""
+
+    bounds: tuple[tuple[float, float], tuple[float, float]]
+    obstacles: tuple[np.ndarray, ...] = ()
+    names: tuple[str, ...] = ()
+
+    @classmethod
+    def build(cls, bounds, obstacles=(), names=None) -> "Scene":
+        (x0, x1), (y0, y1) = [(float(a), float(b)) for a, b in bounds]
+        if not all(map(math.isfinite, (x0, x1, y0, y1))) or not (x0 < x1 and y0 < y1):
+            raise ScenarioError(f"invalid workspace bounds {bounds!r}")
+        polys = tuple(geo.as_ccw_convex(p) for p in obstacles)
+        names = tuple(names) if names is not None else tuple(f"obstacle {i}" for i in range(len(polys)))
+        return cls(((x0, x1), (y0, y1)), polys, names)
+
+    @property
+    def size(self) -> float:
+        """The larger side of the workspace (workspace units): the scale for tolerances."""
+        (x0, x1), (y0, y1) = self.bounds
+        return max(x1 - x0, y1 - y0)
+
+
+@dataclass
+class Goal:
+    """A goal configuration (arm, car) or a tip position with a tolerance (needle)."""
+
+    state: np.ndarray | None = None
+    position: np.ndarray | None = None
+    tolerance: float = 0.0
+
+    def reached(self, robot: Robot, q: np.ndarray) -> bool:
+        if self.position is not None:
+            return float(np.hypot(*(np.asarray(q)[:2] - self.position))) <= self.tolerance + 1e-12
+        return bool(robot.distance(np.asarray(q), self.state) <= max(self.tolerance, 1e-9))
+
+
+@dataclass
+class Scenario:
+    name: str
+    description: str
+    source: str
+    scene: Scene
+    robot: Robot
+    start: np.ndarray
+    goals: list[Goal]
+    planner_params: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------------------------------
+class _Reader:
+    """Typed access to a TOML table with errors that name the file and the key."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def fail(self, where: str, reason: str, cls=ScenarioError):
+        raise cls(f"{self.source}: {where}: {reason}")
+
+    def table(self, data, key, where="", required=True) -> dict:
+        full = f"{where}{key}"
+        if key not in data:
+            if required:
+                self.fail(full, "missing required table")
+            return {}
+        v = data[key]
+        if not isinstance(v, dict):
+            self.fail(full, f"expected a table, got {type(v).__name__}")
+        return v
+
+    def keys(self, data: dict, allowed: set[str], where: str):
+        for k in data:
+            if k not in allowed:
+                self.fail(f"{where}{k}" if where else k,
+                          f"unknown key (allowed: {', '.join(sorted(allowed))})")
+
+    def number(self, data, key, where, required=True, default=None, positive=False) -> float:
+        full = f"{where}{key}"
+        if key not in data:
+            if required:
+                self.fail(full, "missing required key")
+            return default
+        v = data[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            self.fail(full, f"expected a number, got {type(v).__name__} {v!r}")
+        v = float(v)
+        if not math.isfinite(v):
+            self.fail(full, "must be finite (no NaN or inf)")
+        if positive and v <= 0:
+            self.fail(full, f"must be positive, got {v}")
+        return v
+
+    def string(self, data, key, where, required=True, default=None) -> str:
+        full = f"{where}{key}"
+        if key not in data:
+            if required:
+                self.fail(full, "missing required key")
+            return default
+        v = data[key]
+        if not isinstance(v, str):
+            self.fail(full, f"expected a string, got {type(v).__name__}")
+        return v
+
+    def vector(self, data, key, where, n=None, required=True, min_len=None) -> np.ndarray:
+        full = f"{where}{key}"
+        if key not in data:
+            if required:
+                self.fail(full, "missing required key")
+            return None
+        v = data[key]
+        if not isinstance(v, list) or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in v):
+            self.fail(full, f"expected a list of numbers, got {v!r}")
+        if n is not None and len(v) != n:
+            self.fail(full, f"expected {n} numbers, got {len(v)}")
+        if min_len is not None and len(v) < min_len:
+            self.fail(full, f"expected at least {min_len} numbers, got {len(v)}")
+        a = np.asarray(v, dtype=float)
+        if not np.all(np.isfinite(a)):
+            self.fail(full, "must be finite (no NaN or inf)")
+        return a
+
+
+def shipped_scenarios() -> list[str]:
+    """Names of the scenarios shipped as package data."""
+    root = resources.files("planarmp") / "scenarios"
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def resolve_scenario(ref: str | Path) -> tuple[str, str]:
+    """-> (source label, TOML text) for a shipped name or a file path."""
+    ref = str(ref)
+    p = Path(ref)
+    if p.suffix == ".toml" or "/" in ref or p.exists():
+        try:
+            return str(p), p.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ScenarioError(f"{ref}: no such scenario file") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ScenarioError(f"{ref}: cannot read: {exc}") from None
+    names = shipped_scenarios()
+    if ref not in names:
+        raise ScenarioError(f"{ref}: unknown scenario (shipped: {', '.join(names)}; or give a path to a .toml file)")
+    return ref, (resources.files("planarmp") / "scenarios" / f"{ref}.toml").read_text(encoding="utf-8")
+
+
+def load_scenario(ref: str | Path) -> Scenario:
+    source, text = resolve_scenario(ref)
+    return parse_scenario(text, source)
+
+
+def parse_scenario(text: str, source: str = "<string>") -> Scenario:
+    rd = _Reader(source)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{source}: malformed TOML: {exc}") from None
+    rd.keys(data, {"format", "name", "description", "workspace", "obstacle", "robot", "start", "goal", "planner"}, "")
+    if "format" not in data:
+        rd.fail("format", "missing required key (format = 1)")
+    if data["format"] != FORMAT_VERSION or isinstance(data["format"], bool):
+        rd.fail("format", f"unsupported format {data['format']!r} (this version reads format = 1)")
+    name = rd.string(data, "name", "")
+    if not name.strip():
+        rd.fail("name", "must not be empty")
+    description = rd.string(data, "description", "", required=False, default="")
+
+    ws = rd.table(data, "workspace")
+    rd.keys(ws, {"bounds"}, "workspace.")
+    b = ws.get("bounds")
+    if (not isinstance(b, list) or len(b) != 2 or any(not isinstance(r, list) or len(r) != 2 for r in b)
+            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for r in b for x in r)):
+        rd.fail("workspace.bounds", f"expected [[xmin, xmax], [ymin, ymax]], got {b!r}")
+    bounds = np.asarray(b, float)
+    if not np.all(np.isfinite(bounds)):
+        rd.fail("workspace.bounds", "must be finite (no NaN or inf)")
+    for axis, (lo, hi) in zip("xy", bounds):
+        if not lo < hi:
+            rd.fail("workspace.bounds", f"{axis} bounds are inverted or empty: [{lo}, {hi}]")
+
+    obstacles, names = [], []
+    raw_obs = data.get("obstacle", [])
+    if not isinstance(raw_obs, list):
+        rd.fail("obstacle", "expected an array of tables [[obstacle]]")
+    for i, ob in enumerate(raw_obs):
+        label = f"obstacle {i}"
+        if not isinstance(ob, dict):
+            rd.fail(label, "expected a table")
+        if isinstance(ob.get("name"), str):
+            label = f"obstacle {i} ({ob['name']!r})"
+        rd.keys(ob, {"name", "vertices"}, f"{label} ")
+        oname = rd.string(ob, "name", f"{label} ", required=False, default=f"obstacle {i}")
+        verts = ob.get("vertices")
+        if verts is None:
+            rd.fail(f"{label} vertices", "missing required key")
+        if (not isinstance(verts, list) or any(not isinstance(v, list) or len(v) != 2 for v in verts)
+                or any(isinstance(x, bool) or not isinstance(x, (int, float)) for v in verts for x in v)):
+            rd.fail(f"{label} vertices", "expected a list of [x, y] pairs")
+        try:
+            P = geo.as_ccw_convex(verts)
+        except ValueError as exc:
+            rd.fail(f"{label} vertices", str(exc))
+        obstacles.append(P)
+        names.append(oname)
+    scene = Scene(((bounds[0, 0], bounds[0, 1]), (bounds[1, 0], bounds[1, 1])), tuple(obstacles), tuple(names))
+
+    rob = rd.table(data, "robot")
+    rtype = rob.get("type")
+    if rtype not in ("arm", "car", "needle"):
+        rd.fail("robot.type", f"unknown robot type {rtype!r} (known: arm, car, needle)")
+    if rtype == "arm":
+        robot, start, goals = _parse_arm(rd, data, rob, scene)
+    elif rtype == "car":
+        robot, start, goals = _parse_car(rd, data, rob, scene)
+    else:
+        robot, start, goals = _parse_needle(rd, data, rob, scene)
+
+    params = _parse_planner_tables(rd, data)
+    return Scenario(name, description, source, scene, robot, start, goals, params)
+
+
+def _goal_tables(rd, data):
+    gl = data.get("goal")
+    if gl is None:
+        rd.fail("goal", "missing: give at least one [[goal]]")
+    if not isinstance(gl, list) or not gl or any(not isinstance(g, dict) for g in gl):
+        rd.fail("goal", "expected one or more [[goal]] tables")
+    return gl
+
+
+def _checker(robot, scene):
+    from .validity.batch import NumpyChecker
+    return NumpyChecker(robot, scene)
+
+
+def _check_state(rd, chk, q, where):
+    (x0, x1), (y0, y1) = chk.scene.bounds
+    P = chk.robot.bound_points(q[None])[0]
+    if np.any(P[:, 0] < x0) or np.any(P[:, 0] > x1) or np.any(P[:, 1] < y0) or np.any(P[:, 1] > y1):
+        rd.fail(where, "is outside the workspace bounds", InvalidStartError)
+    if not chk.is_valid(q):
+        hit = _first_hit(chk, q)
+        rd.fail(where, f"is in collision with {hit}", InvalidStartError)
+
+
+def _first_hit(chk, q):
+    from . import geometry as g
+    body = chk.robot.body(q[None])
+    if chk.robot.body_kind == "segments":
+        hits = g.segments_intersect_polygons(body[0, :, 0], body[0, :, 1], chk.obstacles).any(0)
+    else:
+        hits = g.polygons_intersect_polygons(body, chk.obstacles)[0]
+    idx = np.flatnonzero(hits)
+    return repr(chk.scene.names[idx[0]]) if len(idx) else "an obstacle"
+
+
+def _parse_arm(rd, data, rob, scene):
+    rd.keys(rob, {"type", "base", "link_lengths"}, "robot.")
+    base = rd.vector(rob, "base", "robot.", n=2, required=False)
+    base = np.zeros(2) if base is None else base
+    L = rd.vector(rob, "link_lengths", "robot.", min_len=2)
+    if np.any(L <= 0):
+        rd.fail("robot.link_lengths", "every link length must be positive")
+    (x0, x1), (y0, y1) = scene.bounds
+    if not (x0 <= base[0] <= x1 and y0 <= base[1] <= y1):
+        rd.fail("robot.base", "is outside the workspace bounds")
+    robot = Arm(L, base)
+    chk = _checker(robot, scene)
+
+    def config(tbl, where):
+        if not isinstance(tbl, dict):
+            rd.fail(where, "expected a table")
+        rd.keys(tbl, {"end_effector", "joints_deg"}, f"{where}.")
+        if ("end_effector" in tbl) == ("joints_deg" in tbl):
+            rd.fail(where, "give exactly one of end_effector or joints_deg")
+        if "joints_deg" in tbl:
+            q = wrap(np.radians(rd.vector(tbl, "joints_deg", f"{where}.", n=robot.dim)))
+            _check_state(rd, chk, q, f"{where}.joints_deg")
+            return q
+        target = rd.vector(tbl, "end_effector", f"{where}.", n=2)
+        if not (x0 <= target[0] <= x1 and y0 <= target[1] <= y1):
+            rd.fail(f"{where}.end_effector", "is outside the workspace bounds", InvalidStartError)
+        try:
+            return robot.ik(target, chk.is_valid, np.random.default_rng(IK_SEED))
+        except IKError as exc:
+            rd.fail(f"{where}.end_effector", str(exc), IKError)
+
+    start = config(rd.table(data, "start"), "start")
+    goals = [Goal(state=config(g, f"goal {i}")) for i, g in enumerate(_goal_tables(rd, data))]
+    return robot, start, goals
+
+
+def _pose(rd, tbl, where):
+    p = rd.vector(tbl, "pose", f"{where}.", n=3)
+    return np.array([p[0], p[1], wrap(math.radians(p[2]))])
+
+
+def _parse_car(rd, data, rob, scene):
+    rd.keys(rob, {"type", "length", "width"}, "robot.")
+    robot = Car(rd.number(rob, "length", "robot.", positive=True), rd.number(rob, "width", "robot.", positive=True))
+    chk = _checker(robot, scene)
+    st = rd.table(data, "start")
+    rd.keys(st, {"pose"}, "start.")
+    start = _pose(rd, st, "start")
+    _check_state(rd, chk, start, "start.pose")
+    goals = []
+    for i, g in enumerate(_goal_tables(rd, data)):
+        rd.keys(g, {"pose"}, f"goal {i}.")
+        q = _pose(rd, g, f"goal {i}")
+        _check_state(rd, chk, q, f"goal {i}.pose")
+        goals.append(Goal(state=q))
+    return robot, start, goals
+
+
+def _parse_needle(rd, data, rob, scene):
+    rd.keys(rob, {"type", "length", "width", "wheel_radius", "speed", "turn_rates_deg"}, "robot.")
+    rates = rd.vector(rob, "turn_rates_deg", "robot.", min_len=1)
+    robot = Needle(rd.number(rob, "length", "robot.", positive=True), rd.number(rob, "width", "robot.", positive=True),
+                   rd.number(rob, "wheel_radius", "robot.", positive=True), rd.number(rob, "speed", "robot.", positive=True),
+                   np.radians(rates))
+    chk = _checker(robot, scene)
+    st = rd.table(data, "start")
+    rd.keys(st, {"pose"}, "start.")
+    start = _pose(rd, st, "start")
+    _check_state(rd, chk, start, "start.pose")
+    goals = []
+    (x0, x1), (y0, y1) = scene.bounds
+    for i, g in enumerate(_goal_tables(rd, data)):
+        rd.keys(g, {"position", "tolerance"}, f"goal {i}.")
+        p = rd.vector(g, "position", f"goal {i}.", n=2)
+        tol = rd.number(g, "tolerance", f"goal {i}.", required=False, default=1.0, positive=True)
+        if not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
+            rd.fail(f"goal {i}.position", "is outside the workspace bounds", InvalidStartError)
+        for P, nm in zip(scene.obstacles, scene.names):
+            d, _ = geo.point_polygon_signed_distance(p[None], P)
+            if d[0] < -tol:
+                rd.fail(f"goal {i}.position", f"the whole goal disc (radius {tol}) lies inside {nm!r}",
+                        InvalidStartError)
+        goals.append(Goal(position=p, tolerance=tol))
+    return robot, start, goals
+
+
+def _parse_planner_tables(rd, data) -> dict[str, dict[str, Any]]:
+    pl = data.get("planner", {})
+    if not isinstance(pl, dict):
+        rd.fail("planner", "expected tables [planner.NAME]")
+    from .planners.registry import validate_params
+    out = {}
+    for pname, tbl in pl.items():
+        if not isinstance(tbl, dict):
+            rd.fail(f"planner.{pname}", "expected a table of parameters")
+        try:
+            out[pname] = validate_params(pname, tbl, family_ok=True)
+        except Exception as exc:  # PlannerError: re-raise with the file name
+            rd.fail(f"planner.{pname}", str(exc))
+    return out

@@ -1,0 +1,185 @@
+"""numpy validity checker: thousands of states, or edges, per call.
+
+Motion checks are certified by conservative advancement over clearance ("bisection cover"):
+a state with clearance c certifies every state of the same edge within (c - eps) / M of it,
+where M (the robot's sweep bound) bounds how far any body point travels over the whole edge.
+Each round evaluates the midpoints of all still-uncovered gaps of all edges in one numpy call.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .. import geometry as geo
+from ..scene import Scene
+from ..spaces.base import Robot
+from . import _kernels as _k
+
+CHUNK = 4096
+
+
+class NumpyChecker:
+    """Validity of states and motions of `robot` in `scene`, vectorised.
+
+    `eps` (workspace units) is the clearance below which a motion counts as touching; default
+    1e-6 of the workspace size.  `method` is "advance" (conservative advancement, exact) or
+    "resolution" (fixed steps of at most `resolution` of body travel, each state needing
+    clearance > resolution / 2, also sound).
+    """
+
+    def __init__(self, robot: Robot, scene: Scene, *, method: str = "advance",
+                 resolution: float | None = None, eps: float | None = None, max_rounds: int = 4000):
+        if method not in ("advance", "resolution"):
+            raise ValueError(f"unknown motion-check method {method!r}")
+        self.robot, self.scene = robot, scene
+        self.obstacles = geo.ObstacleSet.from_polygons(scene.obstacles)
+        self.method = method
+        self.resolution = float(resolution if resolution is not None else 0.005 * scene.size)
+        self.eps = float(eps if eps is not None else 1e-6 * scene.size)
+        self.max_rounds = max_rounds
+        self.state_checks = 0  # states whose validity or clearance was evaluated
+        self.motion_checks = 0  # edges checked
+
+    # ---- states ----------------------------------------------------------------------------
+    def _wall_clearance(self, Q):
+        (x0, x1), (y0, y1) = self.scene.bounds
+        P = self.robot.bound_points(Q)
+        return np.minimum.reduce([P[..., 0] - x0, x1 - P[..., 0], P[..., 1] - y0, y1 - P[..., 1]]).min(-1)
+
+    def _obstacle_hits(self, Q):
+        if len(self.obstacles) == 0:
+            return np.zeros(len(Q), bool)
+        body = self.robot.body(Q)
+        if self.robot.body_kind == "segments":
+            m, n = body.shape[:2]
+            hit = geo.segments_intersect_polygons(body[:, :, 0].reshape(-1, 2), body[:, :, 1].reshape(-1, 2),
+                                                  self.obstacles)
+            return hit.reshape(m, n, -1).any(axis=(1, 2))
+        return geo.polygons_intersect_polygons(body, self.obstacles).any(-1)
+
+    def _obstacle_distance(self, Q):
+        if len(self.obstacles) == 0:
+            return np.full(len(Q), np.inf)
+        body = self.robot.body(Q)
+        if self.robot.body_kind == "segments":
+            m, n = body.shape[:2]
+            d = geo.segments_polygons_distance(body[:, :, 0].reshape(-1, 2), body[:, :, 1].reshape(-1, 2),
+                                               self.obstacles)
+            return d.reshape(m, n, -1).min(axis=(1, 2))
+        return geo.polygons_polygons_distance(body, self.obstacles).min(-1)
+
+    def valid_mask(self, Q) -> np.ndarray:
+        """(m,) True where the state is inside the bounds and touches no obstacle."""
+        Q = np.atleast_2d(np.asarray(Q, float))
+        self.state_checks += len(Q)
+        out = np.zeros(len(Q), bool)
+        for i in range(0, len(Q), CHUNK):
+            q = Q[i:i + CHUNK]
+            ok = self._wall_clearance(q) >= 0
+            idx = np.flatnonzero(ok)
+            if len(idx):
+                ok[idx] = ~self._obstacle_hits(q[idx])
+            out[i:i + CHUNK] = ok
+        return out
+
+    def is_valid(self, q) -> bool:
+        return bool(self.valid_mask(np.asarray(q, float)[None])[0])
+
+    def clearance(self, Q) -> np.ndarray:
+        """(m,) distance from the body to the nearest obstacle or wall; <= 0 when invalid.
+
+        For robots with `walls_in_clearance` False (the needle) the walls only decide validity
+        (clearance 0 when out of bounds); motions check the tip path against the bounds exactly.
+        """
+        return self.clearance_parts(Q).min(-1)
+
+    def clearance_parts(self, Q) -> np.ndarray:
+        """(m, parts) clearance of each body part (arm: per link, with its far joint's walls)."""
+        Q = np.atleast_2d(np.asarray(Q, float))
+        self.state_checks += len(Q)
+        ob = self.obstacles
+        (x0, x1), (y0, y1) = self.scene.bounds
+        if self.robot.body_kind == "segments":
+            out = np.empty((len(Q), self.robot.dim))
+            _k.arm_clearance_parts(Q, self.robot.base, self.robot.lengths, np.array([x0, x1, y0, y1]),
+                                   ob.V, ob.N, ob.c, ob.K, ob.lo, ob.hi, out)
+            return out
+        wall = self._wall_clearance(Q)
+        if not self.robot.walls_in_clearance:
+            wall = np.where(wall >= 0, np.inf, 0.0)
+        out = np.empty(len(Q))
+        _k.poly_clearance(np.ascontiguousarray(self.robot.body(Q)), wall, ob.V, ob.N, ob.c, ob.K, ob.lo, ob.hi, out)
+        return out[:, None]
+
+    # ---- motions ---------------------------------------------------------------------------
+    def motions_valid(self, A, B) -> np.ndarray:
+        """(E,) certified validity of the straight (shortest-arc) motions A[i] -> B[i]."""
+        A = np.atleast_2d(np.asarray(A, float))
+        B = np.atleast_2d(np.asarray(B, float))
+        M = self.robot.sweep_parts(A, B)
+        return self.certify(lambda e, t: self.robot.interpolate(A[e], B[e], t), M)
+
+    def motion_valid(self, a, b) -> bool:
+        return bool(self.motions_valid(np.asarray(a, float)[None], np.asarray(b, float)[None])[0])
+
+    def path_valid(self, Q) -> bool:
+        Q = np.atleast_2d(np.asarray(Q, float))
+        if len(Q) == 0 or not self.valid_mask(Q).all():
+            return False
+        return len(Q) == 1 or bool(self.motions_valid(Q[:-1], Q[1:]).all())
+
+    def certify(self, state_at: Callable[[np.ndarray, np.ndarray], np.ndarray], M: np.ndarray) -> np.ndarray:
+        """Certify E motions given `state_at(edge_index, t)` for t in [0, 1] and per-part sweep
+        bounds M (E, parts) (or (E,) for one part)."""
+        M = np.asarray(M, float)
+        if M.ndim == 1:
+            M = M[:, None]
+        E = len(M)
+        self.motion_checks += E
+        if E == 0:
+            return np.zeros(0, bool)
+        if self.method == "resolution":
+            return self._fixed_steps(state_at, M.max(1))
+        eps = self.eps
+        safe = np.where(M > 0, M, 1.0)
+
+        def radius(C, e):  # fraction of edge e certified around a state with part clearances C
+            return np.where(M[e] > 0, (C - eps) / safe[e], np.inf).min(1)
+
+        idx = np.arange(E)
+        C0 = self.clearance_parts(state_at(idx, np.zeros(E)))
+        C1 = self.clearance_parts(state_at(idx, np.ones(E)))
+        ok = (C0.min(1) > eps) & (C1.min(1) > eps)
+        lo = radius(C0, idx)
+        hi = 1.0 - radius(C1, idx)
+        pend = ok & (lo < hi)
+        e, lo, hi = idx[pend], lo[pend], hi[pend]
+        rounds = 0
+        while len(e):
+            rounds += 1
+            if rounds > self.max_rounds:
+                ok[e] = False  # could not certify within the budget: reject (conservative)
+                break
+            t = 0.5 * (lo + hi)
+            C = self.clearance_parts(state_at(e, t))
+            bad = C.min(1) <= eps
+            ok[e[bad]] = False
+            r = radius(C, e)
+            keep = ok[e]
+            left = keep & (lo < t - r)
+            right = keep & (t + r < hi)
+            e = np.concatenate([e[left], e[right]])
+            lo, hi = np.concatenate([lo[left], (t + r)[right]]), np.concatenate([(t - r)[left], hi[right]])
+        return ok
+
+    def _fixed_steps(self, state_at, M):
+        E = len(M)
+        n = np.maximum(1, np.ceil(M / self.resolution)).astype(int)
+        ok = np.ones(E, bool)
+        e = np.repeat(np.arange(E), n + 1)
+        t = (np.arange(len(e)) - np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)) / np.repeat(n, n + 1)
+        for i in range(0, len(e), 8 * CHUNK):
+            ee, tt = e[i:i + 8 * CHUNK], t[i:i + 8 * CHUNK]
+            ok[ee[self.clearance(state_at(ee, tt)) <= self.resolution / 2]] = False
+        return ok

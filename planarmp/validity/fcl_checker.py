@@ -1,0 +1,154 @@
+"""python-fcl validity for one state at a time: the checker OMPL's callbacks use.
+
+Modelling (see fcl-2d notes): obstacles are tall convex prisms (z in [-S, S + 1], identity
+pose) in a DynamicAABBTree manager; robot parts are slabs at z in [-0.5, 0.5] with a
+different mid-plane (GJK distance is unreliable when the mid-planes coincide).  Arm links are
+zero-width boxes, the car a box, the needle a triangular prism.  Motions are certified by
+conservative advancement over FCL distances, exactly like the numpy checker.
+"""
+from __future__ import annotations
+
+import math
+
+import fcl
+import numpy as np
+
+from ..scene import Scene
+from ..spaces import Arm, Car, Needle
+from ..spaces.base import Robot
+
+
+def _prism(poly: np.ndarray, z0: float, z1: float) -> fcl.Convex:
+    P = np.asarray(poly, float)  # CCW (scene polygons are normalised)
+    n = len(P)
+    V = np.vstack([np.c_[P, np.full(n, z0)], np.c_[P, np.full(n, z1)]])
+    faces = [n, *range(n - 1, -1, -1), n, *range(n, 2 * n)]
+    for i in range(n):
+        j = (i + 1) % n
+        faces += [4, i, j, j + n, i + n]
+    return fcl.Convex(V, n + 2, faces)
+
+
+def _quat(th: float) -> np.ndarray:
+    return np.array([math.cos(th / 2), 0.0, 0.0, math.sin(th / 2)])  # (w, x, y, z)
+
+
+class FclChecker:
+    """`is_valid`, `clearance` and certified `motion_valid` for single states, via python-fcl."""
+
+    def __init__(self, robot: Robot, scene: Scene, eps: float | None = None, max_steps: int = 100000):
+        self.robot, self.scene = robot, scene
+        self.eps = float(eps if eps is not None else 1e-6 * scene.size)
+        self.max_steps = max_steps
+        S = 2.0 * scene.size + 10.0
+        self._geoms = [_prism(P, -S, S + 1.0) for P in scene.obstacles]
+        self._objs = [fcl.CollisionObject(g) for g in self._geoms]
+        self.mgr = fcl.DynamicAABBTreeCollisionManager()
+        if self._objs:
+            self.mgr.registerObjects(self._objs)
+        self.mgr.setup()
+        if isinstance(robot, Arm):
+            self.parts = [fcl.CollisionObject(fcl.Box(float(L), 0.0, 1.0)) for L in robot.lengths]
+        elif isinstance(robot, Car):
+            self.parts = [fcl.CollisionObject(fcl.Box(robot.length, robot.width, 1.0))]
+        elif isinstance(robot, Needle):
+            self.parts = [fcl.CollisionObject(_prism(robot.local_body, -0.5, 0.5))]
+        else:
+            raise TypeError(f"no FCL model for {type(robot).__name__}")
+        self.creq = fcl.CollisionRequest()
+        self.dreq = fcl.DistanceRequest()
+        self.state_checks = 0
+        self.motion_checks = 0
+
+    # ---- placing the robot -------------------------------------------------------------------
+    def _place(self, q) -> list[tuple[float, float]]:
+        """Move the robot parts to q; return the points that must lie inside the bounds."""
+        r = self.robot
+        if isinstance(r, Arm):
+            x, y = float(r.base[0]), float(r.base[1])
+            a = 0.0
+            pts = []
+            for obj, L, qi in zip(self.parts, r.lengths, q):
+                a += qi
+                c, s = math.cos(a), math.sin(a)
+                obj.setQuatRotation(_quat(a))
+                obj.setTranslation(np.array([x + 0.5 * L * c, y + 0.5 * L * s, 0.0]))
+                x, y = x + L * c, y + L * s
+                pts.append((x, y))
+            return pts
+        x, y, th = float(q[0]), float(q[1]), float(q[2])
+        self.parts[0].setQuatRotation(_quat(th))
+        self.parts[0].setTranslation(np.array([x, y, 0.0]))
+        if isinstance(r, Car):
+            return [tuple(p) for p in r.corners(np.array([q]))[0]]
+        # needle: only the tip must stay inside; a straight tip path between two inside points stays inside
+        return [(x, y)]
+
+    def _wall(self, pts) -> float:
+        (x0, x1), (y0, y1) = self.scene.bounds
+        return min(min(px - x0, x1 - px, py - y0, y1 - py) for px, py in pts)
+
+    def is_valid(self, q) -> bool:
+        self.state_checks += 1
+        if self._wall(self._place(q)) < 0:
+            return False
+        if not self._objs:
+            return True
+        for obj in self.parts:
+            cd = fcl.CollisionData(self.creq)
+            self.mgr.collide(obj, cd, fcl.defaultCollisionCallback)
+            if cd.result.is_collision:
+                return False
+        return True
+
+    def clearance(self, q) -> float:
+        """Distance from the body to the nearest obstacle or wall; <= 0 when invalid."""
+        self.state_checks += 1
+        c = self._wall(self._place(q))
+        if not self.robot.walls_in_clearance:
+            c = float("inf") if c >= 0 else 0.0
+        if c <= 0 or not self._objs:
+            return c
+        for obj in self.parts:
+            dd = fcl.DistanceData(self.dreq)
+            self.mgr.distance(obj, dd, fcl.defaultDistanceCallback)
+            d = dd.result.min_distance
+            if d <= 0:
+                return 0.0
+            c = min(c, d)
+        return c
+
+    def motion_valid(self, a, b) -> bool:
+        """Certified straight motion a -> b: bisection cover over FCL clearances.
+
+        A state with clearance c certifies the part of the edge within (c - eps) / M of it.
+        Gaps are processed breadth-first (midpoints first), which finds collisions quickly
+        instead of creeping toward a contact as plain marching does.
+        """
+        self.motion_checks += 1
+        r = self.robot
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        M = float(r.sweep_bound(a[None], b[None])[0])
+        D = r.difference(a, b)
+        ca, cb = self.clearance(a), self.clearance(b)
+        if ca <= self.eps or cb <= self.eps:
+            return False
+        if M == 0.0:
+            return True
+        gaps = [((ca - self.eps) / M, 1.0 - (cb - self.eps) / M)]
+        evals = 0
+        while gaps:
+            nxt = []
+            for lo, hi in gaps:
+                if lo >= hi:
+                    continue
+                t = 0.5 * (lo + hi)
+                c = self.clearance(r.normalize(a + t * D))
+                evals += 1
+                if c <= self.eps or evals > self.max_steps:
+                    return False
+                w = (c - self.eps) / M
+                nxt.append((lo, t - w))
+                nxt.append((t + w, hi))
+            gaps = nxt
+        return True

@@ -1,0 +1,171 @@
+"""matplotlib figures and animations: scenes, robots along paths, roadmaps and trees."""
+from __future__ import annotations
+
+import os
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
+
+from .scene import Scenario, Scene  # noqa: E402
+
+OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
+
+
+def draw_scene(ax, scene: Scene):
+    (x0, x1), (y0, y1) = scene.bounds
+    ax.add_patch(MplPolygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], closed=True, fill=False, ec="k", lw=1.2))
+    for i, (P, name) in enumerate(zip(scene.obstacles, scene.names)):
+        ax.add_patch(MplPolygon(P, closed=True, fc=OBST_COLORS[i % len(OBST_COLORS)], alpha=0.6, ec="k", lw=0.8))
+    pad = 0.03 * scene.size
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(y0 - pad, y1 + pad)
+    ax.set_aspect("equal")
+
+
+def draw_robot(ax, robot, q, color="k", alpha=1.0, lw=2.0, zorder=3):
+    q = np.asarray(q, float)
+    if robot.kind == "arm":
+        P = robot.joints(q)[0]
+        ax.plot(P[:, 0], P[:, 1], "-", color=color, alpha=alpha, lw=lw, zorder=zorder)
+        ax.plot(P[:-1, 0], P[:-1, 1], "o", color=color, alpha=alpha, ms=3, zorder=zorder)
+    else:
+        B = robot.body(q[None])[0]
+        ax.add_patch(MplPolygon(B, closed=True, fc=color, alpha=0.35 * alpha, ec=color, lw=lw * 0.5, zorder=zorder))
+
+
+def robot_trace(robot, Q):
+    """Workspace points traced by the robot along states Q: end effector, or pose position."""
+    Q = np.atleast_2d(Q)
+    return robot.end_effector(Q) if robot.kind == "arm" else Q[:, :2]
+
+
+def densify(robot, Q, per_edge=8):
+    if len(Q) < 2:
+        return Q
+    t = np.linspace(0, 1, per_edge, endpoint=False)
+    parts = [robot.interpolate(np.repeat(Q[i][None], per_edge, 0), np.repeat(Q[i + 1][None], per_edge, 0), t)
+             for i in range(len(Q) - 1)]
+    return np.vstack(parts + [Q[-1:]])
+
+
+def plot_problem(sc: Scenario, out: str, title: str | None = None):
+    fig, ax = plt.subplots(figsize=(6, 6))
+    draw_scene(ax, sc.scene)
+    draw_robot(ax, sc.robot, sc.start, color="tab:green")
+    for g in sc.goals:
+        if g.state is not None:
+            draw_robot(ax, sc.robot, g.state, color="tab:red")
+        else:
+            ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.5))
+    ax.set_title(title or f"{sc.name}: start (green), goal (red)")
+    save(fig, out)
+
+
+def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int = 12):
+    """Workspace with the robot at start, goal and ghosted along the path, plus the roadmap/tree
+    projected on the first two coordinates when the planner returned one."""
+    has_graph = result.graph is not None and len(result.graph.get("vertices", [])) > 0
+    fig, axes = plt.subplots(1, 2 if has_graph else 1, figsize=(12 if has_graph else 6, 6))
+    ax = axes[0] if has_graph else axes
+    draw_scene(ax, sc.scene)
+    robot = sc.robot
+    Q = np.asarray(result.states)
+    D = states_dense if states_dense is not None else (densify(robot, Q) if len(Q) else Q)
+    if len(Q):
+        for q in D[np.linspace(0, len(D) - 1, min(ghosts, len(D))).astype(int)]:
+            draw_robot(ax, robot, q, color="0.4", alpha=0.35, lw=1.2, zorder=2)
+        tr = robot_trace(robot, D)
+        ax.plot(tr[:, 0], tr[:, 1], "-", color="tab:orange", lw=1.5, zorder=4)
+    draw_robot(ax, robot, sc.start, color="tab:green")
+    g = sc.goals[result.goal_index]
+    if g.state is not None:
+        draw_robot(ax, robot, g.state, color="tab:red")
+    else:
+        ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.5))
+    status = f"length {result.path_length:.3g}" if result.success else f"FAILED: {result.reason}"
+    ax.set_title(f"{sc.name} | {result.planner} | {status} | {result.time_s:.2f} s", fontsize=9)
+    if has_graph:
+        ax2 = axes[1]
+        V, E = result.graph["vertices"], result.graph["edges"]
+        if len(E):
+            seg = np.stack([V[E[:, 0], :2], V[E[:, 1], :2]], 1)
+            # edges that wrap around an angle are drawn as dots only
+            short = np.abs(seg[:, 0] - seg[:, 1]).max(1) < np.pi if robot.kind == "arm" else np.ones(len(seg), bool)
+            from matplotlib.collections import LineCollection
+            ax2.add_collection(LineCollection(seg[short], colors="0.6", lw=0.4))
+        ax2.plot(V[:, 0], V[:, 1], ".", color="0.3", ms=2)
+        if len(Q):
+            ax2.plot(D[:, 0], D[:, 1], "-", color="tab:orange", lw=1.5)
+        labels = ("joint 1 [rad]", "joint 2 [rad]") if robot.kind == "arm" else ("x", "y")
+        ax2.set_xlabel(labels[0]); ax2.set_ylabel(labels[1])
+        ax2.set_title(f"{'roadmap' if 'prm' in result.planner.lower() else 'tree'}: {len(V)} nodes, {len(E)} edges",
+                      fontsize=9)
+        if robot.kind == "arm":
+            ax2.set_xlim(-np.pi, np.pi); ax2.set_ylim(-np.pi, np.pi)
+        else:
+            (x0, x1), (y0, y1) = sc.scene.bounds
+            ax2.set_xlim(x0, x1); ax2.set_ylim(y0, y1)
+        ax2.set_aspect("equal")
+    save(fig, out)
+
+
+def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: int = 80, fps: int = 20):
+    """MP4 (ffmpeg from imageio-ffmpeg) or GIF, chosen by the file suffix; GIF if MP4 fails."""
+    import imageio.v2 as imageio
+    robot = sc.robot
+    Q = np.asarray(result.states)
+    D = states_dense if states_dense is not None else densify(robot, Q, 16)
+    idx = np.linspace(0, len(D) - 1, min(frames, len(D))).astype(int)
+    tr = robot_trace(robot, D)
+    images = []
+    fig, ax = plt.subplots(figsize=(5, 5), dpi=80)
+    for k in idx:
+        ax.clear()
+        draw_scene(ax, sc.scene)
+        ax.plot(tr[:k + 1, 0], tr[:k + 1, 1], "-", color="tab:orange", lw=1.2)
+        draw_robot(ax, robot, D[k], color="k")
+        ax.set_title(f"{sc.name} | {result.planner}", fontsize=9)
+        fig.canvas.draw()
+        images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+    plt.close(fig)
+    tmp = _tmp_for(out)
+    try:
+        if out.lower().endswith(".mp4"):
+            try:
+                imageio.mimsave(tmp, images, fps=fps, format="FFMPEG", macro_block_size=1)
+            except Exception:
+                out = out[:-4] + ".gif"
+                tmp = _tmp_for(out)
+                imageio.mimsave(tmp, images, duration=1.0 / fps, format="GIF")
+        else:
+            imageio.mimsave(tmp, images, duration=1.0 / fps, format="GIF")
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return out
+
+
+def _tmp_for(out: str) -> str:
+    d = os.path.dirname(os.path.abspath(out))
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=d, suffix=os.path.splitext(out)[1])
+    os.close(fd)
+    return tmp
+
+
+def save(fig, out: str):
+    """Write atomically: a partial figure never appears under `out`."""
+    tmp = _tmp_for(out)
+    try:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format=os.path.splitext(out)[1][1:] or "png")
+        os.replace(tmp, out)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.remove(tmp)
