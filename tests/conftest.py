@@ -1,0 +1,84 @@
+"""Shared test helpers: an independent dense re-check of paths with shapely."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+from planarmp.scene import load_scenario
+
+
+def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
+    """Validity of states Q (m, dim) computed with shapely only (not planarmp's kernels)."""
+    Q = np.atleast_2d(Q)
+    obstacles = [shapely.Polygon(P) for P in scene.obstacles]
+    (x0, x1), (y0, y1) = scene.bounds
+    ok = np.ones(len(Q), bool)
+    if robot.kind == "arm":
+        th = np.cumsum(Q, 1)
+        pts = np.concatenate([np.zeros((len(Q), 1, 2)),
+                              np.cumsum(np.stack([robot.lengths * np.cos(th), robot.lengths * np.sin(th)], -1), 1)], 1)
+        pts = pts + robot.base
+        inside = pts[:, 1:]
+        geoms = shapely.linestrings(pts)
+    else:
+        c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
+        if robot.kind == "car":
+            hl, hw = robot.length / 2, robot.width / 2
+            local = np.array([[hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
+        else:
+            local = np.array([[0, 0], [-robot.length, robot.width / 2], [-robot.length, -robot.width / 2]])
+        X = Q[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
+        Y = Q[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
+        pts = np.stack([X, Y], -1)
+        inside = pts if robot.kind == "car" else Q[:, None, :2]
+        geoms = shapely.polygons(pts)
+    ok &= ((inside[..., 0] >= x0) & (inside[..., 0] <= x1) & (inside[..., 1] >= y0) & (inside[..., 1] <= y1)).all(1)
+    for P in obstacles:
+        ok &= ~shapely.intersects(geoms, P)
+    return ok
+
+
+def dense_states(robot, Q, step: float, controls=None, durations=None) -> np.ndarray:
+    """States along the path at most `step` of body travel apart (straight edges, or arcs)."""
+    Q = np.asarray(Q, float)
+    out = [Q[:1]]
+    for i in range(len(Q) - 1):
+        if controls is not None:
+            om, T = controls[i][1], durations[i]
+            M = T * (robot.v + robot.rho * abs(om))
+            n = max(2, int(np.ceil(M / step)) + 1)
+            t = np.linspace(0, T, n)[1:]
+            out.append(robot.propagate(np.repeat(Q[i][None], len(t), 0), om, t))
+        else:
+            M = float(robot.sweep_bound(Q[i][None], Q[i + 1][None])[0])
+            n = max(2, int(np.ceil(M / step)) + 1)
+            t = np.linspace(0, 1, n)[1:]
+            out.append(robot.interpolate(np.repeat(Q[i][None], len(t), 0), np.repeat(Q[i + 1][None], len(t), 0), t))
+    return np.vstack(out)
+
+
+def assert_path_valid(problem, result, rel_step: float = 2e-4):
+    """The independent dense check every returned path must pass."""
+    assert result.success, result.reason
+    Q = np.asarray(result.states)
+    assert len(Q) >= 2 or problem.robot.distance(Q[0], problem.start) < 1e-9
+    assert problem.robot.distance(Q[0], problem.start) < 1e-6
+    g = problem.goal
+    if g.position is not None:
+        assert np.hypot(*(Q[-1, :2] - g.position)) <= g.tolerance + 1e-9
+    else:
+        assert problem.robot.distance(Q[-1], g.state) < 1e-6
+    D = dense_states(problem.robot, Q, rel_step * problem.scene.size, result.controls, result.durations)
+    ok = shapely_state_valid(problem.robot, problem.scene, D)
+    assert ok.all(), f"{(~ok).sum()} of {len(D)} dense states collide"
+
+
+@pytest.fixture(scope="session")
+def seed_arm():
+    return load_scenario("seed-arm")
+
+
+@pytest.fixture(scope="session")
+def seed_car():
+    return load_scenario("seed-car")
