@@ -14,8 +14,11 @@ def nearest(T, n, q, angular, weight, p):
         acc = 0.0
         for j in range(q.shape[0]):
             d = q[j] - T[i, j]
-            if angular[j]:
-                d = (d + np.pi) % two_pi - np.pi
+            if angular[j]:  # both in [-pi, pi): one correction suffices
+                if d >= np.pi:
+                    d -= two_pi
+                elif d < -np.pi:
+                    d += two_pi
             d = abs(d) * weight[j]
             acc += d if p == 1 else d * d
             if acc >= best:

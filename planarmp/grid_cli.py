@@ -1,0 +1,134 @@
+"""`planarmp grid plan` and `planarmp grid bench`: occupancy-grid search from the command line."""
+from __future__ import annotations
+
+import csv
+import os
+import sys
+import tempfile
+import warnings
+
+import numpy as np
+
+from .errors import GridError
+from .planners.grid import ALGORITHMS, GridSearcher
+
+
+def load_map(path: str):
+    """-> (blocked (H, W) bool, start or None, goal or None).  .npy (bool or 0/1, True = blocked)
+    or text: '#' blocked, '.' free, 'S' start, 'G' goal; rows count from the top."""
+    if not os.path.exists(path):
+        raise GridError(f"{path}: no such map file")
+    if path.endswith(".npy"):
+        try:
+            A = np.load(path, allow_pickle=False)
+        except Exception as exc:
+            raise GridError(f"{path}: cannot read .npy: {exc}") from None
+        if A.ndim != 2 or A.size == 0:
+            raise GridError(f"{path}: expected a non-empty 2-D array, got shape {A.shape}")
+        if A.dtype != bool:
+            if not np.issubdtype(A.dtype, np.number) or not np.isin(A, (0, 1)).all():
+                raise GridError(f"{path}: values must be bool or 0/1")
+            A = A.astype(bool)
+        return A, None, None
+    try:
+        lines = [ln.rstrip("\n") for ln in open(path, encoding="utf-8")]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GridError(f"{path}: cannot read: {exc}") from None
+    lines = [ln for ln in lines if ln.strip()]
+    if not lines or len({len(ln) for ln in lines}) != 1:
+        raise GridError(f"{path}: rows must be non-empty and of equal length")
+    start = goal = None
+    B = np.zeros((len(lines), len(lines[0])), bool)
+    for r, ln in enumerate(lines):
+        for c, ch in enumerate(ln):
+            if ch == "#":
+                B[r, c] = True
+            elif ch == "S":
+                if start is not None:
+                    raise GridError(f"{path}: more than one S")
+                start = (r, c)
+            elif ch == "G":
+                if goal is not None:
+                    raise GridError(f"{path}: more than one G")
+                goal = (r, c)
+            elif ch != ".":
+                raise GridError(f"{path}: line {r + 1}, column {c + 1}: unexpected character {ch!r}")
+    return B, start, goal
+
+
+def _cell(text: str, what: str):
+    try:
+        r, c = (int(v) for v in text.split(","))
+        return r, c
+    except ValueError:
+        raise GridError(f"--{what} expects R,C, got {text!r}") from None
+
+
+def cmd_grid_plan(args):
+    from .cli import write_json_atomic
+    B, s, g = load_map(args.map)
+    H, W = B.shape
+    start = _cell(args.start, "start") if args.start else (s or (H - 1, 0))
+    goal = _cell(args.goal, "goal") if args.goal else (g or (0, W - 1))
+    from .planners.grid import warmup
+    warmup()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = GridSearcher(B.shape).search(B, start, goal, args.algorithm, args.connectivity)
+    for w in caught:
+        sys.stderr.write(f"planarmp: warning: {w.message}\n")
+    if res.success:
+        print(f"{args.algorithm} {args.connectivity}-connected: cost {res.cost:.4f}, {res.steps} steps, "
+              f"{res.expansions} expansions, {res.time_s * 1e3:.2f} ms")
+    else:
+        print(f"{args.algorithm}: no path from {start} to {goal} ({res.expansions} expansions)")
+    if args.json:
+        write_json_atomic(args.json, res.to_json())
+    if args.plot:
+        import matplotlib.pyplot as plt
+        from .viz import save
+        fig, ax = plt.subplots(figsize=(6, 6))
+        ax.imshow(B, cmap="gray_r", interpolation="nearest")
+        if res.success:
+            ax.plot(res.path[:, 1], res.path[:, 0], "-", color="tab:orange", lw=1.5)
+        ax.plot([start[1]], [start[0]], "o", color="tab:green")
+        ax.plot([goal[1]], [goal[0]], "*", color="tab:red", ms=12)
+        ax.set_title(f"{args.algorithm}, {args.connectivity}-connected: "
+                     + (f"cost {res.cost:.1f}, {res.expansions} expanded" if res.success else "no path"))
+        save(fig, args.plot)
+    return 0 if res.success else 1
+
+
+def cmd_grid_bench(args):
+    from .grid_bench import run_bench
+    sizes = [int(v) for v in args.sizes.split(",")]
+    algs = args.algorithms.split(",")
+    for a in algs:
+        if a not in ALGORITHMS:
+            raise GridError(f"unknown algorithm {a!r} (known: {', '.join(ALGORITHMS)})")
+    run_bench(sizes, args.kind, args.connectivity, args.seeds, args.repeats, algs, args.out, quiet=args.quiet)
+    return 0
+
+
+def add_grid_commands(sub):
+    g = sub.add_parser("grid", help="occupancy-grid search: plan one map, or benchmark over maze sizes")
+    gs = g.add_subparsers(dest="grid_cmd", required=True, parser_class=type(g))
+    p = gs.add_parser("plan", help="search one grid map")
+    p.add_argument("--map", required=True, help=".npy (True/1 = blocked) or text (#, ., S, G)")
+    p.add_argument("--algorithm", required=True, choices=ALGORITHMS)
+    p.add_argument("--connectivity", type=int, default=4, choices=(4, 8))
+    p.add_argument("--start")
+    p.add_argument("--goal")
+    p.add_argument("--json")
+    p.add_argument("--plot")
+    p.set_defaults(fn=cmd_grid_plan)
+    b = gs.add_parser("bench", help="A* and Dijkstra over maze sizes, medians over maze seeds")
+    b.add_argument("--sizes", default="10,20,40,80,160,320,640")
+    b.add_argument("--kind", default="seed")
+    b.add_argument("--connectivity", type=int, default=4, choices=(4, 8))
+    b.add_argument("--seeds", type=int, default=10)
+    b.add_argument("--repeats", type=int, default=5)
+    b.add_argument("--algorithms", default="astar-manhattan,astar-euclidean,dijkstra")
+    b.add_argument("--out", required=True)
+    b.add_argument("--quiet", action="store_true")
+    b.set_defaults(fn=cmd_grid_bench)

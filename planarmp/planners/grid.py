@@ -1,0 +1,296 @@
+"""A* (Manhattan, Euclidean, octile) and Dijkstra on occupancy grids, compiled with numba.
+
+* 4-connected: unit moves.  8-connected: diagonal moves cost sqrt(2) and may not cut corners
+  (both orthogonal neighbours of a diagonal move must be free).
+* Open list: an indexed binary heap on flat arrays with decrease-key.  Tie-breaking rule: the
+  smaller f first; on equal f the smaller h (that is, the larger g: deeper nodes first); then
+  the smaller cell index.  Every expansion is counted.
+* Dijkstra on a 4-connected grid has unit costs, so it runs as breadth-first search (same
+  costs, same expansion order by distance, no heap).
+* Manhattan is inadmissible with diagonal moves: such results carry optimal=False and a
+  warning.  Every other combination returns a cost-optimal path.
+* Work buffers belong to a `GridSearcher` for one grid shape and are reused between searches
+  (cells are reset lazily with a search stamp, so a search that expands few nodes costs little).
+"""
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ..errors import GridError
+
+ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra")
+_HEUR = {"dijkstra": 0, "astar-manhattan": 1, "astar-euclidean": 2, "astar-octile": 3}
+SQRT2 = math.sqrt(2.0)
+
+
+@njit(cache=True, inline="always")
+def _h(kind, r, c, gr, gc):
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if kind == 1:
+        return float(dr + dc)
+    if kind == 2:
+        return math.sqrt(float(dr * dr + dc * dc))
+    if kind == 3:
+        lo, hi = (dr, dc) if dr < dc else (dc, dr)
+        return hi + (1.4142135623730951 - 1.0) * lo
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _less(a, b, f, h):
+    if f[a] != f[b]:
+        return f[a] < f[b]
+    if h[a] != h[b]:
+        return h[a] < h[b]
+    return a < b
+
+
+@njit(cache=True)
+def _sift_up(heap, pos, i, f, h):
+    x = heap[i]
+    while i > 0:
+        p = (i - 1) >> 1
+        y = heap[p]
+        if _less(x, y, f, h):
+            heap[i] = y
+            pos[y] = i
+            i = p
+        else:
+            break
+    heap[i] = x
+    pos[x] = i
+
+
+@njit(cache=True)
+def _sift_down(heap, pos, i, n, f, h):
+    x = heap[i]
+    while True:
+        c = 2 * i + 1
+        if c >= n:
+            break
+        if c + 1 < n and _less(heap[c + 1], heap[c], f, h):
+            c += 1
+        if _less(heap[c], x, f, h):
+            heap[i] = heap[c]
+            pos[heap[i]] = i
+            i = c
+        else:
+            break
+    heap[i] = x
+    pos[x] = i
+
+
+@njit(cache=True)
+def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, f, h, parent, closed, heap, pos):
+    """Returns (found, expansions).  gcost/parent valid where stamp == cur."""
+    gr, gc = g // W, g % W
+    stamp[s] = cur
+    gcost[s] = 0.0
+    h[s] = _h(kind, s // W, s % W, gr, gc)
+    f[s] = h[s]
+    parent[s] = -1
+    closed[s] = False
+    n = 1
+    heap[0] = s
+    pos[s] = 0
+    exp = 0
+    dr8 = np.array([-1, 1, 0, 0, -1, -1, 1, 1])
+    dc8 = np.array([0, 0, -1, 1, -1, 1, -1, 1])
+    nmoves = 8 if conn8 else 4
+    while n > 0:
+        u = heap[0]
+        n -= 1
+        if n > 0:
+            heap[0] = heap[n]
+            pos[heap[0]] = 0
+            _sift_down(heap, pos, 0, n, f, h)
+        pos[u] = -1
+        closed[u] = True
+        exp += 1
+        if u == g:
+            return True, exp
+        ur, uc = u // W, u % W
+        for k in range(nmoves):
+            vr, vc = ur + dr8[k], uc + dc8[k]
+            if vr < 0 or vr >= H or vc < 0 or vc >= W:
+                continue
+            v = vr * W + vc
+            if blocked[v]:
+                continue
+            w = 1.0
+            if k >= 4:
+                if blocked[ur * W + vc] or blocked[vr * W + uc]:
+                    continue  # no corner cutting
+                w = 1.4142135623730951
+            ng = gcost[u] + w
+            if stamp[v] != cur:
+                stamp[v] = cur
+                closed[v] = False
+                gcost[v] = ng
+                h[v] = _h(kind, vr, vc, gr, gc)
+                f[v] = ng + h[v]
+                parent[v] = u
+                heap[n] = v
+                pos[v] = n
+                n += 1
+                _sift_up(heap, pos, n - 1, f, h)
+            elif ng < gcost[v]:
+                gcost[v] = ng
+                f[v] = ng + h[v]
+                parent[v] = u
+                if closed[v]:  # only with an inconsistent heuristic (Manhattan, 8-connected)
+                    closed[v] = False
+                    heap[n] = v
+                    pos[v] = n
+                    n += 1
+                    _sift_up(heap, pos, n - 1, f, h)
+                else:
+                    _sift_up(heap, pos, pos[v], f, h)
+    return False, exp
+
+
+@njit(cache=True)
+def _bfs(blocked, H, W, s, g, stamp, cur, gcost, parent, queue):
+    stamp[s] = cur
+    gcost[s] = 0.0
+    parent[s] = -1
+    head, tail = 0, 1
+    queue[0] = s
+    exp = 0
+    dr = np.array([-1, 1, 0, 0])
+    dc = np.array([0, 0, -1, 1])
+    while head < tail:
+        u = queue[head]
+        head += 1
+        exp += 1
+        if u == g:
+            return True, exp
+        ur, uc = u // W, u % W
+        for k in range(4):
+            vr, vc = ur + dr[k], uc + dc[k]
+            if vr < 0 or vr >= H or vc < 0 or vc >= W:
+                continue
+            v = vr * W + vc
+            if blocked[v] or stamp[v] == cur:
+                continue
+            stamp[v] = cur
+            gcost[v] = gcost[u] + 1.0
+            parent[v] = u
+            queue[tail] = v
+            tail += 1
+    return False, exp
+
+
+@njit(cache=True)
+def _trace(parent, g, out):
+    n = 0
+    v = g
+    while v >= 0:
+        out[n] = v
+        n += 1
+        v = parent[v]
+    return n
+
+
+@dataclass
+class GridResult:
+    algorithm: str
+    connectivity: int
+    success: bool
+    cost: float
+    steps: int
+    path_length: float
+    expansions: int
+    time_s: float
+    path: np.ndarray = field(repr=False)  # (k, 2) [row, col] from start to goal
+    optimal: bool = True
+
+    def to_json(self) -> dict:
+        return {"algorithm": self.algorithm, "connectivity": self.connectivity, "success": self.success,
+                "cost": self.cost if self.success else None, "steps": self.steps if self.success else None,
+                "path_length": self.path_length if self.success else None, "expansions": self.expansions,
+                "time_s": self.time_s, "optimal_guaranteed": self.optimal, "path": self.path.tolist()}
+
+
+class GridSearcher:
+    """Searches on grids of one shape, with reusable work buffers."""
+
+    def __init__(self, shape: tuple[int, int]):
+        H, W = shape
+        N = H * W
+        self.shape = (H, W)
+        self.stamp = np.zeros(N, np.int64)
+        self.cur = 0
+        self.gcost = np.empty(N)
+        self.f = np.empty(N)
+        self.h = np.empty(N)
+        self.parent = np.empty(N, np.int64)
+        self.closed = np.zeros(N, np.bool_)
+        self.heap = np.empty(N, np.int64)
+        self.pos = np.empty(N, np.int64)
+        self.trace = np.empty(N, np.int64)
+
+    def search(self, blocked: np.ndarray, start, goal, algorithm: str = "astar-euclidean",
+               connectivity: int = 4) -> GridResult:
+        if algorithm not in ALGORITHMS:
+            raise GridError(f"unknown algorithm {algorithm!r} (known: {', '.join(ALGORITHMS)})")
+        if connectivity not in (4, 8):
+            raise GridError(f"connectivity must be 4 or 8, got {connectivity}")
+        B = np.ascontiguousarray(blocked, dtype=np.bool_)
+        if B.shape != self.shape:
+            raise GridError(f"grid shape {B.shape} differs from the searcher's {self.shape}")
+        H, W = self.shape
+        for name, (r, c) in (("start", start), ("goal", goal)):
+            if not (0 <= r < H and 0 <= c < W):
+                raise GridError(f"{name} {r},{c} is outside the {H}x{W} grid")
+            if B[r, c]:
+                raise GridError(f"{name} {r},{c} is a blocked cell")
+        optimal = not (algorithm == "astar-manhattan" and connectivity == 8)
+        if not optimal:
+            warnings.warn("Manhattan distance is inadmissible on an 8-connected grid: the path is not "
+                          "guaranteed optimal", stacklevel=2)
+        flat = B.ravel()
+        s, g = start[0] * W + start[1], goal[0] * W + goal[1]
+        self.cur += 1
+        t0 = time.perf_counter()
+        if algorithm == "dijkstra" and connectivity == 4:
+            found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
+        else:
+            found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.stamp, self.cur,
+                                self.gcost, self.f, self.h, self.parent, self.closed, self.heap, self.pos)
+        if found:
+            n = _trace(self.parent, g, self.trace)
+            idx = self.trace[:n][::-1]
+        t = time.perf_counter() - t0
+        if not found:
+            return GridResult(algorithm, connectivity, False, math.inf, 0, math.inf, int(exp), t,
+                              np.zeros((0, 2), int), optimal)
+        P = np.stack([idx // W, idx % W], 1)
+        d = np.abs(np.diff(P, axis=0))
+        diag = int((d.sum(1) == 2).sum())
+        steps = len(P) - 1
+        length = float(np.hypot(d[:, 0], d[:, 1]).sum())
+        return GridResult(algorithm, connectivity, True, float(self.gcost[g]), steps, length, int(exp), t, P, optimal)
+
+
+def warmup() -> None:
+    """Load the compiled kernels (numba cache) so that the next timed search excludes it."""
+    B = np.zeros((2, 2), bool)
+    gs = GridSearcher((2, 2))
+    for alg in ALGORITHMS:
+        for conn in (4, 8):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                gs.search(B, (1, 0), (0, 1), alg, conn)
+
+
+def search(blocked, start, goal, algorithm="astar-euclidean", connectivity=4) -> GridResult:
+    """One search on a grid (True = blocked); see GridSearcher for repeated searches."""
+    return GridSearcher(np.shape(blocked)).search(blocked, tuple(start), tuple(goal), algorithm, connectivity)

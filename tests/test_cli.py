@@ -1,0 +1,72 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import assert_path_valid
+from planarmp.planners import Problem, Result
+from planarmp.scene import load_scenario
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "planarmp.cli", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("scenario", ["seed-arm", "seed-car"])
+def test_plan_json_is_valid(tmp_path, scenario):
+    out, fig = tmp_path / "r.json", tmp_path / "r.png"
+    p = cli("plan", scenario, "--planner", "ompl:RRTConnect", "--json", str(out), "--plot", str(fig))
+    assert p.returncode == 0, p.stderr
+    data = json.loads(out.read_text())
+    assert data["format"] == 1 and data["scenario"] == scenario and fig.stat().st_size > 1000
+    r = data["results"][0]
+    assert set(r) >= {"goal_index", "planner", "seed", "success", "time_s", "path_length", "states", "controls",
+                      "durations", "stats"}
+    sc = load_scenario(scenario)
+    pb = Problem.from_scenario(sc)
+    assert_path_valid(pb, Result(planner=r["planner"], success=r["success"], states=np.array(r["states"])))
+
+
+@pytest.mark.parametrize("args,match", [
+    (["plan", "seed-arm", "--planner", "nope"], "unknown planner 'nope'"),
+    (["plan", "seed-arm", "--planner", "prm", "--param", "bogus=1"], "unknown parameter 'bogus'"),
+    (["plan", "seed-arm", "--planner", "prm", "--param", "samples"], "KEY=VALUE"),
+    (["plan", "missing.toml", "--planner", "prm"], "no such scenario file"),
+    (["plan", "seed-arm"], "--planner"),
+    (["plan", "seed-needle-1", "--planner", "prm"], "does not plan for the needle"),
+])
+def test_errors_one_line_status_2_no_output(tmp_path, args, match):
+    out = tmp_path / "o.json"
+    p = cli(*args, "--json", str(out))
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0] and "Traceback" not in p.stderr
+    assert not out.exists()
+
+
+def test_malformed_file_error(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text('format = 1\nname = "x"\n[workspace]\nbounds = [[0, 1], [0, 1]]\n[[obstacle]]\n'
+                 'vertices = [[0.1, 0.1], [0.9, 0.1], [0.5, 0.3], [0.9, 0.9], [0.1, 0.9]]\n[robot]\ntype = "car"\n')
+    p = cli("show", str(f), "--out", str(tmp_path / "x.png"))
+    assert p.returncode == 2 and "not convex" in p.stderr and str(f) in p.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_listing_commands(tmp_path):
+    p = cli("scenarios")
+    assert p.returncode == 0 and "seed-arm" in p.stdout and "seed-needle-2" in p.stdout
+    p = cli("planners")
+    assert p.returncode == 0 and "samples (int, default 1000)" in p.stdout
+    p = cli("show", "seed-car", "--out", str(tmp_path / "s.png"))
+    assert p.returncode == 0 and (tmp_path / "s.png").exists()
+
+
+def test_failed_plan_exits_nonzero(tmp_path):
+    out = tmp_path / "f.json"
+    p = cli("plan", "seed-arm", "--planner", "prm", "--param", "samples=5", "--param", "neighbors=2", "--json", str(out))
+    assert p.returncode == 1
+    r = json.loads(out.read_text())["results"][0]
+    assert r["success"] is False and r["states"] == [] and r["reason"]

@@ -1,0 +1,140 @@
+import json
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra as sp_dijkstra
+
+from planarmp.errors import GridError
+from planarmp.mazes import make_maze
+from planarmp.planners.grid import ALGORITHMS, GridSearcher
+
+
+def oracle_cost(B, s, g, conn):
+    H, W = B.shape
+    idx = np.arange(H * W).reshape(H, W)
+    I, J, Wt = [], [], []
+    moves = [(0, 1, 1.0), (1, 0, 1.0)] + ([(1, 1, np.sqrt(2)), (1, -1, np.sqrt(2))] if conn == 8 else [])
+    for dr, dc, w in moves:
+        for r in range(H):
+            for c in range(W):
+                r2, c2 = r + dr, c + dc
+                if not (0 <= r2 < H and 0 <= c2 < W) or B[r, c] or B[r2, c2]:
+                    continue
+                if dr and dc and (B[r, c2] or B[r2, c]):
+                    continue
+                I.append(idx[r, c]); J.append(idx[r2, c2]); Wt.append(w)
+    G = coo_matrix((Wt, (I, J)), shape=(H * W, H * W)).tocsr()
+    return sp_dijkstra(G, directed=False, indices=idx[s])[idx[g]]
+
+
+def check_moves(B, path, conn, s, g):
+    assert tuple(path[0]) == s and tuple(path[-1]) == g
+    for (r1, c1), (r2, c2) in zip(path[:-1], path[1:]):
+        dr, dc = abs(r2 - r1), abs(c2 - c1)
+        assert not B[r2, c2] and (dr, dc) != (0, 0) and max(dr, dc) == 1
+        if dr and dc:
+            assert conn == 8 and not B[r1, c2] and not B[r2, c1]
+
+
+KINDS = ["seed", "density:0.3", "perfect", "braided"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("conn", [4, 8])
+def test_costs_match_scipy_oracle(kind, conn):
+    rng = np.random.default_rng(0)
+    for trial in range(40):
+        n = int(rng.integers(5, 24))
+        B = make_maze(n, kind, seed=trial)
+        s, g = (n - 1, 0), (0, n - 1)
+        ref = oracle_cost(B, s, g, conn)
+        assert np.isfinite(ref), "a maze must have a start-goal path"
+        gs = GridSearcher(B.shape)
+        for alg in ALGORITHMS:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                r = gs.search(B, s, g, alg, conn)
+            assert r.success
+            check_moves(B, r.path, conn, s, g)
+            steps = np.abs(np.diff(r.path, axis=0)).sum(1)
+            assert r.cost == pytest.approx(np.where(steps == 2, np.sqrt(2), 1.0).sum())
+            if r.optimal:
+                assert r.cost == pytest.approx(ref), (alg, conn, n)
+            else:
+                assert alg == "astar-manhattan" and conn == 8 and r.cost >= ref - 1e-9
+
+
+def test_random_grids_with_unreachable_goals():
+    rng = np.random.default_rng(1)
+    gs = GridSearcher((15, 15))
+    for t in range(60):
+        B = rng.random((15, 15)) < 0.4
+        B[14, 0] = B[0, 14] = False
+        ref = oracle_cost(B, (14, 0), (0, 14), 4)
+        for alg in ALGORITHMS:
+            r = gs.search(B, (14, 0), (0, 14), alg, 4)
+            assert r.success == np.isfinite(ref)
+            if r.success:
+                assert r.cost == pytest.approx(ref)
+
+
+def test_manhattan_on_8_warns():
+    B = make_maze(20, "seed", seed=3)
+    with pytest.warns(UserWarning, match="inadmissible"):
+        r = GridSearcher(B.shape).search(B, (19, 0), (0, 19), "astar-manhattan", 8)
+    assert r.optimal is False
+
+
+def test_bad_cells():
+    B = np.zeros((5, 5), bool)
+    B[0, 4] = True
+    gs = GridSearcher(B.shape)
+    with pytest.raises(GridError, match="blocked"):
+        gs.search(B, (4, 0), (0, 4), "dijkstra", 4)
+    with pytest.raises(GridError, match="outside"):
+        gs.search(B, (5, 0), (0, 3), "dijkstra", 4)
+
+
+def test_a_star_expands_no_more_than_dijkstra():
+    B = make_maze(80, "density:0.3", seed=2)
+    gs = GridSearcher(B.shape)
+    d = gs.search(B, (79, 0), (0, 79), "dijkstra", 8)
+    for alg in ("astar-euclidean", "astar-octile"):
+        assert gs.search(B, (79, 0), (0, 79), alg, 8).expansions <= d.expansions
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "planarmp.cli", *args], capture_output=True, text=True)
+
+
+def test_grid_plan_cli(tmp_path):
+    m = tmp_path / "m.txt"
+    m.write_text("S..#\n.#..\n...G\n")
+    out = tmp_path / "r.json"
+    p = cli("grid", "plan", "--map", str(m), "--algorithm", "astar-euclidean", "--json", str(out), "--plot", str(tmp_path / "p.png"))
+    assert p.returncode == 0, p.stderr
+    r = json.loads(out.read_text())
+    assert r["success"] and r["cost"] == 5 and r["path"][0] == [0, 0] and r["path"][-1] == [2, 3]
+    np.save(tmp_path / "b.npy", np.array([[1, 0], [0, 1]]))
+    p = cli("grid", "plan", "--map", str(tmp_path / "b.npy"), "--algorithm", "dijkstra", "--json", str(tmp_path / "u.json"))
+    assert p.returncode == 1 and json.loads((tmp_path / "u.json").read_text())["success"] is False
+    for bad, msg in [("S.x\n...\n", "unexpected character"), ("S..\n..\n", "equal length")]:
+        m.write_text(bad)
+        p = cli("grid", "plan", "--map", str(m), "--algorithm", "dijkstra", "--json", str(tmp_path / "z.json"))
+        assert p.returncode == 2 and msg in p.stderr and len(p.stderr.strip().splitlines()) == 1
+        assert not (tmp_path / "z.json").exists()
+    p = cli("grid", "plan", "--map", str(tmp_path / "b.npy"), "--algorithm", "dijkstra", "--start", "0,0")
+    assert p.returncode == 2 and "blocked" in p.stderr
+
+
+def test_grid_bench_cli(tmp_path):
+    p = cli("grid", "bench", "--sizes", "10,20", "--seeds", "2", "--repeats", "2", "--out", str(tmp_path), "--quiet")
+    assert p.returncode == 0, p.stderr
+    lines = (tmp_path / "grid.csv").read_text().splitlines()
+    assert len(lines) == 1 + 2 * 2 * 3
+    for f in ("steps", "path_length", "time_s", "score", "expansions"):
+        assert (tmp_path / f"{f}.png").stat().st_size > 1000

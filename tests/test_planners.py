@@ -1,0 +1,116 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from planarmp.errors import PlannerError
+from planarmp.planners import Problem, run
+from planarmp.scene import Goal, Scene, load_scenario
+from planarmp.spaces import Arm
+from planarmp.validity import NumpyChecker
+
+from conftest import assert_path_valid
+
+GEOMETRIC = [("prm", {}), ("rrt", {"max_nodes": 40000, "step_deg": 10}), ("rrt-connect", {}),
+             ("ompl:RRTConnect", {}), ("ompl:PRM", {}), ("ompl:RRT", {"step_deg": 20})]
+
+
+@pytest.mark.parametrize("scenario", ["seed-arm", "seed-car"])
+@pytest.mark.parametrize("planner,params", GEOMETRIC)
+def test_paths_valid(scenario, planner, params):
+    sc = load_scenario(scenario)
+    pb = Problem.from_scenario(sc)
+    if sc.robot.kind == "car" and "step_deg" in params:
+        params = {k: v for k, v in params.items() if k != "step_deg"}
+    res = run(pb, planner, seed=2, time_limit=60, params=params, scenario_params=sc.planner_params)
+    assert_path_valid(pb, res)
+    assert res.stats["collision_checks"] > 0
+    assert res.path_length == pytest.approx(sc.robot.path_length(res.states))
+
+
+def test_simplify_shortens_and_stays_valid(seed_arm):
+    pb = Problem.from_scenario(seed_arm)
+    raw = run(pb, "rrt-connect", seed=4, scenario_params=seed_arm.planner_params)
+    short = run(pb, "rrt-connect", seed=4, params={"simplify": "true"}, scenario_params=seed_arm.planner_params)
+    assert_path_valid(pb, short)
+    assert short.path_length < raw.path_length
+
+
+def random_arm_problem(n, seed):
+    rng = np.random.default_rng(seed)
+    L = np.full(n, 10.0 / n)
+    obstacles = []
+    for _ in range(3):
+        a, r = rng.uniform(0, 2 * np.pi), rng.uniform(4, 8)
+        c = r * np.array([np.cos(a), np.sin(a)])
+        obstacles.append(c + rng.uniform(0.5, 1.2) * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]))
+    scene = Scene.build([[-11, 11], [-11, 11]], obstacles)
+    arm = Arm(L)
+    chk = NumpyChecker(arm, scene)
+    Q = arm.sample(rng, 5000, scene.bounds)
+    Q = Q[chk.valid_mask(Q)]
+    return Problem(scene, arm, Q[0], Goal(state=Q[1]))
+
+
+@pytest.mark.parametrize("n", range(2, 9))
+def test_arms_of_any_size(n):
+    pb = random_arm_problem(n, n)
+    for planner in ("prm", "rrt-connect"):
+        res = run(pb, planner, seed=1, time_limit=60, params={"samples": 600} if planner == "prm" else {})
+        assert_path_valid(pb, res)
+
+
+@pytest.mark.parametrize("planner", ["prm", "rrt", "rrt-connect"])
+def test_hand_planners_deterministic(seed_arm, planner):
+    params = {"step_deg": 10, "max_nodes": 40000} if planner == "rrt" else {}
+    pb = Problem.from_scenario(seed_arm)
+    a = run(pb, planner, seed=11, params=params, scenario_params=seed_arm.planner_params)
+    b = run(Problem.from_scenario(seed_arm), planner, seed=11, params=params, scenario_params=seed_arm.planner_params)
+    assert a.success and np.array_equal(a.states, b.states)
+
+
+@pytest.mark.parametrize("planner,extra", [("ompl:PRM", []), ("ompl:RRT", ["--param", "step_deg=20"])])
+def test_ompl_deterministic_in_fresh_processes(tmp_path, planner, extra):
+    """OMPL's RNG is process-global: the same seed in two fresh processes gives the same path."""
+    paths = []
+    for i in range(2):
+        out = tmp_path / f"r{i}.json"
+        subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", "seed-arm", "--planner", planner, "--seed", "5",
+                        "--json", str(out), *extra], check=True, capture_output=True)
+        paths.append(json.loads(out.read_text())["results"][0]["states"])
+    assert paths[0] and paths[0] == paths[1]
+
+
+def test_roadmap_that_cannot_answer_fails_cleanly():
+    """A wall splits the workspace: the query has no answer; failure with a reason, no path."""
+    scene = Scene.build([[0, 10], [0, 10]], [[[4.8, 0], [5.2, 0], [5.2, 10], [4.8, 10]]])
+    from planarmp.spaces import Car
+    pb = Problem(scene, Car(1.0, 0.3), np.array([2.0, 5.0, 0.0]), Goal(state=np.array([8.0, 5.0, 0.0])))
+    for planner in ("prm", "ompl:PRM"):
+        res = run(pb, planner, seed=0, time_limit=30, params={"samples": 300})
+        assert not res.success and "does not connect" in res.reason and len(res.states) == 0
+    res = run(pb, "rrt", seed=0, time_limit=30, params={"max_nodes": 500})
+    assert not res.success and "budget" in res.reason
+
+
+def test_unknown_planner_and_param(seed_arm):
+    pb = Problem.from_scenario(seed_arm)
+    with pytest.raises(PlannerError, match="unknown planner"):
+        run(pb, "astar", seed=0)
+    with pytest.raises(PlannerError, match="unknown parameter 'k'"):
+        run(pb, "prm", params={"k": "3"})
+    with pytest.raises(PlannerError, match="expects int"):
+        run(pb, "prm", params={"samples": "lots"})
+
+
+def test_rrt_seed_settings_report(seed_arm):
+    """The seed's RRT settings (5000 nodes, 1 deg, 3 deg tolerance) either succeed with a valid
+    path or fail with the node-budget reason: never a false success."""
+    pb = Problem.from_scenario(seed_arm)
+    res = run(pb, "rrt", seed=0, scenario_params=seed_arm.planner_params)
+    if res.success:
+        assert_path_valid(pb, res)
+    else:
+        assert "node budget exhausted" in res.reason
