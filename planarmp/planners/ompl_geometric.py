@@ -10,11 +10,9 @@ import math
 import time
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
-
 from . import _ompl as O
 from .base import Param, Problem, Result
+from .prm import shortest_path
 from .registry import register
 
 GEOMETRIC = ("arm", "car")
@@ -149,14 +147,5 @@ def _query(problem, graph, k, fcl):
                 I.append(np.array([idx])); J.append(np.array([j])); Wl.append(np.array([d[j]]))
     if fcl.motion_valid(problem.start, problem.goal.state):
         I.append(np.array([s])); J.append(np.array([g])); Wl.append(np.array([robot.distance(problem.start, problem.goal.state)]))
-    I, J, Wl = np.concatenate(I), np.concatenate(J), np.concatenate(Wl)
-    Wl = np.maximum(Wl, 1e-12)
-    G = coo_matrix((Wl, (I, J)), shape=(n + 2, n + 2)).tocsr()
-    dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
-    if not np.isfinite(dist[g]):
-        return None
-    chain = [g]
-    while chain[-1] != s:
-        chain.append(int(pred[chain[-1]]))
-    Vx = np.vstack([V, problem.start, problem.goal.state])
-    return Vx[chain[::-1]]
+    return shortest_path(np.vstack([V, problem.start, problem.goal.state]), np.concatenate(I), np.concatenate(J),
+                         np.concatenate(Wl), s, g)

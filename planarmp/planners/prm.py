@@ -80,19 +80,23 @@ class Roadmap:
         W = [self.W, sd, gd]
         if self.checker.motion_valid(start, goal):
             I.append(np.array([s])); J.append(np.array([g])); W.append(np.array([self.robot.distance(start, goal)]))
-        I, J, W = np.concatenate(I), np.concatenate(J), np.maximum(np.concatenate(W), 1e-12)
-        G = coo_matrix((W, (I, J)), shape=(n + 2, n + 2)).tocsr()
-        dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
-        if not np.isfinite(dist[g]):
-            return None
-        chain = [g]
-        while chain[-1] != s:
-            chain.append(int(pred[chain[-1]]))
-        Vx = np.vstack([self.V, start, goal])
-        return Vx[chain[::-1]]
+        return shortest_path(np.vstack([self.V, start, goal]), np.concatenate(I), np.concatenate(J),
+                             np.concatenate(W), s, g)
 
     def graph(self) -> dict[str, np.ndarray]:
         return {"vertices": self.V, "edges": self.E}
+
+
+def shortest_path(V: np.ndarray, I, J, W, s: int, g: int) -> np.ndarray | None:
+    """Dijkstra over the undirected graph (I[k], J[k], W[k]) on vertices V: states s -> g, or None."""
+    G = coo_matrix((np.maximum(W, 1e-12), (I, J)), shape=(len(V), len(V))).tocsr()
+    dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
+    if not np.isfinite(dist[g]):
+        return None
+    chain = [g]
+    while chain[-1] != s:
+        chain.append(int(pred[chain[-1]]))
+    return V[chain[::-1]]
 
 
 def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,

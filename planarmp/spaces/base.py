@@ -104,3 +104,25 @@ class Robot(ABC):
     @abstractmethod
     def describe(self) -> dict:
         """Parameters as plain data (for JSON and figure titles)."""
+
+
+class SE2Metric:
+    """Metric, sampling and k-d tree coordinates shared by the SE(2) robots (car, needle):
+    sqrt(dx^2 + dy^2 + (rho dtheta)^2), with `rho` set by the robot."""
+
+    rho: float
+
+    def distance(self, A, B):
+        D = self.difference(A, B)
+        return np.sqrt(D[..., 0] ** 2 + D[..., 1] ** 2 + (self.rho * D[..., 2]) ** 2)
+
+    def sample(self, rng, m, bounds):
+        (x0, x1), (y0, y1) = bounds
+        return np.column_stack([rng.uniform(x0, x1, m), rng.uniform(y0, y1, m), rng.uniform(-np.pi, np.pi, m)])
+
+    def kdtree_coords(self, Q, bounds):
+        (x0, x1), (y0, y1) = bounds
+        X = np.column_stack([Q[:, 0] - x0, Q[:, 1] - y0, self.rho * ((wrap(Q[:, 2]) + np.pi) % TWO_PI)])
+        # Box sides of twice the extent make the x and y wrap-around unreachable.
+        box = np.array([2 * (x1 - x0) + 1, 2 * (y1 - y0) + 1, self.rho * TWO_PI])
+        return np.clip(X, 0, np.nextafter(box, 0)), box, 2.0

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import TWO_PI, Robot, wrap
+from .base import TWO_PI, Robot, SE2Metric, wrap
 
 
-class Car(Robot):
+class Car(SE2Metric, Robot):
     """Rectangle `length` (along the heading) x `width`.
 
     Metric: sqrt(dx^2 + dy^2 + (rho dtheta)^2) with rho the half-diagonal, so a unit of
@@ -48,21 +48,6 @@ class Car(Robot):
         J[:, 0, 2] = -s * local[:, 0] - c * local[:, 1]
         J[:, 1, 2] = c * local[:, 0] - s * local[:, 1]
         return J
-
-    def distance(self, A, B):
-        D = self.difference(A, B)
-        return np.sqrt(D[..., 0] ** 2 + D[..., 1] ** 2 + (self.rho * D[..., 2]) ** 2)
-
-    def sample(self, rng, m, bounds):
-        (x0, x1), (y0, y1) = bounds
-        return np.column_stack([rng.uniform(x0, x1, m), rng.uniform(y0, y1, m), rng.uniform(-np.pi, np.pi, m)])
-
-    def kdtree_coords(self, Q, bounds):
-        (x0, x1), (y0, y1) = bounds
-        X = np.column_stack([Q[:, 0] - x0, Q[:, 1] - y0, self.rho * ((wrap(Q[:, 2]) + np.pi) % TWO_PI)])
-        # Box sides of twice the extent make the x and y wrap-around unreachable.
-        box = np.array([2 * (x1 - x0) + 1, 2 * (y1 - y0) + 1, self.rho * TWO_PI])
-        return np.clip(X, 0, np.nextafter(box, 0)), box, 2.0
 
     def body(self, Q):
         return self.corners(Q)

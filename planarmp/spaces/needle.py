@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import TWO_PI, Robot, wrap
+from .base import TWO_PI, Robot, SE2Metric, wrap
 
 
-class Needle(Robot):
+class Needle(SE2Metric, Robot):
     """Isosceles triangle trailing the tip: (0, 0), (-length, width/2), (-length, -width/2).
 
     xdot = r u_phi cos(theta), ydot = r u_phi sin(theta), thetadot = u_omega, u_omega in
@@ -89,20 +89,6 @@ class Needle(Robot):
     def arc_sweep_bound(self, omega, t) -> np.ndarray:
         """Bound on any body point's travel along an arc of turn rate omega lasting t."""
         return np.abs(t) * (self.v + self.rho * np.abs(omega))
-
-    def distance(self, A, B):
-        D = self.difference(A, B)
-        return np.sqrt(D[..., 0] ** 2 + D[..., 1] ** 2 + (self.rho * D[..., 2]) ** 2)
-
-    def sample(self, rng, m, bounds):
-        (x0, x1), (y0, y1) = bounds
-        return np.column_stack([rng.uniform(x0, x1, m), rng.uniform(y0, y1, m), rng.uniform(-np.pi, np.pi, m)])
-
-    def kdtree_coords(self, Q, bounds):
-        (x0, x1), (y0, y1) = bounds
-        X = np.column_stack([Q[:, 0] - x0, Q[:, 1] - y0, self.rho * ((wrap(Q[:, 2]) + np.pi) % TWO_PI)])
-        box = np.array([2 * (x1 - x0) + 1, 2 * (y1 - y0) + 1, self.rho * TWO_PI])
-        return np.clip(X, 0, np.nextafter(box, 0)), box, 2.0
 
     def body(self, Q):
         Q = np.atleast_2d(np.asarray(Q, float))
