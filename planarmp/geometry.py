@@ -142,7 +142,7 @@ def segments_intersect_polygons(A: np.ndarray, B: np.ndarray, obs: ObstacleSet) 
 
 def polygons_intersect_polygons(P: np.ndarray, obs: ObstacleSet) -> np.ndarray:
     """Convex CCW bodies P (m, kb, 2) against every obstacle: (m, O) bool, True = touching/overlap."""
-    N, c, V = obs.N[None], obs.c[None], obs.V[None]  # (1,O,k,2)
+    c = obs.c[None]
     proj = np.einsum("okd,mjd->mokj", obs.N, P)  # (m, O, k, kb)
     sep = (proj > c[..., None]).all(-1).any(-1)  # obstacle edge separates all body vertices
     Eb = np.roll(P, -1, axis=1) - P
@@ -150,7 +150,6 @@ def polygons_intersect_polygons(P: np.ndarray, obs: ObstacleSet) -> np.ndarray:
     cb = (Nb * P).sum(-1)  # (m, kb)
     projb = np.einsum("mjd,okd->mojk", Nb, obs.V)  # (m, O, kb, k)
     sep |= (projb > cb[:, None, :, None]).all(-1).any(-1)
-    del N, V
     return ~sep
 
 

@@ -1,10 +1,8 @@
 """`planarmp grid plan` and `planarmp grid bench`: occupancy-grid search from the command line."""
 from __future__ import annotations
 
-import csv
 import os
 import sys
-import tempfile
 import warnings
 
 import numpy as np

@@ -67,11 +67,7 @@ def from_ompl(robot: Robot, st) -> list[float]:
 
 
 def path_array(robot: Robot, path) -> np.ndarray:
-    return wrap_rows(robot, np.array([from_ompl(robot, s) for s in path.getStates()], float))
-
-
-def wrap_rows(robot: Robot, Q: np.ndarray) -> np.ndarray:
-    return robot.normalize(Q)
+    return robot.normalize(np.array([from_ompl(robot, s) for s in path.getStates()], float))
 
 
 class CertifiedMotionValidator(ob.MotionValidator):
@@ -124,8 +120,9 @@ def planner_data(robot: Robot, si, planner) -> dict[str, np.ndarray]:
     pd = ob.PlannerData(si)
     planner.getPlannerData(pd)
     V = np.array([from_ompl(robot, pd.getVertex(i).getState()) for i in range(pd.numVertices())], float)
-    E = [(i, j) for i in range(pd.numVertices()) for j in pd.getEdges(i) if i < j or True]
-    E = np.array(sorted({(min(i, j), max(i, j)) for i, j in E}), int).reshape(-1, 2)
+    # PlannerData lists each undirected edge from both ends: keep one copy
+    E = {(min(i, j), max(i, j)) for i in range(pd.numVertices()) for j in pd.getEdges(i)}
+    E = np.array(sorted(E), int).reshape(-1, 2)
     return {"vertices": V.reshape(-1, robot.dim), "edges": E}
 
 

@@ -274,7 +274,6 @@ class GridSearcher:
                               np.zeros((0, 2), int), optimal)
         P = np.stack([idx // W, idx % W], 1)
         d = np.abs(np.diff(P, axis=0))
-        diag = int((d.sum(1) == 2).sum())
         steps = len(P) - 1
         length = float(np.hypot(d[:, 0], d[:, 1]).sum())
         return GridResult(algorithm, connectivity, True, float(self.gcost[g]), steps, length, int(exp), t, P, optimal)

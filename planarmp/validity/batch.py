@@ -58,17 +58,6 @@ class NumpyChecker:
             return hit.reshape(m, n, -1).any(axis=(1, 2))
         return geo.polygons_intersect_polygons(body, self.obstacles).any(-1)
 
-    def _obstacle_distance(self, Q):
-        if len(self.obstacles) == 0:
-            return np.full(len(Q), np.inf)
-        body = self.robot.body(Q)
-        if self.robot.body_kind == "segments":
-            m, n = body.shape[:2]
-            d = geo.segments_polygons_distance(body[:, :, 0].reshape(-1, 2), body[:, :, 1].reshape(-1, 2),
-                                               self.obstacles)
-            return d.reshape(m, n, -1).min(axis=(1, 2))
-        return geo.polygons_polygons_distance(body, self.obstacles).min(-1)
-
     def valid_mask(self, Q) -> np.ndarray:
         """(m,) True where the state is inside the bounds and touches no obstacle."""
         Q = np.atleast_2d(np.asarray(Q, float))
