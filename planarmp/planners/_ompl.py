@@ -14,6 +14,7 @@ import math
 import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
+from ompl import control as oc
 from ompl import util as ou
 
 from ..spaces import Arm, Car, Needle
@@ -111,6 +112,92 @@ def geometric_setup(problem, goal_threshold: float = 1e-9):
     return ss, si, fcl, mv
 
 
+# ---- control planning (the needle) ---------------------------------------------------------
+class _TipGoal(ob.GoalSampleableRegion):
+    """Tip within `tol` of (gx, gy), heading free; samples the disc for goal biasing."""
+
+    def __init__(self, si, gx: float, gy: float, tol: float):
+        super().__init__(si)
+        self.gx, self.gy = float(gx), float(gy)
+        self.setThreshold(float(tol))
+        self.rng = ou.RNG()
+
+    def distanceGoal(self, s):
+        return math.hypot(s.getX() - self.gx, s.getY() - self.gy)
+
+    def sampleGoal(self, s):
+        r = self.getThreshold() * math.sqrt(self.rng.uniform01())
+        a = self.rng.uniformReal(-math.pi, math.pi)
+        s.setX(self.gx + r * math.cos(a)); s.setY(self.gy + r * math.sin(a))
+        s.setYaw(self.rng.uniformReal(-math.pi, math.pi))
+
+    def maxSampleCount(self):
+        return 2**31  # must fit a C++ unsigned int
+
+
+def rate_index(u: float, m: int) -> int:
+    """Raw OMPL control value in [-0.5, m - 0.5] -> index of a discrete turn rate (uniform)."""
+    return max(0, min(m - 1, int(round(u))))
+
+
+def control_setup(problem, fcl: FclChecker, step: float, min_steps: int, max_steps: int, margin: float):
+    """oc.SimpleSetup for the needle: SE2 + a 1-D RealVectorControlSpace whose value is rounded
+    to one of the discrete turn rates inside the propagator (OMPL cannot sample discrete controls
+    from Python).  A state is valid when its tip is inside the bounds and its clearance exceeds
+    `margin` (half a step's body sweep, so no corner is clipped between checked steps); the start
+    only needs to be valid.  Returns (ss, si, goal, counters)."""
+    robot: Needle = problem.robot
+    rates = [float(w) for w in robot.turn_rates]
+    m = len(rates)
+    space = geometric_space(robot, problem.scene.bounds)
+    cspace = oc.RealVectorControlSpace(space, 1)
+    cb = ob.RealVectorBounds(1)
+    cb.setLow(-0.5); cb.setHigh(m - 0.5)
+    cspace.setBounds(cb)
+    ss = oc.SimpleSetup(cspace)
+    si = ss.getSpaceInformation()
+    counters = {"propagations": 0}
+
+    def propagate(start, control, duration, result):
+        counters["propagations"] += 1
+        x, y, th = robot.propagate1((start.getX(), start.getY(), start.getYaw()),
+                                    rates[rate_index(control[0], m)], duration)
+        result.setX(x); result.setY(y); result.setYaw(th)  # start may alias result: read first
+
+    sx, sy, sth = (float(v) for v in problem.start)
+
+    def valid(s) -> bool:
+        q = (s.getX(), s.getY(), s.getYaw())
+        c = fcl.clearance(q)
+        if c > margin:
+            return True
+        return bool(c > fcl.eps and q == (sx, sy, sth))
+
+    ss.setStatePropagator(propagate)
+    ss.setStateValidityChecker(valid)
+    si.setPropagationStepSize(float(step))
+    si.setMinMaxControlDuration(int(min_steps), int(max_steps))
+    st = si.allocState()
+    to_ompl(robot, st, problem.start)
+    ss.setStartState(st)
+    goal = _TipGoal(si, problem.goal.position[0], problem.goal.position[1], problem.goal.tolerance)
+    ss.setGoal(goal)
+    return ss, si, goal, counters
+
+
+def control_path(robot: Needle, ss) -> tuple[list[int], np.ndarray]:
+    """The solution as (turn-rate indices, durations) per control segment."""
+    path = oc.PathControl(ss.getSolutionPath())
+    m = len(robot.turn_rates)
+    idx = [rate_index(c[0], m) for c in path.getControls()]
+    return idx, np.array(path.getControlDurations(), float)
+
+
+def control_planner(name: str, si):
+    """Construct one of the control planners buildable from Python in OMPL 2.0.1."""
+    return {"RRT": oc.RRT, "KPIECE1": oc.KPIECE1, "EST": oc.EST}[name](si)
+
+
 def exact_solution(status) -> bool:
     return status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
 
@@ -134,5 +221,5 @@ def ptc_fn(fn):
     return ob.PlannerTerminationCondition(fn)
 
 
-__all__ = ["og", "ob", "ou", "math", "seed_ompl", "geometric_setup", "path_array", "exact_solution", "planner_data",
+__all__ = ["oc", "control_setup", "control_path", "control_planner", "og", "ob", "ou", "math", "seed_ompl", "geometric_setup", "path_array", "exact_solution", "planner_data",
            "to_ompl", "from_ompl", "ptc_time", "ptc_fn", "geometric_space", "make_checker"]

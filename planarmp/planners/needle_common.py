@@ -30,3 +30,91 @@ def controls_reproduce(robot: Needle, Q, controls, durations, tol: float = 1e-6)
     P = robot.propagate(Q[:-1], U[:, 1], D)
     err = np.abs(robot.difference(P, Q[1:]))
     return bool(np.all(err[:, :2] <= tol * max(1.0, robot.v * D.max(initial=1))) and np.all(err[:, 2] <= 1e-6))
+
+
+class ArcChecker:
+    """Certified validity of single needle arcs via FCL clearances (fast for one arc at a time).
+
+    A tip state with clearance c certifies every state whose body points are within c of it:
+    along an arc with turn rate w, body points move at most (v + rho |w|) per unit time, so a
+    state certifies (c - eps) / (v + rho |w|) of time on either side (conservative advancement).
+    """
+
+    def __init__(self, robot: Needle, scene, fcl=None):
+        from ..validity.fcl_checker import FclChecker
+        self.robot, self.scene = robot, scene
+        self.fcl = fcl if fcl is not None else FclChecker(robot, scene)
+        self.eps = self.fcl.eps
+        (self.x0, self.x1), (self.y0, self.y1) = scene.bounds
+        self.arc_checks = 0
+
+    def clearance(self, q) -> float:
+        return self.fcl.clearance(q)
+
+    def tip_in_bounds(self, q, omega: float, T: float) -> bool:
+        """Exact: the tip stays inside the bounds along the arc."""
+        x, y = q[0], q[1]
+        wall = min(x - self.x0, self.x1 - x, y - self.y0, self.y1 - y)
+        if wall > self.robot.v * T:  # the tip cannot travel farther than the arc length
+            return True
+        return bool(self.robot.tip_arc_in_bounds(np.asarray(q, float)[None], np.array([omega]), np.array([T]),
+                                                 self.scene.bounds)[0])
+
+    def arc_valid(self, q, omega: float, T: float, c0: float | None = None, c1: float | None = None) -> bool:
+        """Certified: the body touches nothing along the arc from q (turn rate omega, time T)."""
+        self.arc_checks += 1
+        if not self.tip_in_bounds(q, omega, T):
+            return False
+        rob = self.robot
+        speed = rob.v + rob.rho * abs(omega)
+        q = np.asarray(q, float)
+        c0 = self.clearance(q) if c0 is None else c0
+        if c0 <= self.eps:
+            return False
+        if c0 - self.eps >= speed * T:
+            return True
+        c1 = self.clearance(rob.propagate1(q, omega, T)) if c1 is None else c1
+        if c1 <= self.eps:
+            return False
+        gaps = [((c0 - self.eps) / speed, T - (c1 - self.eps) / speed)]
+        while gaps:
+            nxt = []
+            for lo, hi in gaps:
+                if lo >= hi:
+                    continue
+                t = 0.5 * (lo + hi)
+                c = self.clearance(rob.propagate1(q, omega, t))
+                if c <= self.eps:
+                    return False
+                w = (c - self.eps) / speed
+                nxt += [(lo, t - w), (t + w, hi)]
+            gaps = nxt
+        return True
+
+
+def merge_controls(idx, durations) -> tuple[list[int], list[float]]:
+    """Join consecutive segments with the same turn rate (fewer, longer arcs; same path)."""
+    I, D = [], []
+    for i, d in zip(idx, durations):
+        if d <= 0:
+            continue
+        if I and I[-1] == i:
+            D[-1] += float(d)
+        else:
+            I.append(int(i)); D.append(float(d))
+    return I, D
+
+
+def control_result(name: str, problem, idx, durations, stats: dict, graph=None):
+    """A needle Result from turn-rate indices and durations: states re-integrated exactly from
+    the start, controls [u_phi, u_omega], arc length and the number of control switches."""
+    from .base import Result
+    robot: Needle = problem.robot
+    I, D = merge_controls(idx, durations)
+    U = np.array([[robot.speed, robot.turn_rates[i]] for i in I], float).reshape(-1, 2)
+    D = np.array(D, float)
+    Q = robot.rollout(problem.start, U, D)
+    stats = dict(stats)
+    stats["switches"] = int(max(0, len(I) - 1))
+    stats["segments"] = len(I)
+    return Result(planner=name, success=True, states=Q, controls=U, durations=D, stats=stats, graph=graph)

@@ -118,8 +118,15 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
             res.success, res.reason = False, f"returned path failed verification: {why}"
             res.states = np.zeros((0, problem.robot.dim))
         else:
-            res.path_length = problem.robot.path_length(res.states)
+            res.path_length = path_length(problem.robot, res)
     return res
+
+
+def path_length(robot, res: Result) -> float:
+    """Arc length for control paths (the needle), else the metric length of the straight edges."""
+    if res.controls is not None:
+        return float(robot.v * np.sum(res.durations))
+    return robot.path_length(res.states)
 
 
 def verify(problem: Problem, res: Result) -> tuple[bool, str]:

@@ -1,6 +1,8 @@
 """Steerable needle: unicycle kinematics, forward only, discrete turn rates; the state is the tip."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import TWO_PI, Robot, SE2Metric, wrap
@@ -55,6 +57,17 @@ class Needle(SE2Metric, Robot):
         dx = np.where(small, self.v * t * np.cos(th), self.v / w * (np.sin(th1) - np.sin(th)))
         dy = np.where(small, self.v * t * np.sin(th), -self.v / w * (np.cos(th1) - np.cos(th)))
         return np.stack(np.broadcast_arrays(x + dx, y + dy, wrap(th1)), axis=-1)
+
+    def propagate1(self, q, omega: float, t: float) -> tuple[float, float, float]:
+        """Scalar `propagate` for one state (no numpy overhead: used in the inner loops)."""
+        x, y, th = float(q[0]), float(q[1]), float(q[2])
+        v = self.v
+        if abs(omega) < 1e-12:
+            return x + v * t * math.cos(th), y + v * t * math.sin(th), th
+        th1 = th + omega * t
+        x += v / omega * (math.sin(th1) - math.sin(th))
+        y -= v / omega * (math.cos(th1) - math.cos(th))
+        return x, y, (th1 + math.pi) % TWO_PI - math.pi
 
     def rollout(self, start, controls, durations) -> np.ndarray:
         """States (k+1, 3) reached by applying controls[i] = [u_phi, u_omega] for durations[i]."""
