@@ -145,13 +145,17 @@ def test_goal_behind_the_start_with_no_room_to_turn_fails_cleanly(planner, param
     res = registry.run(Problem.from_scenario(sc), planner, seed=1, time_limit=1.0, params=params)
     assert not res.success and res.reason
     assert len(res.states) == 0
+    if planner == "needle-lattice":  # resolution-complete: it proves the dead end
+        assert "exhausted every reachable cell" in res.reason
 
 
 def test_lattice_reports_an_unreachable_goal_inside_an_obstacle():
     sc = load_scenario("seed-needle-1")
     pb = Problem(sc.scene, sc.robot, sc.start, Goal(position=np.array([15.0, 20.0]), tolerance=1.0))
-    res = registry.run(pb, "needle-lattice", seed=0, time_limit=60, params={"cell": 1.0})
-    assert not res.success and "unreachable" in res.reason
+    for planner in ("needle-lattice", "needle-rrt"):
+        res = registry.run(pb, planner, seed=0, time_limit=60)
+        assert not res.success and "inside obstacle 'obstacle 1'" in res.reason
+
 
 
 def test_needle_rrt_is_deterministic_and_the_seed_budget_is_reported():

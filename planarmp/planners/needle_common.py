@@ -1,6 +1,8 @@
 """Shared needle helpers: certified arc checks and control reproduction."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..spaces.needle import Needle
@@ -118,3 +120,17 @@ def control_result(name: str, problem, idx, durations, stats: dict, graph=None):
     stats["switches"] = int(max(0, len(I) - 1))
     stats["segments"] = len(I)
     return Result(planner=name, success=True, states=Q, controls=U, durations=D, stats=stats, graph=graph)
+
+
+def goal_disc_blocked(problem) -> str | None:
+    """Why no tip can ever reach the goal disc (it lies inside one obstacle, or entirely outside
+    the bounds), or None."""
+    from ..geometry import point_polygon_signed_distance
+    c, tol = np.asarray(problem.goal.position, float), float(problem.goal.tolerance)
+    for P, name in zip(problem.scene.obstacles, problem.scene.names):
+        if point_polygon_signed_distance(c[None], P)[0][0] < -tol:
+            return f"the goal disc lies inside obstacle {name!r}: unreachable"
+    (x0, x1), (y0, y1) = problem.scene.bounds
+    if math.hypot(max(x0 - c[0], 0, c[0] - x1), max(y0 - c[1], 0, c[1] - y1)) > tol:
+        return "the goal disc lies outside the workspace: unreachable"
+    return None

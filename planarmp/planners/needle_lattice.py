@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from .base import Param, Problem, Result
-from .needle_common import ArcChecker, control_result
+from .needle_common import ArcChecker, control_result, goal_disc_blocked
 from .registry import register
 from ..spaces.dubins import cs_to_point, shortest_to_disc
 
@@ -36,6 +36,9 @@ from ..spaces.dubins import cs_to_point, shortest_to_disc
 def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: float, cell: float,
                    heading_bin_deg: float, weight: float, switch_cost: float, max_expansions: int) -> Result:
     robot, goal = problem.robot, problem.goal
+    blocked = goal_disc_blocked(problem)
+    if blocked:
+        return Result.failure('needle-lattice', blocked)
     arcs = ArcChecker(robot, problem.scene)
     rates = [float(w) for w in robot.turn_rates]
     v = robot.v

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from .base import Param, Problem, Result
-from .needle_common import ArcChecker, control_result
+from .needle_common import ArcChecker, control_result, goal_disc_blocked
 from .registry import register
 
 
@@ -27,6 +27,9 @@ def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, m
                goal_bias: float) -> Result:
     rng = np.random.default_rng(seed)
     robot, goal = problem.robot, problem.goal
+    blocked = goal_disc_blocked(problem)
+    if blocked:
+        return Result.failure('needle-rrt', blocked)
     arcs = ArcChecker(robot, problem.scene)
     rates = [float(w) for w in robot.turn_rates]
     (x0, x1), (y0, y1) = problem.scene.bounds
