@@ -53,6 +53,42 @@ def densify(robot, Q, per_edge=8):
     return np.vstack(parts + [Q[-1:]])
 
 
+def path_dense(robot, result, per_edge: int = 8) -> np.ndarray:
+    """States along a result's path for drawing: along the exact arcs when it carries controls
+    (the needle), else along the straight edges."""
+    Q = np.asarray(result.states)
+    if len(Q) == 0:
+        return Q
+    if result.controls is None:
+        return densify(robot, Q, per_edge)
+    v = robot.v
+    parts = []
+    for q, (_, w), T in zip(Q[:-1], result.controls, result.durations):
+        n = max(2, int(np.ceil(v * T / 0.1 / max(1.0, 10 / per_edge))))
+        t = np.linspace(0, T, n, endpoint=False)
+        parts.append(robot.propagate(np.repeat(q[None], n, 0), w, t))
+    return np.vstack(parts + [Q[-1:]])
+
+
+def draw_needle_path(ax, sc: Scenario, result, tree: bool = True, footprints: int = 25):
+    """One needle result on `ax`: the tree faintly, the footprint along the path, the tip trace."""
+    robot = sc.robot
+    draw_scene(ax, sc.scene)
+    if tree and result.graph is not None and len(result.graph.get("edges", [])):
+        from matplotlib.collections import LineCollection
+        V, E = result.graph["vertices"], result.graph["edges"]
+        ax.add_collection(LineCollection(np.stack([V[E[:, 0], :2], V[E[:, 1], :2]], 1), colors="0.75", lw=0.3,
+                                         zorder=1))
+    g = sc.goals[result.goal_index]
+    ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.5, zorder=2))
+    if result.success:
+        D = path_dense(robot, result)
+        for q in D[np.linspace(0, len(D) - 1, min(footprints, len(D))).astype(int)]:
+            draw_robot(ax, robot, q, color="0.25", alpha=0.5, lw=0.8, zorder=3)
+        ax.plot(D[:, 0], D[:, 1], "-", color="tab:orange", lw=1.2, zorder=4)
+    draw_robot(ax, robot, sc.start, color="tab:green")
+
+
 def plot_problem(sc: Scenario, out: str, title: str | None = None):
     fig, ax = plt.subplots(figsize=(6, 6))
     draw_scene(ax, sc.scene)
@@ -75,7 +111,7 @@ def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int =
     draw_scene(ax, sc.scene)
     robot = sc.robot
     Q = np.asarray(result.states)
-    D = states_dense if states_dense is not None else (densify(robot, Q) if len(Q) else Q)
+    D = states_dense if states_dense is not None else path_dense(robot, result)
     if len(Q):
         for q in D[np.linspace(0, len(D) - 1, min(ghosts, len(D))).astype(int)]:
             draw_robot(ax, robot, q, color="0.4", alpha=0.35, lw=1.2, zorder=2)
@@ -119,7 +155,7 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
     import imageio.v2 as imageio
     robot = sc.robot
     Q = np.asarray(result.states)
-    D = states_dense if states_dense is not None else densify(robot, Q, 16)
+    D = states_dense if states_dense is not None else path_dense(robot, result, 16)
     idx = np.linspace(0, len(D) - 1, min(frames, len(D))).astype(int)
     tr = robot_trace(robot, D)
     images = []

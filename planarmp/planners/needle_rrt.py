@@ -3,7 +3,8 @@
 Each iteration draws a tip position (the goal disc with probability `goal_bias`), takes the
 tree node whose tip is nearest to it, tries every allowed turn rate for one step of `step`
 time units, drops the children whose arc collides or leaves the workspace (certified arc
-checks), and keeps the child closest to the sample.  It stops when a tip is within the goal
+checks), and keeps the child closest to the sample (the next closest if that one duplicates a tree node;
+a node that cannot grow any more is not selected again).  It stops when a tip is within the goal
 tolerance, or fails after `max_iters` iterations.
 """
 from __future__ import annotations
@@ -36,6 +37,7 @@ def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, m
     gx, gy, tol = float(goal.position[0]), float(goal.position[1]), float(goal.tolerance)
     cap = max_iters * len(rates) + 1
     Q = np.empty((cap, 3)); parent = np.full(cap, -1); rate = np.full(cap, -1)
+    full = np.zeros(cap)  # +inf for nodes that cannot grow any more
     Q[0] = problem.start
     n = 1
     seen = {_key(Q[0], step * robot.v)}
@@ -49,21 +51,21 @@ def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, m
             sx, sy = gx + r * math.cos(a), gy + r * math.sin(a)
         else:
             sx, sy = rng.uniform(x0, x1), rng.uniform(y0, y1)
-        near = int(np.argmin((Q[:n, 0] - sx) ** 2 + (Q[:n, 1] - sy) ** 2))
+        near = int(np.argmin((Q[:n, 0] - sx) ** 2 + (Q[:n, 1] - sy) ** 2 + full[:n]))
         q = Q[near]
         c0 = arcs.clearance(q)
-        pick, pick_d = None, math.inf
-        for k, w in enumerate(rates):
-            child = robot.propagate1(q, w, step)
-            d = math.hypot(child[0] - sx, child[1] - sy)
-            if d < pick_d and arcs.arc_valid(q, w, step, c0=c0):
-                pick, pick_d = (k, child), d
+        children = sorted((math.hypot(c[0] - sx, c[1] - sy), k, c)
+                          for k, c in ((k, robot.propagate1(q, w, step)) for k, w in enumerate(rates)))
+        pick = None
+        for _, k, child in children:  # closest to the sample first; skip duplicates of tree nodes
+            key = _key(child, step * robot.v)
+            if key not in seen and arcs.arc_valid(q, rates[k], step, c0=c0):
+                pick = (k, child)
+                break
         if pick is None:
+            full[near] = np.inf  # every child exists or collides: never select this node again
             continue
         k, child = pick
-        key = _key(child, step * robot.v)
-        if key in seen:
-            continue
         seen.add(key)
         Q[n], parent[n], rate[n] = child, near, k
         n += 1
