@@ -143,7 +143,7 @@ def rate_index(u: float, m: int) -> int:
 def control_setup(problem, fcl: FclChecker, step: float, min_steps: int, max_steps: int, margin: float):
     """oc.SimpleSetup for the needle: SE2 + a 1-D RealVectorControlSpace whose value is rounded
     to one of the discrete turn rates inside the propagator (OMPL cannot sample discrete controls
-    from Python).  A state is valid when its tip is inside the bounds and its clearance exceeds
+    from Python).  A state is valid when its tip is a step's sagitta inside the bounds and its clearance exceeds
     `margin` (half a step's body sweep, so no corner is clipped between checked steps); the start
     only needs to be valid.  Returns (ss, si, goal, counters)."""
     robot: Needle = problem.robot
@@ -165,13 +165,20 @@ def control_setup(problem, fcl: FclChecker, step: float, min_steps: int, max_ste
         result.setX(x); result.setY(y); result.setYaw(th)  # start may alias result: read first
 
     sx, sy, sth = (float(v) for v in problem.start)
+    # an arc deviates from its chord by at most its sagitta: keep the tip that far inside the
+    # bounds at every checked state, so the tip cannot leave the box between two of them
+    wmax = float(np.abs(robot.turn_rates).max())
+    sag = robot.v / wmax * (1.0 - math.cos(0.5 * wmax * step)) if wmax > 0 else 0.0
+    (x0, x1), (y0, y1) = problem.scene.bounds
+    x0, x1, y0, y1 = x0 + sag, x1 - sag, y0 + sag, y1 - sag
 
     def valid(s) -> bool:
         q = (s.getX(), s.getY(), s.getYaw())
-        c = fcl.clearance(q)
-        if c > margin:
-            return True
-        return bool(c > fcl.eps and q == (sx, sy, sth))
+        if q == (sx, sy, sth):
+            return bool(fcl.clearance(q) > fcl.eps)
+        if not (x0 <= q[0] <= x1 and y0 <= q[1] <= y1):
+            return False
+        return bool(fcl.clearance(q) > margin)
 
     ss.setStatePropagator(propagate)
     ss.setStateValidityChecker(valid)
