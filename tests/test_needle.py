@@ -10,7 +10,7 @@ from planarmp.planners import registry
 from planarmp.planners.base import Problem
 from planarmp.scene import Goal, Scene, load_scenario, parse_scenario
 from planarmp.spaces.dubins import cs_lengths, cs_to_point, shortest_to_disc
-from tests.conftest import assert_path_valid, shapely_state_valid
+from conftest import assert_path_valid, shapely_state_valid
 
 PLANNERS = ["needle-rrt", "needle-lattice", "ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]
 GOALS = [("seed-needle-1", g) for g in range(3)] + [("seed-needle-2", g) for g in range(3)]

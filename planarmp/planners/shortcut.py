@@ -49,3 +49,30 @@ def shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rounds: 
         ok = chk.motions_valid(np.repeat(Q[a:a + 1], len(cand), 0), Q[cand])
         out.append(int(cand[np.argmax(ok)]) if ok.any() else a + 1)
     return Q[out]
+
+
+def thin(problem: Problem, Q: np.ndarray) -> np.ndarray:
+    """Drop states of a long, finely stepped path while keeping every kept motion certified:
+    from each kept state jump as far ahead as a doubling-then-bisecting search finds a valid
+    straight motion (O(k log k) checks instead of O(k^2))."""
+    chk = problem.checker
+    Q = np.asarray(Q, float)
+    k = len(Q)
+    out = [0]
+    while out[-1] < k - 1:
+        a = out[-1]
+        good, jump = a + 1, 1
+        while a + 2 * jump < k and chk.motion_valid(Q[a], Q[a + 2 * jump]):
+            jump *= 2
+            good = a + jump
+        lo, hi = good, min(k - 1, a + 2 * jump)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if chk.motion_valid(Q[a], Q[mid]):
+                lo = mid
+            else:
+                hi = mid
+        if hi != lo and chk.motion_valid(Q[a], Q[hi]):
+            lo = hi
+        out.append(lo)
+    return Q[out]

@@ -80,7 +80,8 @@ class FclChecker:
         self.parts[0].setQuatRotation(_quat(th))
         self.parts[0].setTranslation(np.array([x, y, 0.0]))
         if isinstance(r, Car):
-            return [tuple(p) for p in r.corners(np.array([q]))[0]]
+            c, s = math.cos(th), math.sin(th)
+            return [(x + c * lx - s * ly, y + s * lx + c * ly) for lx, ly in r.local_corners.tolist()]
         # needle: only the tip must stay inside; a straight tip path between two inside points stays inside
         return [(x, y)]
 

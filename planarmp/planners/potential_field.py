@@ -1,0 +1,173 @@
+"""potential: gradient descent on the car's control-point potential, with randomized escapes.
+
+Descent: q <- q - alpha W grad U (W weights the heading 3x, so heading and position converge
+together), with the step scaled so that no control point moves more than `max_step`
+workspace units; alpha grows 10% after a step that lowers U and halves after one that does
+not.  Every step is a certified motion (one FCL clearance certifies it when the clearance
+exceeds the step's body sweep, else the full conservative-advancement check).
+
+Local minima: a stall is declared when U drops by less than `stall_drop` (relative once U < 1)
+over `stall_window` steps, or when |grad U| < 1e-3 away from the goal.  Escape in the manner of
+Barraquand and Latombe's randomized potential field planner: a random walk (Gaussian steps,
+each certified) of 200, 400, ... steps (doubling, at most `escape_walks` per minimum), then
+descent again; the walk is kept if that reaches the goal or a minimum lower by `accept_drop`,
+otherwise it is undone.  The goal is reached within `goal_tolerance` (position) and
+`goal_heading_tol_deg`; the exact goal pose is then joined by a certified motion.  The path is
+thinned and shortcut (certified) unless `smooth=false`.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..potential import CarPotential, FieldParams
+from ..validity.fcl_checker import FclChecker
+from .base import Param, Problem, Result
+from .registry import register
+from .shortcut import shortcut, thin
+
+HEADING_WEIGHT = np.array([1.0, 1.0, 3.0])
+WALK_SIGMA = np.array([0.1, 0.1, 0.19])
+
+
+class _Stuck(Exception):
+    pass
+
+
+@register("potential", ("car",), (
+    Param("zeta", float, 1.0, "attractive gain"),
+    Param("d_star", float, 2.0, "distance where the attraction turns from quadratic to conic (units)"),
+    Param("eta", float, 0.05, "repulsive gain"),
+    Param("q_star", float, 0.6, "repulsion range of obstacles and walls (units)"),
+    Param("rho_goal", float, 0.0, "alias of d_star used by the issue text; > 0 overrides d_star"),
+    Param("alpha", float, 0.05, "initial descent gain"),
+    Param("max_step", float, 0.05, "largest control-point displacement per step (units)"),
+    Param("max_iters", int, 200_000, "descent and walk steps in all before giving up"),
+    Param("escape_walks", int, 8, "random walks tried per local minimum (200, 400, ... steps)"),
+    Param("walk_steps", int, 200, "length of the first walk at a minimum (doubles per retry)"),
+    Param("max_minima", int, 50, "local minima escaped before giving up"),
+    Param("stall_window", int, 60, "steps over which progress is measured"),
+    Param("stall_drop", float, 0.02, "least potential drop over the window (relative once U < 1)"),
+    Param("accept_drop", float, 0.05, "a walk must lead to a minimum this much lower"),
+    Param("goal_tolerance", float, 0.02, "position tolerance before the exact goal is joined (units)"),
+    Param("goal_heading_tol_deg", float, 1.0, "heading tolerance before the exact goal is joined (deg)"),
+    Param("smooth", bool, True, "thin and shortcut the raw path (certified motions)"),
+), "randomized potential field on 4 corner control points (Barraquand-Latombe escapes)")
+def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, d_star: float, eta: float,
+              q_star: float, rho_goal: float, alpha: float, max_step: float, max_iters: int, escape_walks: int,
+              walk_steps: int, max_minima: int, stall_window: int, stall_drop: float, accept_drop: float,
+              goal_tolerance: float, goal_heading_tol_deg: float, smooth: bool) -> Result:
+    robot, goal = problem.robot, problem.goal.state
+    field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal if rho_goal > 0 else d_star, eta, q_star))
+    fcl = FclChecker(robot, problem.scene)
+    rng = np.random.default_rng(seed)
+    deadline = time.perf_counter() + time_limit
+    htol = math.radians(goal_heading_tol_deg)
+    counts = {"descent_steps": 0, "walk_steps": 0, "minima": 0, "walks": 0, "escapes": 0}
+    corners = robot.local_corners
+
+    def at_goal(q):
+        return math.hypot(q[0] - goal[0], q[1] - goal[1]) <= goal_tolerance and \
+            abs((q[2] - goal[2] + math.pi) % (2 * math.pi) - math.pi) <= htol
+
+    rho = robot.rho
+
+    def step_ok(a, b) -> bool:
+        """Certified motion a -> b: one clearance suffices when it exceeds the body sweep."""
+        c = fcl.clearance(a)
+        dth = abs((b[2] - a[2] + math.pi) % (2 * math.pi) - math.pi)
+        if c - fcl.eps > math.hypot(b[0] - a[0], b[1] - a[1]) + rho * dth:
+            return True
+        return c > fcl.eps and fcl.motion_valid(a, b)
+
+    def budget():
+        if counts["descent_steps"] + counts["walk_steps"] >= max_iters:
+            raise _Stuck(f"max_iters={max_iters} steps used")
+        if time.perf_counter() > deadline:
+            raise _Stuck(f"time limit {time_limit:g} s")
+
+    def descend(q):
+        """Descend from q; returns (path states after q, final state, U, reached goal)."""
+        out, a = [], alpha
+        U, g = field.value_and_gradient(q)
+        hist = [U]
+        while True:
+            if at_goal(q):
+                return out, q, U, True
+            budget()
+            d = -a * HEADING_WEIGHT * g
+            J = robot.point_jacobians(q, corners)
+            move = np.abs(np.einsum("pij,j->pi", J, d)).max(initial=0.0) * math.sqrt(2)
+            if move > max_step:
+                d *= max_step / move
+            nq = q + d
+            nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
+            for _ in range(6):  # shrink a step that would touch something
+                if step_ok(q, nq):
+                    break
+                d *= 0.5
+                nq = q + d
+                nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
+            else:
+                return out, q, U, False  # blocked: pressed against an obstacle
+            counts["descent_steps"] += 1
+            nU, ng = field.value_and_gradient(nq)
+            a = a * 1.1 if nU < U else max(a * 0.5, 1e-6)
+            q, U, g = nq, nU, ng
+            out.append(q)
+            hist.append(U)
+            if len(hist) > stall_window:
+                old = hist[-stall_window - 1]
+                if old - U < stall_drop * min(1.0, max(old, 1e-12)) or np.linalg.norm(g) < 1e-3:
+                    return out, q, U, False
+
+    def walk(q, n):
+        out = []
+        for _ in range(n):
+            budget()
+            nq = q + rng.normal(0.0, WALK_SIGMA)
+            nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
+            counts["walk_steps"] += 1
+            if step_ok(q, nq):
+                q = nq
+                out.append(q)
+        return out, q
+
+    path = [np.asarray(problem.start, float)]
+    reason = None
+    try:
+        seg, q, U, reached = descend(path[0])
+        path += seg
+        while not reached:
+            counts["minima"] += 1
+            if counts["minima"] > max_minima:
+                raise _Stuck(f"{max_minima} local minima escaped without reaching the goal")
+            for k in range(escape_walks):
+                counts["walks"] += 1
+                wseg, wq = walk(q, walk_steps * 2 ** k)
+                dseg, dq, dU, reached = descend(wq)
+                if reached or dU < U - accept_drop:
+                    counts["escapes"] += 1
+                    path += wseg + dseg
+                    q, U = dq, dU
+                    break
+            else:
+                raise _Stuck(f"no escape from the local minimum at ({q[0]:.2f}, {q[1]:.2f}, "
+                             f"{math.degrees(q[2]):.0f} deg), U={U:.3f}, after {escape_walks} random walks")
+    except _Stuck as exc:
+        reason = str(exc)
+    stats = dict(counts, collision_checks=fcl.state_checks, motion_checks=fcl.motion_checks, raw_states=len(path))
+    if reason is not None:
+        return Result.failure("potential", f"goal not reached: {reason}", stats=stats)
+    Q = np.array(path)
+    if robot.distance(Q[-1], goal) > 1e-12:
+        if not fcl.motion_valid(Q[-1], goal):
+            return Result.failure("potential", "within the goal tolerance but the join to the exact goal collides",
+                                  stats=stats)
+        Q = np.vstack([Q, goal])
+    stats["raw_length"] = float(robot.path_length(Q))
+    if smooth and len(Q) > 2:
+        Q = shortcut(problem, thin(problem, Q), rng)
+    return Result(planner="potential", success=True, states=Q, stats=stats)

@@ -1,0 +1,141 @@
+"""Car: the potential's gradient, the control-point Jacobians, valid paths, escapes, clean failures."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planarmp.planners import Problem, run
+from planarmp.potential import CarPotential, FieldParams
+from planarmp.scene import load_scenario, parse_scenario
+from planarmp.validity import NumpyChecker
+
+from conftest import assert_path_valid
+
+
+def _valid_poses(sc, n, rng):
+    chk = NumpyChecker(sc.robot, sc.scene)
+    Q = np.c_[rng.uniform(0, 10, (4 * n, 2)), rng.uniform(-math.pi, math.pi, 4 * n)]
+    return Q[chk.valid_mask(Q)][:n]
+
+
+@pytest.mark.parametrize("scenario", ["seed-car", "car-trap", "car-slot"])
+def test_gradient_matches_finite_differences(scenario):
+    sc = load_scenario(scenario)
+    field = CarPotential(sc.robot, sc.scene, sc.goals[0].state)
+    attract_only = CarPotential(sc.robot, sc.scene, sc.goals[0].state, FieldParams(eta=0.0))
+    rng = np.random.default_rng(0)
+    near = checked = 0
+    for q in _valid_poses(sc, 400, rng):
+        U, g = field.value_and_gradient(q)
+        fd = np.zeros(3)
+        fd2 = np.zeros(3)
+        for k, h in ((0, 1e-6), (1, 1e-5)):
+            for i in range(3):
+                e = np.zeros(3); e[i] = h
+                d = (field.value(q + e) - field.value(q - e)) / (2 * h)
+                (fd if k == 0 else fd2)[i] = d
+        if not np.allclose(fd, fd2, rtol=1e-4, atol=1e-6):
+            continue  # a closest-feature switch lies within h: the potential has a kink here
+        checked += 1
+        near += U > attract_only.value(q) + 1e-9  # repulsion active at this pose
+        assert np.allclose(g, fd, rtol=1e-4, atol=1e-5), (q, g, fd)
+    assert checked > 350 and near > 30
+
+
+def test_repulsion_acts_and_pushes_away_from_the_obstacle():
+    sc = load_scenario("car-trap")
+    field = CarPotential(sc.robot, sc.scene, sc.goals[0].state)
+    attract_only = CarPotential(sc.robot, sc.scene, sc.goals[0].state, FieldParams(eta=0.0))
+    q = np.array([5.2, 5.0, 0.0])  # front corners 0.3 from the cup bottom (q_star 0.6)
+    _, F = field.forces(q)
+    _, Fa = attract_only.forces(q)
+    rep = F - Fa
+    assert rep[0, 0] < 0 and rep[1, 0] < 0  # front corners pushed back (-x), away from the bottom
+    assert np.allclose(rep[2:], 0)  # rear corners are 1.3 away: beyond q_star
+    far = np.array([2.0, 8.5, 0.0])
+    assert field.value(far) == pytest.approx(attract_only.value(far))
+
+
+def test_control_point_jacobians_match_numerical():
+    car = load_scenario("seed-car").robot
+    rng = np.random.default_rng(1)
+    local = rng.uniform(-1, 1, (7, 2))
+    for _ in range(50):
+        q = rng.uniform(-3, 3, 3)
+        J = car.point_jacobians(q, local)
+        num = np.zeros_like(J)
+        for i in range(3):
+            e = np.zeros(3); e[i] = 1e-6
+            num[:, :, i] = (car.points_at((q + e)[None], local)[0] - car.points_at((q - e)[None], local)[0]) / 2e-6
+        assert np.allclose(J, num, atol=1e-8)
+        f = rng.normal(size=(7, 2))  # J^T f equals the numerical directional work
+        assert np.allclose(np.einsum("pij,pi->j", J, f), np.einsum("pij,pi->j", num, f), atol=1e-7)
+
+
+@pytest.mark.parametrize("scenario", ["seed-car", "car-trap"])
+def test_potential_reaches_the_goal_with_valid_paths(scenario):
+    sc = load_scenario(scenario)
+    pb = Problem.from_scenario(sc)
+    for seed in range(3):
+        res = run(pb, "potential", seed=seed, time_limit=60)
+        assert_path_valid(pb, res)
+        assert res.stats["descent_steps"] > 0
+
+
+def test_plain_descent_stalls_in_the_trap_and_the_escape_is_needed():
+    pb = Problem.from_scenario(load_scenario("car-trap"))
+    res = run(pb, "potential", seed=0, params={"escape_walks": 0})
+    assert not res.success and "local minimum" in res.reason
+    assert len(res.states) == 0
+    esc = run(pb, "potential", seed=0)
+    assert esc.success and esc.stats["escapes"] >= 1
+
+
+ENCLOSED = """
+format = 1
+name = "car-enclosed-goal"
+[workspace]
+bounds = [[0, 10], [0, 10]]
+[[obstacle]]
+name = "box top"
+vertices = [[6, 8], [9, 8], [9, 8.4], [6, 8.4]]
+[[obstacle]]
+name = "box bottom"
+vertices = [[6, 5.6], [9, 5.6], [9, 6], [6, 6]]
+[[obstacle]]
+name = "box left"
+vertices = [[5.6, 5.6], [6, 5.6], [6, 8.4], [5.6, 8.4]]
+[[obstacle]]
+name = "box right"
+vertices = [[9, 5.6], [9.4, 5.6], [9.4, 8.4], [9, 8.4]]
+[robot]
+type = "car"
+length = 1.0
+width = 0.3
+[start]
+pose = [2, 2, 0]
+[[goal]]
+pose = [7.5, 7, 0]
+"""
+
+
+def test_unreachable_goal_fails_without_a_hang_or_a_false_success():
+    pb = Problem.from_scenario(parse_scenario(ENCLOSED))
+    res = run(pb, "potential", seed=0, time_limit=30, params={"max_minima": 2, "escape_walks": 3})
+    assert not res.success and "goal not reached" in res.reason
+    res = run(pb, "potential", seed=0, time_limit=1.0)
+    assert not res.success
+
+
+@pytest.mark.parametrize("planner", ["prm", "rrt-connect", "ompl:RRTConnect", "ompl:RRTstar", "ompl:PRM"])
+def test_sampling_planners_solve_the_car_scenes(planner):
+    for scenario in ("car-trap", "car-slot"):
+        sc = load_scenario(scenario)
+        pb = Problem.from_scenario(sc)
+        params = {"max_time": 0.5} if planner == "ompl:RRTstar" else {}
+        if "prm" in planner.lower():  # the slot is a narrow passage: a 1000-milestone roadmap misses it at times
+            params = {"samples": 10000 if planner == "prm" else 3000}
+        res = run(pb, planner, seed=3, time_limit=60, params=params)
+        assert_path_valid(pb, res)
