@@ -205,3 +205,40 @@ def save(fig, out: str):
         plt.close(fig)
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def plot_potential(sc: Scenario, field, result, out: str, heading: float | None = None, frames: int = 5):
+    """Left: the potential over the workspace for the car's centre at a fixed heading (log colour
+    scale), with the path.  Right: the car's footprint along the path and the forces (-grad U) at
+    the control points on a few frames."""
+    robot = sc.robot
+    th = float(sc.goals[result.goal_index].state[2] if heading is None else heading)
+    X, Y, Z = field.grid(th, 110)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 6))
+    from .validity.batch import NumpyChecker
+    valid = NumpyChecker(robot, sc.scene).valid_mask(np.c_[X.ravel(), Y.ravel(), np.full(X.size, th)]).reshape(X.shape)
+    L = np.where(valid, np.log10(np.clip(Z, 1e-3, None)), np.nan)  # colliding poses left blank
+    cs = a1.contourf(X, Y, L, levels=30, cmap="viridis")
+    fig.colorbar(cs, ax=a1, label="log10 U (centre at fixed heading)")
+    for P in sc.scene.obstacles:
+        a1.add_patch(MplPolygon(P, closed=True, fc="w", alpha=0.8, ec="k", lw=0.8))
+    a1.set_aspect("equal")
+    a1.set_title(f"potential at heading {np.degrees(th):.0f} deg", fontsize=9)
+    draw_scene(a2, sc.scene)
+    if result.success:
+        D = path_dense(robot, result, 12)
+        for A in (a1, a2):
+            A.plot(D[:, 0], D[:, 1], "-", color="tab:orange", lw=1.5)
+        for q in D[np.linspace(0, len(D) - 1, min(30, len(D))).astype(int)]:
+            draw_robot(a2, robot, q, color="0.4", alpha=0.35, lw=1.0, zorder=2)
+        for q in D[np.linspace(0, len(D) - 1, frames).astype(int)]:
+            pts, F = field.forces(q)
+            n = np.linalg.norm(F, axis=1, keepdims=True)
+            Fu = F / np.maximum(n, 1e-12) * np.minimum(n, 3.0) * 0.15  # arrows capped for readability
+            a2.quiver(pts[:, 0], pts[:, 1], Fu[:, 0], Fu[:, 1], color="tab:purple", angles="xy", scale_units="xy",
+                      scale=1, width=0.004, zorder=5)
+    draw_robot(a2, robot, sc.start, color="tab:green")
+    draw_robot(a2, robot, sc.goals[result.goal_index].state, color="tab:red")
+    status = f"length {result.path_length:.2f}" if result.success else f"FAILED: {result.reason}"
+    a2.set_title(f"{sc.name} | {result.planner} | {status} | forces at the control points (purple)", fontsize=9)
+    save(fig, out)
