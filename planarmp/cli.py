@@ -123,16 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot")
     s.add_argument("--animate", metavar="OUT.mp4|OUT.gif")
     s.set_defaults(fn=cmd_plan)
-    try:
-        from .grid_cli import add_grid_commands
-        add_grid_commands(sub)
-    except ImportError:
-        pass
-    try:
-        from .bench import add_bench_command
-        add_bench_command(sub)
-    except ImportError:
-        pass
+    from .grid_cli import add_grid_commands
+    add_grid_commands(sub)
+    from .bench import add_bench_command
+    add_bench_command(sub)
     return p
 
 

@@ -6,6 +6,7 @@ with the certified numpy checker: a path that fails verification is reported as 
 from __future__ import annotations
 
 import importlib
+import os
 import time
 from typing import Any
 
@@ -28,15 +29,18 @@ def register(name: str, robots, params=(), description: str = "", families=()):
 
 
 def _load():
+    """Import the built-in planner modules, then the modules named in PLANARMP_PLUGINS
+    (comma-separated), which register planners of their own with `register`."""
     global _loaded
     if not _loaded:
         _loaded = True
         for mod in _MODULES:
+            importlib.import_module(f"{__package__}.{mod}")
+        for mod in filter(None, (m.strip() for m in os.environ.get("PLANARMP_PLUGINS", "").split(","))):
             try:
-                importlib.import_module(f"{__package__}.{mod}")
-            except ModuleNotFoundError as exc:  # a planner module not written yet
-                if exc.name != f"{__package__}.{mod}":
-                    raise
+                importlib.import_module(mod)
+            except ImportError as exc:
+                raise PlannerError(f"PLANARMP_PLUGINS: cannot import {mod!r}: {exc}") from None
 
 
 def planners() -> dict[str, PlannerSpec]:

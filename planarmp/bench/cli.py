@@ -1,0 +1,176 @@
+"""`planarmp bench SCENARIO... --planners A,B --runs N --out DIR [--jobs N] [--resume]
+[--scheduler ADDRESS]`: every (scenario, goal, planner, run) trial in its own process."""
+from __future__ import annotations
+
+import os
+import sys
+from concurrent.futures import ThreadPoolExecutor, as_completed
+
+from ..errors import PlannerError
+from .ompl_log import build_db, write_log
+from .report import plots, summary, write_csv
+from .store import RunStore
+from .trial import Trial, run_isolated
+
+
+def add_bench_command(sub) -> None:
+    s = sub.add_parser("bench", help="compare planners on scenarios (OMPL benchmark log, SQLite, CSV, plots)")
+    s.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="shipped names or TOML paths")
+    s.add_argument("--planners", required=True, help="comma-separated planner names")
+    s.add_argument("--runs", type=int, default=20, help="runs per planner and goal (seeds SEED..SEED+runs-1)")
+    s.add_argument("--seed", type=int, default=0, help="seed of the first run")
+    s.add_argument("--time-limit", type=float, default=30.0, help="planner time limit per run [s]")
+    s.add_argument("--param", action="append", default=[], metavar="PLANNER.KEY=VALUE",
+                   help="parameter override for one planner (or KEY=VALUE for every planner declaring KEY)")
+    s.add_argument("--hard-timeout", type=float, default=0.0, metavar="SECONDS",
+                   help="kill a trial's process after this long (default: time limit + max(5, 50%%) + 15 s)")
+    s.add_argument("--goal", type=int, default=None, help="only this goal index (default: every goal)")
+    s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--jobs", type=int, default=1, help="trials run at once on this machine")
+    s.add_argument("--resume", action="store_true", help="run only the trials missing from DIR/runs.jsonl")
+    s.add_argument("--scheduler", metavar="ADDRESS", help="run the trials on a Dask distributed scheduler")
+    s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
+    s.set_defaults(fn=cmd_bench)
+
+
+def parse_overrides(items, planners) -> dict[str, dict[str, str]]:
+    """--param PLANNER.KEY=VALUE (planner names contain no dots) or KEY=VALUE for all."""
+    from ..planners import get
+    out: dict[str, dict[str, str]] = {p: {} for p in planners}
+    for it in items:
+        if "=" not in it:
+            raise PlannerError(f"--param expects PLANNER.KEY=VALUE, got {it!r}")
+        lhs, val = (x.strip() for x in it.split("=", 1))
+        planner, _, key = lhs.rpartition(".")
+        if planner:
+            if planner not in out:
+                raise PlannerError(f"--param {it!r}: planner {planner!r} is not in --planners")
+            if get(planner).param(key) is None:
+                raise PlannerError(f"--param {it!r}: planner {planner!r} has no parameter {key!r}")
+            out[planner][key] = val
+        else:
+            takers = [p for p in planners if get(p).param(key) is not None]
+            if not takers:
+                raise PlannerError(f"--param {it!r}: no planner in --planners has a parameter {key!r}")
+            for p in takers:
+                out[p][key] = val
+    return out
+
+
+def make_trials(args) -> list[Trial]:
+    from ..planners.registry import get, resolve_params
+    from ..scene import load_scenario
+    if args.runs < 1:
+        raise PlannerError("--runs must be at least 1")
+    if args.jobs < 1:
+        raise PlannerError("--jobs must be at least 1")
+    if not args.time_limit > 0:
+        raise PlannerError("--time-limit must be positive")
+    names = [p.strip() for p in args.planners.split(",") if p.strip()]
+    if not names:
+        raise PlannerError("--planners is empty")
+    specs = [get(n) for n in names]
+    overrides = parse_overrides(args.param, names)
+    trials = []
+    for ref in args.scenarios:
+        sc = load_scenario(ref)  # validates; errors name the file
+        src = ref if ref in _shipped() else os.path.abspath(ref)  # workers elsewhere need the same path
+        goals = range(len(sc.goals)) if args.goal is None else [args.goal]
+        if args.goal is not None and not 0 <= args.goal < len(sc.goals):
+            raise PlannerError(f"--goal {args.goal} out of range ({sc.name} has {len(sc.goals)} goals)")
+        for spec in specs:
+            if sc.robot.kind not in spec.robots:
+                raise PlannerError(f"planner {spec.name!r} does not plan for the {sc.robot.kind} ({sc.name}); "
+                                   f"it plans for: {', '.join(spec.robots)}")
+            resolve_params(spec, sc.planner_params, overrides[spec.name])  # validates the values
+            for g in goals:
+                for r in range(args.runs):
+                    trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
+                                        dict(overrides[spec.name]), float(args.hard_timeout)))
+    return trials
+
+
+def _shipped():
+    from ..scene import shipped_scenarios
+    return set(shipped_scenarios())
+
+
+def _run_local(todo, jobs, on_done):
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        futs = [pool.submit(run_isolated, t) for t in todo]
+        for f in as_completed(futs):
+            on_done(f.result())
+
+
+def _run_dask(todo, address, on_done):
+    try:
+        from distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise PlannerError("--scheduler needs dask.distributed: pip install 'planarmp[cluster]'") from None
+    try:
+        client = Client(address, timeout="20s")
+    except (OSError, TimeoutError) as exc:
+        raise PlannerError(f"cannot connect to the Dask scheduler at {address!r}: {exc}") from None
+    try:
+        futs = [client.submit(run_isolated, t, key=f"planarmp-{i}-{t.key}", pure=False) for i, t in enumerate(todo)]
+        for f in dask_completed(futs):
+            on_done(f.result())
+    finally:
+        client.close()
+
+
+def cmd_bench(args) -> int:
+    trials = make_trials(args)
+    os.makedirs(args.out, exist_ok=True)
+    store = RunStore(os.path.join(args.out, "runs.jsonl"))
+    if store.exists() and not args.resume:
+        raise PlannerError(f"{args.out} already holds results (runs.jsonl): pass --resume to complete them, "
+                           f"or choose another --out")
+    store.repair()
+    done = {r["key"] for r in store.load()}
+    todo = [t for t in trials if t.key not in done]
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+        bar = tqdm(total=len(trials), initial=len(trials) - len(todo), desc="bench", unit="run", file=sys.stderr)
+
+    def on_done(rec):
+        store.append(rec)
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(f"{rec['planner']} {'ok' if rec['success'] else rec['status']}", refresh=False)
+
+    try:
+        if args.scheduler:
+            _run_dask(todo, args.scheduler, on_done)
+        else:
+            _run_local(todo, args.jobs, on_done)
+    finally:
+        if bar is not None:
+            bar.close()
+    wanted = {t.key for t in trials}
+    records = [r for r in store.load() if r["key"] in wanted]
+    finish(args.out, records, args.time_limit, quiet=args.quiet)
+    return 0
+
+
+def finish(out: str, records: list[dict], time_limit: float, quiet: bool = False) -> None:
+    """Logs, results.db, runs.csv, summary.md and plots from the records."""
+    logs_dir = os.path.join(out, "logs")
+    os.makedirs(logs_dir, exist_ok=True)
+    logs = []
+    for exp in sorted({(r["scenario"], r["goal_index"]) for r in records}):
+        rs = [r for r in records if (r["scenario"], r["goal_index"]) == exp]
+        name = f"{os.path.splitext(os.path.basename(exp[0]))[0]}-goal{exp[1]}"
+        path = os.path.join(logs_dir, name + ".log")
+        write_log(path, name, rs, time_limit, f"planarmp scenario {exp[0]}, goal {exp[1]}")
+        logs.append(path)
+    build_db(os.path.join(out, "results.db"), logs)
+    write_csv(os.path.join(out, "runs.csv"), records)
+    table = summary(records)
+    with open(os.path.join(out, "summary.md"), "w") as f:
+        f.write(table + "\n")
+    plots(os.path.join(out, "plots"), records)
+    if not quiet:
+        print(table)
+        print(f"\nwrote {out}/results.db (Planner Arena), runs.csv, runs.jsonl, summary.md, logs/, plots/")

@@ -1,0 +1,112 @@
+"""One benchmark trial: what to run, how to run it in its own process, and its record."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+
+#: record fields every trial has (the JSON line, the CSV row)
+FIELDS = ("key", "scenario", "goal_index", "planner", "params", "run", "seed", "status", "success", "reason",
+          "time_s", "path_length", "collision_checks", "motion_checks", "nodes", "switches", "wall_s", "host")
+
+
+@dataclass(frozen=True)
+class Trial:
+    scenario: str            # shipped name or path
+    goal_index: int
+    planner: str
+    run: int
+    seed: int
+    time_limit: float
+    params: dict = field(default_factory=dict)
+    #: seconds before the trial's process is killed; 0: the time limit plus slack
+    kill_after: float = 0.0
+
+    @property
+    def key(self) -> str:
+        p = json.dumps(self.params, sort_keys=True)  # the key excludes timing settings on purpose
+        return f"{self.scenario}|goal{self.goal_index}|{self.planner}|{p}|run{self.run}"
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Trial":
+        return cls(**json.loads(text))
+
+    def hard_timeout(self) -> float:
+        """Seconds after which the trial's process is killed: `kill_after`, or the planner's
+        limit plus slack for start-up and verification."""
+        if self.kill_after > 0:
+            return self.kill_after
+        return self.time_limit + max(5.0, 0.5 * self.time_limit) + 15.0
+
+
+def _record(t: Trial, **kw) -> dict:
+    rec = {"key": t.key, "scenario": t.scenario, "goal_index": t.goal_index, "planner": t.planner,
+           "params": t.params, "run": t.run, "seed": t.seed, "status": "failed", "success": False, "reason": "",
+           "time_s": math.nan, "path_length": math.nan, "collision_checks": None, "motion_checks": None,
+           "nodes": None, "switches": None, "wall_s": math.nan, "host": socket.gethostname()}
+    rec.update(kw)
+    return rec
+
+
+def execute(t: Trial) -> dict:
+    """Run the trial in this process (the worker side) and return its record."""
+    from ..planners import Problem, run
+    from ..scene import load_scenario
+    sc = load_scenario(t.scenario)
+    res = run(Problem.from_scenario(sc, t.goal_index), t.planner, seed=t.seed, time_limit=t.time_limit,
+              params=t.params, scenario_params=sc.planner_params)
+    s = res.stats
+    return _record(t, status="exact" if res.success else "failed", success=bool(res.success),
+                   reason=res.reason or "", time_s=float(res.time_s),
+                   path_length=float(res.path_length) if res.success else math.nan,
+                   collision_checks=s.get("collision_checks"), motion_checks=s.get("motion_checks"),
+                   nodes=s.get("nodes"), switches=s.get("switches"))
+
+
+def run_isolated(t: Trial) -> dict:
+    """Run the trial in a fresh Python process with a hard timeout.  A crash, a kill or a
+    timeout becomes a failed record with its reason; it never raises."""
+    t0 = time.perf_counter()
+    cmd = [sys.executable, "-m", "planarmp.bench.worker"]
+    try:
+        proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True, start_new_session=True)
+    except OSError as exc:
+        return _record(t, status="crash", reason=f"could not start the worker: {exc}", wall_s=0.0)
+    try:
+        out, err = proc.communicate(t.to_json(), timeout=t.hard_timeout())
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.communicate()
+        return _record(t, status="timeout", reason=f"killed after the hard timeout of {t.hard_timeout():.0f} s",
+                       wall_s=time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    line = next((ln for ln in reversed(out.splitlines()) if ln.startswith("{")), None)
+    if proc.returncode == 0 and line is not None:
+        try:
+            rec = json.loads(line)
+            rec["wall_s"] = wall
+            return rec
+        except json.JSONDecodeError:
+            pass
+    if proc.returncode < 0:
+        try:
+            why = f"worker killed by signal {signal.Signals(-proc.returncode).name}"
+        except ValueError:
+            why = f"worker killed by signal {-proc.returncode}"
+    else:
+        last = (err.strip().splitlines() or ["no output"])[-1]
+        why = f"worker exited with status {proc.returncode}: {last[:300]}"
+    return _record(t, status="crash", reason=why, wall_s=wall)

@@ -1,0 +1,20 @@
+"""`python -m planarmp.bench.worker`: run one trial (JSON on stdin), print its record (JSON)."""
+import json
+import math
+import sys
+
+from .trial import Trial, _record, execute
+
+
+def main() -> int:
+    t = Trial.from_json(sys.stdin.read())
+    try:
+        rec = execute(t)
+    except Exception as exc:  # a planner error is a failed run with its reason, not a crash
+        rec = _record(t, status="error", reason=f"{type(exc).__name__}: {exc}".splitlines()[0])
+    print(json.dumps(rec, default=lambda v: None if isinstance(v, float) and math.isnan(v) else str(v)), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,153 @@
+"""planarmp bench: isolation (crash, kill, hang), resume, OMPL log -> SQLite, Dask LocalCluster."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+PLUGIN = '''
+import os, signal, time
+from planarmp.planners.registry import register
+from planarmp.planners.base import Result
+
+@register("test:sigkill", ("arm",), description="kills its own process")
+def _sigkill(problem, *, time_limit, seed):
+    os.kill(os.getpid(), signal.SIGKILL)
+
+@register("test:hang", ("arm",), description="ignores its time limit")
+def _hang(problem, *, time_limit, seed):
+    time.sleep(600)
+
+@register("test:raise", ("arm",), description="raises")
+def _raise(problem, *, time_limit, seed):
+    raise RuntimeError("boom")
+
+@register("test:exit", ("arm",), description="exits with status 3")
+def _exit(problem, *, time_limit, seed):
+    os._exit(3)
+'''
+
+
+def bench(args, env=None, check=True, **kw):
+    cmd = [sys.executable, "-m", "planarmp.cli", "bench", *args]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env, **kw)
+    if check:
+        assert p.returncode == 0, p.stderr[-2000:]
+    return p
+
+
+def db_counts(path):
+    con = sqlite3.connect(path)
+    rows = con.execute("select p.name, count(*), sum(r.solved) from runs r join plannerConfigs p "
+                       "on r.plannerid = p.id group by p.name").fetchall()
+    con.close()
+    return {n: (c, s) for n, c, s in rows}
+
+
+def keys(path):
+    out = []
+    with open(path) as f:
+        for line in f:
+            try:
+                out.append(json.loads(line)["key"])
+            except json.JSONDecodeError:
+                pass
+    return out
+
+
+def test_sweep_writes_db_csv_plots_and_summary(tmp_path):
+    out = tmp_path / "b"
+    p = bench(["seed-arm", "--planners", "prm,rrt-connect,ompl:RRTConnect", "--runs", "2", "--jobs", "2",
+               "--time-limit", "20", "--out", str(out)])
+    assert "| seed-arm#0 | prm | 2 | 100% |" in p.stdout
+    assert db_counts(out / "results.db") == {"prm": (2, 2), "rrt-connect": (2, 2), "ompl:RRTConnect": (2, 2)}
+    with open(out / "runs.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 6 and all(r["success"] == "True" for r in rows)
+    assert {r["seed"] for r in rows} == {"0", "1"}
+    assert (out / "plots" / "seed-arm-goal0.png").stat().st_size > 1000
+    assert (out / "summary.md").read_text().count("| seed-arm#0 |") == 3
+    # OMPL's own parser accepted the log: experiment and planner configs are in the db
+    con = sqlite3.connect(out / "results.db")
+    assert con.execute("select count(*) from experiments").fetchone()[0] == 1
+    assert con.execute("select count(*) from runs where status = 6").fetchone()[0] == 6
+    # an existing sweep is not overwritten without --resume
+    again = bench(["seed-arm", "--planners", "prm", "--runs", "1", "--out", str(out)], check=False)
+    assert again.returncode == 2 and again.stderr.count("\n") == 1 and "--resume" in again.stderr
+
+
+def test_crashing_killed_and_hanging_trials_are_recorded_and_the_sweep_completes(tmp_path):
+    (tmp_path / "crashy_planners.py").write_text(PLUGIN)
+    env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+               PLANARMP_PLUGINS="crashy_planners")
+    out = tmp_path / "b"
+    bench(["seed-arm", "--planners", "test:sigkill,test:hang,test:raise,test:exit,prm", "--runs", "1", "--jobs", "2",
+           "--time-limit", "1", "--hard-timeout", "8", "--quiet", "--out", str(out)], env=env)
+    recs = {json.loads(l)["planner"]: json.loads(l) for l in open(out / "runs.jsonl")}
+    assert recs["test:sigkill"]["status"] == "crash" and "SIGKILL" in recs["test:sigkill"]["reason"]
+    assert recs["test:hang"]["status"] == "timeout" and "hard timeout" in recs["test:hang"]["reason"]
+    assert recs["test:raise"]["status"] == "error" and "boom" in recs["test:raise"]["reason"]
+    assert recs["test:exit"]["status"] == "crash" and "status 3" in recs["test:exit"]["reason"]
+    assert recs["prm"]["success"] is True
+    counts = db_counts(out / "results.db")
+    assert counts["prm"] == (1, 1) and counts["test:sigkill"] == (1, 0) and counts["test:hang"] == (1, 0)
+    con = sqlite3.connect(out / "results.db")
+    status = dict(con.execute("select p.name, r.status from runs r join plannerConfigs p on r.plannerid = p.id"))
+    assert status["test:sigkill"] == 7 and status["test:hang"] == 4  # OMPL's Crash and Timeout
+
+
+def test_interrupted_sweep_resumes_without_duplicates(tmp_path):
+    out = tmp_path / "b"
+    args = ["seed-arm", "--planners", "prm,rrt-connect", "--runs", "4", "--jobs", "1", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen([sys.executable, "-m", "planarmp.cli", "bench", *args], start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    jsonl = out / "runs.jsonl"
+    t0 = time.time()
+    while time.time() - t0 < 120:
+        if jsonl.exists() and len(keys(jsonl)) >= 2:
+            break
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)  # abrupt: the sweep and its running trial die
+    proc.wait()
+    before = keys(jsonl)
+    assert 2 <= len(before) < 8
+    with open(jsonl, "a") as f:
+        f.write('{"key": "seed-arm|goal0|prm|{}|run3", "succ')  # a record torn by the interruption
+    bench(args + ["--resume"])
+    after = keys(jsonl)
+    assert len(after) == len(set(after)) == 8
+    assert after[:len(before)] == before  # nothing already done was redone or lost
+    assert db_counts(out / "results.db") == {"prm": (4, 4), "rrt-connect": (4, 4)}
+
+
+def test_dask_local_cluster_gives_the_same_runs(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from planarmp.cli import main
+    args = ["seed-arm", "--planners", "prm,rrt-connect", "--runs", "2", "--quiet"]
+    assert main(["bench", *args, "--jobs", "2", "--out", str(tmp_path / "local")]) == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert main(["bench", *args, "--scheduler", cluster.scheduler_address, "--out", str(tmp_path / "dask")]) == 0
+
+    def table(d):
+        with open(tmp_path / d / "runs.csv") as f:
+            return [(r["key"], r["success"], r["path_length"], r["collision_checks"]) for r in csv.DictReader(f)]
+    assert table("local") == table("dask") and len(table("local")) == 4
+    assert db_counts(tmp_path / "dask" / "results.db") == db_counts(tmp_path / "local" / "results.db")
+
+
+def test_bad_bench_input_gives_one_line(tmp_path):
+    for args, needle in ((["seed-arm", "--planners", "nope"], "unknown planner"),
+                         (["seed-arm", "--planners", "prm", "--param", "prm.bogus=1"], "no parameter 'bogus'"),
+                         (["seed-arm", "--planners", "needle-rrt"], "does not plan for the arm"),
+                         (["missing.toml", "--planners", "prm"], "no such scenario file")):
+        p = bench([*args, "--out", str(tmp_path / "x")], check=False)
+        assert p.returncode == 2 and needle in p.stderr and p.stderr.count("\n") == 1, p.stderr
+    assert not (tmp_path / "x" / "runs.jsonl").exists()
