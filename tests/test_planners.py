@@ -114,3 +114,34 @@ def test_rrt_seed_settings_report(seed_arm):
         assert_path_valid(pb, res)
     else:
         assert "node budget exhausted" in res.reason
+
+
+def test_compiled_arm_rrt_kd_tree_nearest_is_exact():
+    from planarmp.planners._rrt_arm import kd_arrays, kd_build, kd_nearest
+    rng = np.random.default_rng(3)
+    for n in (2, 4, 5, 8):
+        for m in (1, 13, 500, 5000):
+            Q = rng.uniform(-np.pi, np.pi, (m, n))
+            Q[: m // 2] *= 0.2  # clustered like a tree, plus spread points across the wrap
+            perm, lo, hi, left, right, start, end, _ = kd_arrays(m, n)
+            built = (3 * m) // 4
+            kd_build(Q, built, perm, lo, hi, left, right, start, end)
+            for t in rng.uniform(-np.pi, np.pi, (100, n)):
+                d = np.abs(Q - t)
+                ref = np.minimum(d, 2 * np.pi - d).sum(1)
+                i, best = kd_nearest(Q, t, perm, lo, hi, left, right, start, end, built, m)
+                assert best == pytest.approx(ref.min(), abs=1e-12) and ref[i] == pytest.approx(ref.min(), abs=1e-12)
+
+
+def test_compiled_arm_rrt_is_deterministic_and_the_numpy_loop_still_plans(seed_arm):
+    """The compiled arm RRT is deterministic per seed; with a resolution-mode checker `rrt`
+    takes the generic numpy loop, which also returns a valid path."""
+    pb = Problem.from_scenario(seed_arm)
+    a = run(pb, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})
+    b = run(pb, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})
+    assert a.success and np.array_equal(a.states, b.states)
+    assert_path_valid(pb, a)
+    pb2 = Problem(seed_arm.scene, seed_arm.robot, seed_arm.start, seed_arm.goals[0],
+                  checker=NumpyChecker(seed_arm.robot, seed_arm.scene, method="resolution"))
+    c = run(pb2, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})
+    assert_path_valid(pb2, c)

@@ -3,6 +3,8 @@
 Each tree node stores its clearance.  An extension whose sweep bound is below the clearance of
 either end is certified free without any further check (a body that moves less than its
 clearance cannot touch anything), so most small steps cost a single clearance evaluation.
+For the arm, `rrt` runs the same loop compiled (`_rrt_arm`: numba, with an exact k-d tree for
+the wrapped joint metric); the car uses the numpy loop below.
 """
 from __future__ import annotations
 
@@ -96,6 +98,8 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
     h = metric_step(problem, step, step_deg)
     tol = goal_tolerance if goal_tolerance > 0 else (math.radians(goal_tolerance_deg) if robot.kind == "arm" else h)
     goal = problem.goal.state
+    if robot.kind == "arm" and chk.method == "advance":
+        return _rrt_arm_compiled(problem, rng, h, tol, max_nodes, goal_bias, time_limit)
     ext = Extender(problem, h)
     c0 = float(chk.clearance(problem.start[None])[0])
     tree = Tree(problem.start, c0, max_nodes + 1)
@@ -133,6 +137,54 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
     return Result.failure("rrt", f"node budget exhausted: {max_nodes} nodes without reaching the goal tolerance",
                           stats={"nodes": tree.n, "iterations": it},
                           graph={"vertices": tree.Q[:tree.n].copy(), "edges": tree.edges()})
+
+
+def _rrt_arm_compiled(problem: Problem, rng, h: float, tol: float, max_nodes: int, goal_bias: float,
+                      time_limit: float) -> Result:
+    """`rrt` for the arm with the compiled inner loop (same algorithm, same certification)."""
+    from ._rrt_arm import kd_arrays, rrt_chunk
+    robot, chk = problem.robot, problem.checker
+    ob = chk.obstacles
+    (x0, x1), (y0, y1) = problem.scene.bounds
+    bounds = np.array([x0, x1, y0, y1], float)
+    C = np.cumsum(robot.lengths)
+    lever_parts = np.triu(np.maximum(C[None, :] - np.concatenate([[0.0], C[:-1]])[:, None], 0.0))
+    dim = robot.dim
+    Q = np.empty((max_nodes + 1, dim)); parent = np.full(max_nodes + 1, -1, np.int64); clear = np.empty(max_nodes + 1)
+    Q[0], clear[0] = problem.start, float(chk.clearance(problem.start[None])[0])
+    counter = np.zeros(1, np.int64)
+    kd = kd_arrays(max_nodes + 1, dim)
+    goal = np.asarray(problem.goal.state, float)
+    n, it, found, appended = 1, 0, -1, False
+    deadline = time.perf_counter() + time_limit
+    timed_out = False
+    while n < max_nodes:
+        if time.perf_counter() > deadline:
+            timed_out = True
+            break
+        targets = robot.sample(rng, 2048, problem.scene.bounds)
+        use_goal = rng.random(2048) < goal_bias
+        n, found, appended, k = rrt_chunk(Q, parent, clear, n, goal, targets, use_goal, h, tol, max_nodes,
+                                          robot.base, robot.lengths, bounds, ob.V, ob.N, ob.c, ob.K, ob.lo, ob.hi,
+                                          robot.lever, lever_parts, chk.eps, counter, kd)
+        it += k
+        if found >= 0:
+            break
+    chk.state_checks += int(counter[0])
+    edges = np.stack([parent[1:n], np.arange(1, n)], 1)
+    graph = {"vertices": Q[:n].copy(), "edges": edges}
+    stats = {"nodes": n, "iterations": it, "collision_checks": int(counter[0])}
+    if found < 0:
+        why = f"time limit reached with {n} nodes" if timed_out else \
+            f"node budget exhausted: {max_nodes} nodes without reaching the goal tolerance"
+        return Result.failure("rrt", why, stats=stats, graph=graph)
+    chain = [found]
+    while parent[chain[-1]] >= 0:
+        chain.append(int(parent[chain[-1]]))
+    path = Q[chain[::-1]]
+    if appended:
+        path = np.vstack([path, goal])
+    return Result(planner="rrt", success=True, states=path, stats=stats, graph=graph)
 
 
 @register("rrt-connect", ("arm", "car"), (
