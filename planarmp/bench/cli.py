@@ -87,7 +87,8 @@ def make_trials(args) -> list[Trial]:
                 for r in range(args.runs):
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
                                         dict(overrides[spec.name]), float(args.hard_timeout)))
-    return trials
+    # interleave: run 0 of every planner, then run 1, ... so that load drift hits all alike
+    return sorted(trials, key=lambda t: (t.run, trials.index(t)))
 
 
 def _shipped():
