@@ -43,53 +43,14 @@ def _h(kind, r, c, gr, gc):
     return 0.0
 
 
-@njit(cache=True, inline="always")
-def _less(a, b, f, h):
-    if f[a] != f[b]:
-        return f[a] < f[b]
-    if h[a] != h[b]:
-        return h[a] < h[b]
-    return a < b
-
-
-@njit(cache=True)
-def _sift_up(heap, pos, i, f, h):
-    x = heap[i]
-    while i > 0:
-        p = (i - 1) >> 1
-        y = heap[p]
-        if _less(x, y, f, h):
-            heap[i] = y
-            pos[y] = i
-            i = p
-        else:
-            break
-    heap[i] = x
-    pos[x] = i
-
-
-@njit(cache=True)
-def _sift_down(heap, pos, i, n, f, h):
-    x = heap[i]
-    while True:
-        c = 2 * i + 1
-        if c >= n:
-            break
-        if c + 1 < n and _less(heap[c + 1], heap[c], f, h):
-            c += 1
-        if _less(heap[c], x, f, h):
-            heap[i] = heap[c]
-            pos[heap[i]] = i
-            i = c
-        else:
-            break
-    heap[i] = x
-    pos[x] = i
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, f, h, parent, closed, heap, pos):
-    """Returns (found, expansions).  gcost/parent valid where stamp == cur."""
+    """Returns (found, expansions).  gcost/parent valid where stamp == cur.
+
+    The heap's sift-down and sift-up are written out in the loop: as separate numba functions
+    taking arrays they cost reference-count calls on every push and pop (about 30% of the time).
+    Heap order: (f, h, cell index) lexicographic.
+    """
     gr, gc = g // W, g % W
     stamp[s] = cur
     gcost[s] = 0.0
@@ -101,24 +62,58 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, f, h, parent, cl
     heap[0] = s
     pos[s] = 0
     exp = 0
-    dr8 = np.array([-1, 1, 0, 0, -1, -1, 1, 1])
-    dc8 = np.array([0, 0, -1, 1, -1, 1, -1, 1])
     nmoves = 8 if conn8 else 4
     while n > 0:
         u = heap[0]
         n -= 1
         if n > 0:
-            heap[0] = heap[n]
-            pos[heap[0]] = 0
-            _sift_down(heap, pos, 0, n, f, h)
+            # sift down heap[n] from the root
+            x = heap[n]
+            fx, hx = f[x], h[x]
+            i = 0
+            while True:
+                c = 2 * i + 1
+                if c >= n:
+                    break
+                y = heap[c]
+                if c + 1 < n:
+                    z = heap[c + 1]
+                    if f[z] < f[y] or (f[z] == f[y] and (h[z] < h[y] or (h[z] == h[y] and z < y))):
+                        c += 1
+                        y = z
+                fy, hy = f[y], h[y]
+                if fy < fx or (fy == fx and (hy < hx or (hy == hx and y < x))):
+                    heap[i] = y
+                    pos[y] = i
+                    i = c
+                else:
+                    break
+            heap[i] = x
+            pos[x] = i
         pos[u] = -1
         closed[u] = True
         exp += 1
         if u == g:
             return True, exp
         ur, uc = u // W, u % W
+        gu = gcost[u]
         for k in range(nmoves):
-            vr, vc = ur + dr8[k], uc + dc8[k]
+            if k == 0:
+                vr, vc = ur - 1, uc
+            elif k == 1:
+                vr, vc = ur + 1, uc
+            elif k == 2:
+                vr, vc = ur, uc - 1
+            elif k == 3:
+                vr, vc = ur, uc + 1
+            elif k == 4:
+                vr, vc = ur - 1, uc - 1
+            elif k == 5:
+                vr, vc = ur - 1, uc + 1
+            elif k == 6:
+                vr, vc = ur + 1, uc - 1
+            else:
+                vr, vc = ur + 1, uc + 1
             if vr < 0 or vr >= H or vc < 0 or vc >= W:
                 continue
             v = vr * W + vc
@@ -129,30 +124,43 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, f, h, parent, cl
                 if blocked[ur * W + vc] or blocked[vr * W + uc]:
                     continue  # no corner cutting
                 w = 1.4142135623730951
-            ng = gcost[u] + w
+            ng = gu + w
             if stamp[v] != cur:
                 stamp[v] = cur
                 closed[v] = False
                 gcost[v] = ng
-                h[v] = _h(kind, vr, vc, gr, gc)
-                f[v] = ng + h[v]
+                hv = _h(kind, vr, vc, gr, gc)
+                h[v] = hv
+                f[v] = ng + hv
                 parent[v] = u
-                heap[n] = v
-                pos[v] = n
+                i = n
                 n += 1
-                _sift_up(heap, pos, n - 1, f, h)
             elif ng < gcost[v]:
                 gcost[v] = ng
                 f[v] = ng + h[v]
                 parent[v] = u
                 if closed[v]:  # only with an inconsistent heuristic (Manhattan, 8-connected)
                     closed[v] = False
-                    heap[n] = v
-                    pos[v] = n
+                    i = n
                     n += 1
-                    _sift_up(heap, pos, n - 1, f, h)
                 else:
-                    _sift_up(heap, pos, pos[v], f, h)
+                    i = pos[v]
+            else:
+                continue
+            # sift up v from slot i
+            fv, hv2 = f[v], h[v]
+            while i > 0:
+                p = (i - 1) >> 1
+                y = heap[p]
+                fy = f[y]
+                if fv < fy or (fv == fy and (hv2 < h[y] or (hv2 == h[y] and v < y))):
+                    heap[i] = y
+                    pos[y] = i
+                    i = p
+                else:
+                    break
+            heap[i] = v
+            pos[v] = i
     return False, exp
 
 
