@@ -2,7 +2,7 @@
 
 * 4-connected: unit moves.  8-connected: diagonal moves cost sqrt(2) and may not cut corners
   (both orthogonal neighbours of a diagonal move must be free).
-* Open list: an indexed binary heap on flat arrays with decrease-key.  Tie-breaking rule: the
+* Open list: an indexed binary heap on flat arrays with decrease-key, keys stored in the slots.  Tie-breaking rule: the
   smaller f first; on equal f the smaller h (that is, the larger g: deeper nodes first); then
   the smaller cell index.  Every expansion is counted.
 * Dijkstra on a 4-connected grid has unit costs, so it runs as breadth-first search (same
@@ -44,51 +44,47 @@ def _h(kind, r, c, gr, gc):
 
 
 @njit(cache=True, error_model="numpy")
-def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, f, h, parent, closed, heap, pos):
+def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, closed, heap, hf, hh, pos):
     """Returns (found, expansions).  gcost/parent valid where stamp == cur.
 
-    The heap's sift-down and sift-up are written out in the loop: as separate numba functions
-    taking arrays they cost reference-count calls on every push and pop (about 30% of the time).
-    Heap order: (f, h, cell index) lexicographic.
+    The heap keeps each entry's key (f, h) beside its cell in slot-indexed arrays (heap, hf,
+    hh), so sifting reads contiguous memory instead of gathering keys per cell; pos[v] is the
+    slot of cell v (decrease-key).  Order: (f, h, cell index) lexicographic.  Sift-down and
+    sift-up are written out in the loop: as separate numba functions taking arrays they cost
+    reference-count calls on every push and pop (about 30% of the time).
     """
     gr, gc = g // W, g % W
     stamp[s] = cur
     gcost[s] = 0.0
     h[s] = _h(kind, s // W, s % W, gr, gc)
-    f[s] = h[s]
     parent[s] = -1
     closed[s] = False
     n = 1
-    heap[0] = s
+    heap[0], hf[0], hh[0] = s, h[s], h[s]
     pos[s] = 0
     exp = 0
     nmoves = 8 if conn8 else 4
     while n > 0:
         u = heap[0]
         n -= 1
-        if n > 0:
-            # sift down heap[n] from the root
-            x = heap[n]
-            fx, hx = f[x], h[x]
+        if n > 0:  # move the last entry to the root and sift it down
+            x, fx, hx = heap[n], hf[n], hh[n]
             i = 0
             while True:
                 c = 2 * i + 1
                 if c >= n:
                     break
-                y = heap[c]
                 if c + 1 < n:
-                    z = heap[c + 1]
-                    if f[z] < f[y] or (f[z] == f[y] and (h[z] < h[y] or (h[z] == h[y] and z < y))):
-                        c += 1
-                        y = z
-                fy, hy = f[y], h[y]
-                if fy < fx or (fy == fx and (hy < hx or (hy == hx and y < x))):
-                    heap[i] = y
-                    pos[y] = i
+                    d = c + 1
+                    if hf[d] < hf[c] or (hf[d] == hf[c] and (hh[d] < hh[c] or (hh[d] == hh[c] and heap[d] < heap[c]))):
+                        c = d
+                if hf[c] < fx or (hf[c] == fx and (hh[c] < hx or (hh[c] == hx and heap[c] < x))):
+                    heap[i], hf[i], hh[i] = heap[c], hf[c], hh[c]
+                    pos[heap[i]] = i
                     i = c
                 else:
                     break
-            heap[i] = x
+            heap[i], hf[i], hh[i] = x, fx, hx
             pos[x] = i
         pos[u] = -1
         closed[u] = True
@@ -131,14 +127,13 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, f, h, parent, cl
                 gcost[v] = ng
                 hv = _h(kind, vr, vc, gr, gc)
                 h[v] = hv
-                f[v] = ng + hv
                 parent[v] = u
                 i = n
                 n += 1
             elif ng < gcost[v]:
                 gcost[v] = ng
-                f[v] = ng + h[v]
                 parent[v] = u
+                hv = h[v]
                 if closed[v]:  # only with an inconsistent heuristic (Manhattan, 8-connected)
                     closed[v] = False
                     i = n
@@ -147,19 +142,16 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, f, h, parent, cl
                     i = pos[v]
             else:
                 continue
-            # sift up v from slot i
-            fv, hv2 = f[v], h[v]
-            while i > 0:
+            fv = ng + hv
+            while i > 0:  # sift up from slot i
                 p = (i - 1) >> 1
-                y = heap[p]
-                fy = f[y]
-                if fv < fy or (fv == fy and (hv2 < h[y] or (hv2 == h[y] and v < y))):
-                    heap[i] = y
-                    pos[y] = i
+                if fv < hf[p] or (fv == hf[p] and (hv < hh[p] or (hv == hh[p] and v < heap[p]))):
+                    heap[i], hf[i], hh[i] = heap[p], hf[p], hh[p]
+                    pos[heap[i]] = i
                     i = p
                 else:
                     break
-            heap[i] = v
+            heap[i], hf[i], hh[i] = v, fv, hv
             pos[v] = i
     return False, exp
 
@@ -237,8 +229,9 @@ class GridSearcher:
         self.stamp = np.zeros(N, np.int64)
         self.cur = 0
         self.gcost = np.empty(N)
-        self.f = np.empty(N)
         self.h = np.empty(N)
+        self.heap_f = np.empty(N)  # keys of the heap slots
+        self.heap_h = np.empty(N)
         self.parent = np.empty(N, np.int64)
         self.closed = np.zeros(N, np.bool_)
         self.heap = np.empty(N, np.int64)
@@ -272,7 +265,8 @@ class GridSearcher:
             found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
         else:
             found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.stamp, self.cur,
-                                self.gcost, self.f, self.h, self.parent, self.closed, self.heap, self.pos)
+                                self.gcost, self.h, self.parent, self.closed, self.heap, self.heap_f, self.heap_h,
+                                self.pos)
         if found:
             n = _trace(self.parent, g, self.trace)
             idx = self.trace[:n][::-1]
