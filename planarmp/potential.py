@@ -1,8 +1,8 @@
 """Artificial potential for the car in SE(2), on body control points (compiled with numba).
 
 Per control point i (body frame l_i, world p_i(q), goal position g_i = p_i(q_goal)):
-  attractive  U = zeta d^2 / 2 for d = |p_i - g_i| <= d_star, else d_star zeta d - zeta d_star^2 / 2
-              (the seed's quadratic/conic pair, continuous with its gradient at d_star);
+  attractive  U = zeta d^2 / 2 for d = |p_i - g_i| <= rho_goal, else rho_goal zeta d - zeta rho_goal^2 / 2
+              (the seed's quadratic/conic pair, continuous with its gradient at rho_goal);
   repulsive   U = eta (1/rho - 1/q_star)^2 / 2 for rho <= q_star, rho the distance from p_i to
               each obstacle and to each workspace wall, with gradient
               -eta (1/rho - 1/q_star) (1/rho^2) grad rho.
@@ -27,7 +27,7 @@ from .spaces.car import Car
 @dataclass(frozen=True)
 class FieldParams:
     zeta: float = 1.0       # attractive gain
-    d_star: float = 2.0     # quadratic/conic switch distance (workspace units)
+    rho_goal: float = 2.0     # quadratic/conic switch distance (workspace units)
     eta: float = 0.05       # repulsive gain
     q_star: float = 0.6     # repulsion range (workspace units)
 
@@ -52,7 +52,7 @@ def _rep(rho, eta, qs):
 
 
 @nb.njit(cache=True)
-def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, d_star, eta, qs, grad, forces):
+def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, qs, grad, forces):
     """U(q); fills grad (3,) with dU/dq and forces (p, 2) with -grad_p U at each control point."""
     x, y, th = q[0], q[1], q[2]
     c, s = math.cos(th), math.sin(th)
@@ -64,12 +64,12 @@ def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, d_star, eta, qs
         gx, gy = 0.0, 0.0  # grad_p U_i
         dx, dy = px - goal_pts[i, 0], py - goal_pts[i, 1]
         d = math.sqrt(dx * dx + dy * dy)
-        if d <= d_star:
+        if d <= rho_goal:
             U += 0.5 * zeta * d * d
             gx += zeta * dx; gy += zeta * dy
         else:
-            U += d_star * zeta * d - 0.5 * zeta * d_star * d_star
-            gx += d_star * zeta * dx / d; gy += d_star * zeta * dy / d
+            U += rho_goal * zeta * d - 0.5 * zeta * rho_goal * rho_goal
+            gx += rho_goal * zeta * dx / d; gy += rho_goal * zeta * dy / d
         for o in range(V.shape[0]):  # obstacles: distance from the point to the polygon boundary
             best, bx, by = 1e300, 0.0, 0.0
             for k in range(K[o]):
@@ -148,7 +148,7 @@ class CarPotential:
     def value_and_gradient(self, q) -> tuple[float, np.ndarray]:
         p = self.params
         U = field(np.asarray(q, float), self.local, self.goal_pts, self.car.local_corners, self.V, self.K, self.bounds,
-                  p.zeta, p.d_star, p.eta, p.q_star, self._g, self._f)
+                  p.zeta, p.rho_goal, p.eta, p.q_star, self._g, self._f)
         return U, self._g.copy()
 
     def value(self, q) -> float:

@@ -139,3 +139,27 @@ def test_sampling_planners_solve_the_car_scenes(planner):
             params = {"samples": 10000 if planner == "prm" else 3000}
         res = run(pb, planner, seed=3, time_limit=60, params=params)
         assert_path_valid(pb, res)
+
+
+def test_attraction_is_continuous_at_rho_goal():
+    sc = load_scenario("seed-car")
+    empty = type(sc.scene).build(sc.scene.bounds, [])
+    goal = np.array([5.0, 5.0, 0.0])
+    field = CarPotential(sc.robot, empty, goal, FieldParams(eta=0.0, rho_goal=2.0))
+    # translate the car straight away from the goal: every corner is at distance d exactly
+    below, above = field.value_and_gradient(goal + [2.0 - 1e-9, 0, 0]), field.value_and_gradient(goal + [2.0 + 1e-9, 0, 0])
+    assert below[0] == pytest.approx(4 * 0.5 * 4.0, rel=1e-6) and above[0] == pytest.approx(below[0], abs=1e-6)
+    assert np.allclose(below[1], above[1], atol=1e-6)
+    far = field.value_and_gradient(goal + [5.0, 0, 0])
+    assert far[1][0] == pytest.approx(4 * 2.0, rel=1e-9)  # conic: constant pull rho_goal * zeta per point
+
+
+def test_scenario_sets_potential_parameters():
+    from planarmp.scene import resolve_scenario
+    src = resolve_scenario("seed-car")[1] + "\n[planner.potential]\neta = 0.08\nescape_walks = 9\n"
+    sc = parse_scenario(src)
+    res = run(Problem.from_scenario(sc), "potential", seed=1, scenario_params=sc.planner_params)
+    assert res.stats["params"]["eta"] == 0.08 and res.stats["params"]["escape_walks"] == 9
+    from planarmp.errors import PlanarmpError
+    with pytest.raises(PlanarmpError, match="unknown parameter 'etta'"):
+        parse_scenario(resolve_scenario("seed-car")[1] + "\n[planner.potential]\netta = 0.08\n")

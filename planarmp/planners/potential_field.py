@@ -38,10 +38,9 @@ class _Stuck(Exception):
 
 @register("potential", ("car",), (
     Param("zeta", float, 1.0, "attractive gain"),
-    Param("d_star", float, 2.0, "distance where the attraction turns from quadratic to conic (units)"),
+    Param("rho_goal", float, 2.0, "distance where the attraction turns from quadratic to conic (units; d* in the seed)"),
     Param("eta", float, 0.05, "repulsive gain"),
     Param("q_star", float, 0.6, "repulsion range of obstacles and walls (units)"),
-    Param("rho_goal", float, 0.0, "alias of d_star used by the issue text; > 0 overrides d_star"),
     Param("alpha", float, 0.05, "initial descent gain"),
     Param("max_step", float, 0.05, "largest control-point displacement per step (units)"),
     Param("max_iters", int, 200_000, "descent and walk steps in all before giving up"),
@@ -55,12 +54,12 @@ class _Stuck(Exception):
     Param("goal_heading_tol_deg", float, 1.0, "heading tolerance before the exact goal is joined (deg)"),
     Param("smooth", bool, True, "thin and shortcut the raw path (certified motions)"),
 ), "randomized potential field on 4 corner control points (Barraquand-Latombe escapes)")
-def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, d_star: float, eta: float,
-              q_star: float, rho_goal: float, alpha: float, max_step: float, max_iters: int, escape_walks: int,
+def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rho_goal: float, eta: float,
+              q_star: float, alpha: float, max_step: float, max_iters: int, escape_walks: int,
               walk_steps: int, max_minima: int, stall_window: int, stall_drop: float, accept_drop: float,
               goal_tolerance: float, goal_heading_tol_deg: float, smooth: bool) -> Result:
     robot, goal = problem.robot, problem.goal.state
-    field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal if rho_goal > 0 else d_star, eta, q_star))
+    field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal, eta, q_star))
     fcl = FclChecker(robot, problem.scene)
     rng = np.random.default_rng(seed)
     deadline = time.perf_counter() + time_limit
