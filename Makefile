@@ -21,8 +21,10 @@ test: install-test
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 bench: install
-	$(BIN)/python benchmarks/arm.py
 	$(BIN)/python benchmarks/grid.py
+	$(BIN)/python benchmarks/needle.py
+	$(BIN)/python benchmarks/car.py
+	$(BIN)/python benchmarks/arm.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info
