@@ -35,6 +35,10 @@ def _q(vals, p):
     return float(np.percentile(vals, p)) if vals else math.nan
 
 
+def _f(v: float, digits: int) -> str:
+    return "-" if math.isnan(v) else f"{v:.{digits}f}"
+
+
 def summary(records: list[dict]) -> str:
     """Markdown table: success rate, median and IQR of time, median length and checks."""
     rows = ["| scenario#goal | planner | runs | success | median time [s] | IQR time [s] | median length | "
@@ -46,9 +50,9 @@ def summary(records: list[dict]) -> str:
         for r in rs:
             if not r["success"]:
                 fails[r["status"]] = fails.get(r["status"], 0) + 1
-        rows.append(f"| {exp} | {name} | {len(rs)} | {len(ok) / len(rs):.0%} | {_q(t, 50):.3f} | "
-                    f"{_q(t, 25):.3f}-{_q(t, 75):.3f} | {_q([r['path_length'] for r in ok], 50):.3f} | "
-                    f"{_q([r['collision_checks'] for r in rs], 50):.0f} | "
+        rows.append(f"| {exp} | {name} | {len(rs)} | {len(ok) / len(rs):.0%} | {_f(_q(t, 50), 3)} | "
+                    f"{_f(_q(t, 25), 3)}-{_f(_q(t, 75), 3)} | {_f(_q([r['path_length'] for r in ok], 50), 3)} | "
+                    f"{_f(_q([r['collision_checks'] for r in rs], 50), 0)} | "
                     f"{', '.join(f'{k} {v}' for k, v in sorted(fails.items())) or '-'} |")
     return "\n".join(rows)
 
