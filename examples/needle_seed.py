@@ -27,7 +27,8 @@ def main():
                 draw_needle_path(ax, sc, res)
                 info = (f"length {res.path_length:.1f}, {res.stats.get('switches', 0)} switches, {res.time_s:.2f} s"
                         if res.success else f"FAILED: {res.reason}")
-                ax.set_title(f"case {row + 1}, goal {tuple(sc.goals[col].position)}\n{info}", fontsize=9)
+                gx, gy = (float(v) for v in sc.goals[col].position)
+                ax.set_title(f"case {row + 1}, goal ({gx:g}, {gy:g})\n{info}", fontsize=9)
                 if planner == "needle-lattice" and res.success:
                     animate_result(sc, res, os.path.join(OUT, f"needle-{sc.name[-1]}-goal{col}-lattice.mp4"))
                 print(planner, sc.name, col, info, flush=True)
