@@ -171,3 +171,27 @@ def test_ompl_control_short_budget_is_a_failure_not_an_approximation():
     pb = Problem.from_scenario(load_scenario("seed-needle-2"), 2)
     res = registry.run(pb, "ompl-control:RRT", seed=1, time_limit=1e-4)
     assert not res.success and "no exact solution" in res.reason
+
+
+def test_ompl_control_space_rounds_to_the_discrete_rates_and_integrates_exactly():
+    from planarmp.planners import _ompl as O
+    from planarmp.validity.fcl_checker import FclChecker
+    pb = Problem.from_scenario(load_scenario("seed-needle-1"))
+    robot = pb.robot
+    # the raw control range [-0.5, m - 0.5] splits into equal thirds, one per rate
+    u = np.linspace(-0.5, 2.5, 30001)[1:-1]
+    counts = np.bincount([O.rate_index(x, 3) for x in u], minlength=3)
+    assert np.allclose(counts / counts.sum(), 1 / 3, atol=1e-3)
+    ss, si, goal, _ = O.control_setup(pb, FclChecker(robot, pb.scene), 0.5, 1, 10, 0.4)
+    ss.setup()
+    s, r, c = si.allocState(), si.allocState(), si.allocControl()
+    O.to_ompl(robot, s, [5.0, 5.0, 0.3])
+    for raw, k in ((-0.4, 0), (1.1, 1), (2.2, 2)):
+        c[0] = raw
+        si.propagate(s, c, 4, r)  # 4 steps of 0.5 time units
+        want = robot.propagate1((5.0, 5.0, 0.3), robot.turn_rates[k], 2.0)
+        assert np.allclose(O.from_ompl(robot, r), want, atol=1e-12)
+    O.to_ompl(robot, s, [35.5, 40.3, 2.0])  # tip within the goal tolerance, any heading
+    assert goal.isSatisfied(s)
+    O.to_ompl(robot, s, [36.5, 40.3, 2.0])
+    assert not goal.isSatisfied(s)
