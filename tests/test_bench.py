@@ -151,3 +151,16 @@ def test_bad_bench_input_gives_one_line(tmp_path):
         p = bench([*args, "--out", str(tmp_path / "x")], check=False)
         assert p.returncode == 2 and needle in p.stderr and p.stderr.count("\n") == 1, p.stderr
     assert not (tmp_path / "x" / "runs.jsonl").exists()
+
+
+def test_the_subprocess_isolation_used_on_dask_workers_records_crashes(tmp_path, monkeypatch):
+    from planarmp.bench.trial import Trial, run_isolated
+    (tmp_path / "crashy_planners.py").write_text(PLUGIN)
+    monkeypatch.setenv("PYTHONPATH", f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    monkeypatch.setenv("PLANARMP_PLUGINS", "crashy_planners")
+    rec = {p: run_isolated(Trial("seed-arm", 0, p, 0, 0, 1.0, {}, kill_after=8.0))
+           for p in ("test:sigkill", "test:hang", "test:exit", "test:raise")}
+    assert rec["test:sigkill"]["status"] == "crash" and "SIGKILL" in rec["test:sigkill"]["reason"]
+    assert rec["test:hang"]["status"] == "timeout"
+    assert rec["test:exit"]["status"] == "crash" and "status 3" in rec["test:exit"]["reason"]
+    assert rec["test:raise"]["status"] == "error" and "boom" in rec["test:raise"]["reason"]

@@ -10,7 +10,7 @@ from ..errors import PlannerError
 from .ompl_log import build_db, write_log
 from .report import plots, summary, write_csv
 from .store import RunStore
-from .trial import Trial, run_isolated
+from .trial import Trial, run_forked, run_isolated
 
 
 def add_bench_command(sub) -> None:
@@ -98,7 +98,7 @@ def _shipped():
 
 def _run_local(todo, jobs, on_done):
     with ThreadPoolExecutor(max_workers=jobs) as pool:
-        futs = [pool.submit(run_isolated, t) for t in todo]
+        futs = [pool.submit(run_forked, t) for t in todo]
         for f in as_completed(futs):
             on_done(f.result())
 

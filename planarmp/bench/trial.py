@@ -72,9 +72,77 @@ def execute(t: Trial) -> dict:
                    nodes=s.get("nodes"), switches=s.get("switches"))
 
 
+_PRELOAD = ["planarmp.bench.trial", "planarmp.planners._ompl", "planarmp.bench.preload"]
+
+
+def _forked_child(t: Trial, conn) -> None:
+    from .worker import run_one
+    conn.send(run_one(t))
+    conn.close()
+
+
+def run_forked(t: Trial) -> dict:
+    """Run the trial in a process forked from a server that has planarmp, OMPL and numba already
+    imported (a fresh process per trial, without ~0.7 s of imports each; OMPL's RNG is never
+    touched in the server, so every trial still seeds it first).  Same records as
+    `run_isolated`; falls back to it where forkserver is unavailable."""
+    import multiprocessing as mp
+    try:
+        ctx = mp.get_context("forkserver")
+    except ValueError:
+        return run_isolated(t)
+    ctx.set_forkserver_preload(_PRELOAD)
+    t0 = time.perf_counter()
+    recv, send = ctx.Pipe(duplex=False)
+    p = ctx.Process(target=_forked_child, args=(t, send), daemon=True)
+    p.start()
+    send.close()
+    rec, ended, eof = None, False, False
+    deadline = t0 + t.hard_timeout()
+    from multiprocessing.connection import wait
+    try:  # wait for the record or the end of the process, whichever comes first
+        while rec is None and not ended:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                break
+            ready = wait([p.sentinel] if eof else [recv, p.sentinel], timeout=left)
+            if p.sentinel in ready:
+                ended = True
+            if not eof and (recv in ready or (ended and recv.poll(0))):
+                try:
+                    rec = recv.recv()
+                except EOFError:
+                    eof = True
+    finally:
+        recv.close()
+    wall = time.perf_counter() - t0
+    if rec is None and not ended:
+        p.kill()
+        p.join()
+        return _record(t, status="timeout", reason=f"killed after the hard timeout of {t.hard_timeout():.0f} s",
+                       wall_s=wall)
+    p.join(5.0)
+    if p.is_alive():  # reported but does not exit: it must not linger
+        p.kill()
+        p.join()
+    if rec is not None:
+        rec["wall_s"] = wall
+        return rec
+    code = p.exitcode
+    if code is not None and code < 0:
+        try:
+            why = f"worker killed by signal {signal.Signals(-code).name}"
+        except ValueError:
+            why = f"worker killed by signal {-code}"
+    else:
+        why = f"worker exited with status {code} before reporting"
+    return _record(t, status="crash", reason=why, wall_s=wall)
+
+
 def run_isolated(t: Trial) -> dict:
-    """Run the trial in a fresh Python process with a hard timeout.  A crash, a kill or a
-    timeout becomes a failed record with its reason; it never raises."""
+    """Run the trial in a fresh Python interpreter with a hard timeout (also usable inside Dask
+    workers, whose daemonic processes may not fork children).  A crash, a kill or a timeout
+    becomes a failed record with its reason; it never raises."""
     t0 = time.perf_counter()
     cmd = [sys.executable, "-m", "planarmp.bench.worker"]
     try:

@@ -6,12 +6,15 @@ import sys
 from .trial import Trial, _record, execute
 
 
-def main() -> int:
-    t = Trial.from_json(sys.stdin.read())
+def run_one(t: Trial) -> dict:
     try:
-        rec = execute(t)
+        return execute(t)
     except Exception as exc:  # a planner error is a failed run with its reason, not a crash
-        rec = _record(t, status="error", reason=f"{type(exc).__name__}: {exc}".splitlines()[0])
+        return _record(t, status="error", reason=f"{type(exc).__name__}: {exc}".splitlines()[0])
+
+
+def main() -> int:
+    rec = run_one(Trial.from_json(sys.stdin.read()))
     print(json.dumps(rec, default=lambda v: None if isinstance(v, float) and math.isnan(v) else str(v)), flush=True)
     return 0
 
