@@ -39,7 +39,8 @@ class ArcChecker:
 
     A tip state with clearance c certifies every state whose body points are within c of it:
     along an arc with turn rate w, body points move at most (v + rho |w|) per unit time, so a
-    state certifies (c - eps) / (v + rho |w|) of time on either side (conservative advancement).
+    state certifies (c - eps) / (v + rho |w|) of time on either side (conservative advancement,
+    the FCL checker's bisection `cover`).
     """
 
     def __init__(self, robot: Needle, scene, fcl=None):
@@ -76,22 +77,7 @@ class ArcChecker:
         if c0 - self.eps >= speed * T:
             return True
         c1 = self.clearance(rob.propagate1(q, omega, T)) if c1 is None else c1
-        if c1 <= self.eps:
-            return False
-        gaps = [((c0 - self.eps) / speed, T - (c1 - self.eps) / speed)]
-        while gaps:
-            nxt = []
-            for lo, hi in gaps:
-                if lo >= hi:
-                    continue
-                t = 0.5 * (lo + hi)
-                c = self.clearance(rob.propagate1(q, omega, t))
-                if c <= self.eps:
-                    return False
-                w = (c - self.eps) / speed
-                nxt += [(lo, t - w), (t + w, hi)]
-            gaps = nxt
-        return True
+        return self.fcl.cover(lambda t: rob.propagate1(q, omega, t * T), speed * T, c0, c1)
 
 
 def merge_controls(idx, durations) -> tuple[list[int], list[float]]:

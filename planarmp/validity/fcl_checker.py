@@ -120,22 +120,43 @@ class FclChecker:
         return c
 
     def motion_valid(self, a, b) -> bool:
-        """Certified straight motion a -> b: bisection cover over FCL clearances.
-
-        A state with clearance c certifies the part of the edge within (c - eps) / M of it.
-        Gaps are processed breadth-first (midpoints first), which finds collisions quickly
-        instead of creeping toward a contact as plain marching does.
-        """
+        """Certified straight motion a -> b (shortest way round for angles); see `cover`."""
         self.motion_checks += 1
         r = self.robot
         a, b = np.asarray(a, float), np.asarray(b, float)
         M = float(r.sweep_bound(a[None], b[None])[0])
         D = r.difference(a, b)
-        ca, cb = self.clearance(a), self.clearance(b)
+        return self.cover(lambda t: r.normalize(a + t * D), M, self.clearance(a), self.clearance(b))
+
+    def cover(self, state_at, M: float, ca: float, cb: float) -> bool:
+        """Certify a motion given `state_at(t)` for t in [0, 1], a bound M on how far any body
+        point travels over the whole motion, and the end clearances ca, cb: bisection cover.
+
+        A state with clearance c certifies the part within (c - eps) / M of it.  Gaps are
+        processed breadth-first (midpoints first), which finds collisions quickly instead of
+        creeping toward a contact as plain marching does.
+        """
         if ca <= self.eps or cb <= self.eps:
             return False
         if M == 0.0:
             return True
+        gaps = [((ca - self.eps) / M, 1.0 - (cb - self.eps) / M)]
+        evals = 0
+        while gaps:
+            nxt = []
+            for lo, hi in gaps:
+                if lo >= hi:
+                    continue
+                t = 0.5 * (lo + hi)
+                c = self.clearance(state_at(t))
+                evals += 1
+                if c <= self.eps or evals > self.max_steps:
+                    return False
+                w = (c - self.eps) / M
+                nxt.append((lo, t - w))
+                nxt.append((t + w, hi))
+            gaps = nxt
+        return True
         gaps = [((ca - self.eps) / M, 1.0 - (cb - self.eps) / M)]
         evals = 0
         while gaps:
