@@ -147,8 +147,6 @@ def _rrt_arm_compiled(problem: Problem, rng, h: float, tol: float, max_nodes: in
     ob = chk.obstacles
     (x0, x1), (y0, y1) = problem.scene.bounds
     bounds = np.array([x0, x1, y0, y1], float)
-    C = np.cumsum(robot.lengths)
-    lever_parts = np.triu(np.maximum(C[None, :] - np.concatenate([[0.0], C[:-1]])[:, None], 0.0))
     dim = robot.dim
     Q = np.empty((max_nodes + 1, dim)); parent = np.full(max_nodes + 1, -1, np.int64); clear = np.empty(max_nodes + 1)
     Q[0], clear[0] = problem.start, float(chk.clearance(problem.start[None])[0])
@@ -166,7 +164,7 @@ def _rrt_arm_compiled(problem: Problem, rng, h: float, tol: float, max_nodes: in
         use_goal = rng.random(2048) < goal_bias
         n, found, appended, k = rrt_chunk(Q, parent, clear, n, goal, targets, use_goal, h, tol, max_nodes,
                                           robot.base, robot.lengths, bounds, ob.V, ob.N, ob.c, ob.K, ob.lo, ob.hi,
-                                          robot.lever, lever_parts, chk.eps, counter, kd)
+                                          robot.lever, robot.lever_parts, chk.eps, counter, kd)
         it += k
         if found >= 0:
             break

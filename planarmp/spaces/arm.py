@@ -33,6 +33,10 @@ class Arm(Robot):
         self.metric_weights, self.metric_p = np.ones(self.dim), 1
         #: lever arm of joint k: the reach beyond it, bounds the speed of every point it moves
         self.lever = np.cumsum(L[::-1])[::-1].copy()
+        # lever_parts[k, i]: how far a point of link i can move per radian of joint k (k <= i):
+        # at most the distance from joint k to the far end of link i
+        C = np.cumsum(L)
+        self.lever_parts = np.triu(np.maximum(C[None, :] - np.concatenate([[0.0], C[:-1]])[:, None], 0.0))
 
     @property
     def reach(self) -> float:
@@ -122,11 +126,7 @@ class Arm(Robot):
 
     def sweep_parts(self, A, B):
         # A point of link i moves at most sum_{k<=i} |dq_k| * (L_k + ... + L_i).
-        D = np.abs(self.difference(A, B))
-        C = np.cumsum(self.lengths)
-        lever = np.maximum(C[None, :] - np.concatenate([[0.0], C[:-1]])[:, None], 0.0)  # [k, i]
-        lever = np.triu(lever)
-        return D @ lever
+        return np.abs(self.difference(A, B)) @ self.lever_parts
 
     def describe(self):
         return {"type": "arm", "base": self.base.tolist(), "link_lengths": self.lengths.tolist()}
