@@ -88,7 +88,8 @@ def make_trials(args) -> list[Trial]:
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
                                         dict(overrides[spec.name]), float(args.hard_timeout)))
     # interleave: run 0 of every planner, then run 1, ... so that load drift hits all alike
-    return sorted(trials, key=lambda t: (t.run, trials.index(t)))
+    order = sorted(range(len(trials)), key=lambda i: (trials[i].run, i))
+    return [trials[i] for i in order]
 
 
 def _shipped():

@@ -72,6 +72,14 @@ def execute(t: Trial) -> dict:
                    nodes=s.get("nodes"), switches=s.get("switches"))
 
 
+def _killed_by(code: int) -> str:
+    """Reason for a worker that ended with the negative exit code of a signal."""
+    try:
+        return f"worker killed by signal {signal.Signals(-code).name}"
+    except ValueError:
+        return f"worker killed by signal {-code}"
+
+
 _PRELOAD = ["planarmp.bench.trial", "planarmp.planners._ompl", "planarmp.bench.preload"]
 
 
@@ -129,13 +137,7 @@ def run_forked(t: Trial) -> dict:
         rec["wall_s"] = wall
         return rec
     code = p.exitcode
-    if code is not None and code < 0:
-        try:
-            why = f"worker killed by signal {signal.Signals(-code).name}"
-        except ValueError:
-            why = f"worker killed by signal {-code}"
-    else:
-        why = f"worker exited with status {code} before reporting"
+    why = _killed_by(code) if code is not None and code < 0 else f"worker exited with status {code} before reporting"
     return _record(t, status="crash", reason=why, wall_s=wall)
 
 
@@ -170,10 +172,7 @@ def run_isolated(t: Trial) -> dict:
         except json.JSONDecodeError:
             pass
     if proc.returncode < 0:
-        try:
-            why = f"worker killed by signal {signal.Signals(-proc.returncode).name}"
-        except ValueError:
-            why = f"worker killed by signal {-proc.returncode}"
+        why = _killed_by(proc.returncode)
     else:
         last = (err.strip().splitlines() or ["no output"])[-1]
         why = f"worker exited with status {proc.returncode}: {last[:300]}"
