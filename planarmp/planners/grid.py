@@ -43,15 +43,22 @@ def _h(kind, r, c, gr, gc):
     return 0.0
 
 
+@njit(cache=True, inline="always")
+def _before(fa, ha, a, fb, hb, b):
+    """Heap order: (f, h, cell index) lexicographic.  Scalars only, so inlining costs nothing."""
+    return fa < fb or (fa == fb and (ha < hb or (ha == hb and a < b)))
+
+
 @njit(cache=True, error_model="numpy")
 def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, closed, heap, hf, hh, pos):
     """Returns (found, expansions).  gcost/parent valid where stamp == cur.
 
     The heap keeps each entry's key (f, h) beside its cell in slot-indexed arrays (heap, hf,
     hh), so sifting reads contiguous memory instead of gathering keys per cell; pos[v] is the
-    slot of cell v (decrease-key).  Order: (f, h, cell index) lexicographic.  Sift-down and
+    slot of cell v (decrease-key).  Order: `_before`.  Sift-down and
     sift-up are written out in the loop: as separate numba functions taking arrays they cost
-    reference-count calls on every push and pop (about 30% of the time).
+    reference-count calls on every push and pop (about 30% of the time); only the scalar
+    comparison `_before` is a helper.
     """
     gr, gc = g // W, g % W
     stamp[s] = cur
@@ -76,9 +83,9 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, close
                     break
                 if c + 1 < n:
                     d = c + 1
-                    if hf[d] < hf[c] or (hf[d] == hf[c] and (hh[d] < hh[c] or (hh[d] == hh[c] and heap[d] < heap[c]))):
+                    if _before(hf[d], hh[d], heap[d], hf[c], hh[c], heap[c]):
                         c = d
-                if hf[c] < fx or (hf[c] == fx and (hh[c] < hx or (hh[c] == hx and heap[c] < x))):
+                if _before(hf[c], hh[c], heap[c], fx, hx, x):
                     heap[i], hf[i], hh[i] = heap[c], hf[c], hh[c]
                     pos[heap[i]] = i
                     i = c
@@ -145,7 +152,7 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, close
             fv = ng + hv
             while i > 0:  # sift up from slot i
                 p = (i - 1) >> 1
-                if fv < hf[p] or (fv == hf[p] and (hv < hh[p] or (hv == hh[p] and v < heap[p]))):
+                if _before(fv, hv, v, hf[p], hh[p], heap[p]):
                     heap[i], hf[i], hh[i] = heap[p], hf[p], hh[p]
                     pos[heap[i]] = i
                     i = p
