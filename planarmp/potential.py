@@ -41,6 +41,19 @@ def _seg_closest(px, py, ax, ay, bx, by):
     return ax + t * dx, ay + t * dy
 
 
+@nb.njit(cache=True, inline="always")
+def _closest_on_ring(px, py, V, o, k):
+    """(squared distance, closest point) from (px, py) to the closed polygon V[o, :k]."""
+    best, bx, by = 1e300, 0.0, 0.0
+    for e in range(k):
+        f = (e + 1) % k
+        cx, cy = _seg_closest(px, py, V[o, e, 0], V[o, e, 1], V[o, f, 0], V[o, f, 1])
+        dd = (px - cx) ** 2 + (py - cy) ** 2
+        if dd < best:
+            best, bx, by = dd, cx, cy
+    return best, bx, by
+
+
 @nb.njit(cache=True)
 def _rep(rho, eta, qs):
     """(U, dU/drho) of the repulsive potential at distance rho."""
@@ -71,13 +84,7 @@ def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, 
             U += rho_goal * zeta * d - 0.5 * zeta * rho_goal * rho_goal
             gx += rho_goal * zeta * dx / d; gy += rho_goal * zeta * dy / d
         for o in range(V.shape[0]):  # obstacles: distance from the point to the polygon boundary
-            best, bx, by = 1e300, 0.0, 0.0
-            for k in range(K[o]):
-                j = (k + 1) % K[o]
-                cx, cy = _seg_closest(px, py, V[o, k, 0], V[o, k, 1], V[o, j, 0], V[o, j, 1])
-                dd = (px - cx) ** 2 + (py - cy) ** 2
-                if dd < best:
-                    best, bx, by = dd, cx, cy
+            best, bx, by = _closest_on_ring(px, py, V, o, K[o])
             rho = math.sqrt(best)
             if rho < qs:
                 u, du = _rep(rho, eta, qs)
@@ -103,20 +110,14 @@ def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, 
         forces[i, 0], forces[i, 1] = -gx, -gy
     # obstacle vertices repel the nearest point on the car's edges
     m = corners_local.shape[0]
-    wx = np.empty(m); wy = np.empty(m)
+    car = np.empty((1, m, 2))  # the car's corners in the world
     for k in range(m):
-        wx[k] = x + c * corners_local[k, 0] - s * corners_local[k, 1]
-        wy[k] = y + s * corners_local[k, 0] + c * corners_local[k, 1]
+        car[0, k, 0] = x + c * corners_local[k, 0] - s * corners_local[k, 1]
+        car[0, k, 1] = y + s * corners_local[k, 0] + c * corners_local[k, 1]
     for o in range(V.shape[0]):
         for k in range(K[o]):
             vx, vy = V[o, k, 0], V[o, k, 1]
-            best, ex, ey = 1e300, 0.0, 0.0
-            for e in range(m):
-                f = (e + 1) % m
-                cx, cy = _seg_closest(vx, vy, wx[e], wy[e], wx[f], wy[f])
-                dd = (vx - cx) ** 2 + (vy - cy) ** 2
-                if dd < best:
-                    best, ex, ey = dd, cx, cy
+            best, ex, ey = _closest_on_ring(vx, vy, car, 0, m)
             rho = math.sqrt(best)
             if rho < qs:
                 u, du = _rep(rho, eta, qs)
