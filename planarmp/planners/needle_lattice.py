@@ -44,9 +44,10 @@ def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: floa
     v = robot.v
     gx, gy, tol = float(goal.position[0]), float(goal.position[1]), float(goal.tolerance)
     hbin = math.radians(heading_bin_deg)
+    nbins = max(1, round(2 * math.pi / hbin))
 
     def key(q):
-        return int(math.floor(q[0] / cell)), int(math.floor(q[1] / cell)), int(round(q[2] / hbin)) % max(1, round(2 * math.pi / hbin))
+        return int(math.floor(q[0] / cell)), int(math.floor(q[1] / cell)), int(round(q[2] / hbin)) % nbins
 
     wmax = float(np.abs(robot.turn_rates).max())
     sides = tuple(s for s in (1.0, -1.0) if wmax > 0 and np.any(np.isclose(robot.turn_rates, s * wmax))
