@@ -64,7 +64,8 @@ def path_dense(robot, result, per_edge: int = 8) -> np.ndarray:
     v = robot.v
     parts = []
     for q, (_, w), T in zip(Q[:-1], result.controls, result.durations):
-        n = max(2, int(np.ceil(v * T / 0.1 / max(1.0, 10 / per_edge))))
+        ds = 0.1 * max(1.0, 10 / per_edge)  # spacing of drawn states along the arc (units)
+        n = max(2, int(np.ceil(v * T / ds)))
         t = np.linspace(0, T, n, endpoint=False)
         parts.append(robot.propagate(np.repeat(q[None], n, 0), w, t))
     return np.vstack(parts + [Q[-1:]])

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import PlannerError
 from . import _ompl as O
 from .base import Param, Problem, Result
 from .needle_common import control_result
@@ -28,7 +29,6 @@ def _make(kind: str):
               goal_bias: float = 0.05) -> Result:
         name = f"ompl-control:{kind}"
         if step <= 0 or min_steps < 1 or max_steps < min_steps:
-            from ..errors import PlannerError
             raise PlannerError(f"{name}: need step > 0 and 1 <= min_steps <= max_steps")
         reproducible = O.seed_ompl(seed)
         robot = problem.robot
