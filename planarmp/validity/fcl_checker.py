@@ -157,20 +157,3 @@ class FclChecker:
                 nxt.append((t + w, hi))
             gaps = nxt
         return True
-        gaps = [((ca - self.eps) / M, 1.0 - (cb - self.eps) / M)]
-        evals = 0
-        while gaps:
-            nxt = []
-            for lo, hi in gaps:
-                if lo >= hi:
-                    continue
-                t = 0.5 * (lo + hi)
-                c = self.clearance(r.normalize(a + t * D))
-                evals += 1
-                if c <= self.eps or evals > self.max_steps:
-                    return False
-                w = (c - self.eps) / M
-                nxt.append((lo, t - w))
-                nxt.append((t + w, hi))
-            gaps = nxt
-        return True
