@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from ._compiled import on_warm_up
 from .geometry import ObstacleSet
 from .spaces.car import Car
 
@@ -166,3 +167,10 @@ class CarPotential:
         X, Y = np.meshgrid(np.linspace(x0, x1, n), np.linspace(y0, y1, n))
         Z = np.array([self.value((a, b, heading)) for a, b in zip(X.ravel(), Y.ravel())]).reshape(X.shape)
         return X, Y, Z
+
+
+@on_warm_up
+def _warm_up() -> None:
+    from .scene import Scene
+    scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
+    CarPotential(Car(1.0, 0.5), scene, (8.0, 8.0, 0.0)).value_and_gradient((2.0, 2.0, 0.3))

@@ -3,7 +3,7 @@ import pytest
 
 from planarmp.scene import Scene
 from planarmp.spaces import Arm, Car, Needle
-from planarmp.validity import NumpyChecker
+from planarmp.validity import CompiledChecker, NumpyChecker
 from planarmp.validity.fcl_checker import FclChecker
 from planarmp.planners.needle_common import arcs_valid
 
@@ -13,7 +13,8 @@ SQUARE = [[2, 2], [3, 2], [3, 3], [2, 3]]
 
 
 def checkers(robot, scene):
-    return [NumpyChecker(robot, scene), NumpyChecker(robot, scene, method="resolution"), FclChecker(robot, scene)]
+    return [NumpyChecker(robot, scene), NumpyChecker(robot, scene, method="resolution"), FclChecker(robot, scene),
+            CompiledChecker(robot, scene)]
 
 
 def test_car_grazes_corner_between_valid_states():

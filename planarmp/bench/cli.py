@@ -2,6 +2,7 @@
 [--scheduler ADDRESS]`: every (scenario, goal, planner, run) trial in its own process."""
 from __future__ import annotations
 
+import json
 import os
 import sys
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -16,7 +17,9 @@ from .trial import Trial, run_forked, run_isolated
 def add_bench_command(sub) -> None:
     s = sub.add_parser("bench", help="compare planners on scenarios (OMPL benchmark log, SQLite, CSV, plots)")
     s.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="shipped names or TOML paths")
-    s.add_argument("--planners", required=True, help="comma-separated planner names")
+    s.add_argument("--planners", required=True,
+                   help="comma-separated planner configurations: NAME or NAME[KEY=VALUE,...], e.g. "
+                        "'ompl:PRM,ompl:PRM[checker=fcl]' (each configuration is its own planner in the results)")
     s.add_argument("--runs", type=int, default=20, help="runs per planner and goal (seeds SEED..SEED+runs-1)")
     s.add_argument("--seed", type=int, default=0, help="seed of the first run")
     s.add_argument("--time-limit", type=float, default=30.0, help="planner time limit per run [s]")
@@ -57,6 +60,45 @@ def parse_overrides(items, planners) -> dict[str, dict[str, str]]:
     return out
 
 
+def parse_configs(text: str) -> list[tuple[str, dict[str, str]]]:
+    """'A,B[k=v,k2=v2],C' -> [(A, {}), (B, {k: v, k2: v2}), (C, {})]; commas inside brackets
+    separate parameters, not planners."""
+    items, depth, cur = [], 0, ""
+    for ch in text:
+        if ch == "[":
+            depth += 1
+        elif ch == "]":
+            depth -= 1
+            if depth < 0:
+                raise PlannerError(f"--planners {text!r}: unbalanced ']'")
+        if ch == "," and depth == 0:
+            items.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    if depth != 0:
+        raise PlannerError(f"--planners {text!r}: unbalanced '['")
+    items.append(cur)
+    out = []
+    for it in (i.strip() for i in items):
+        if not it:
+            continue
+        name, params = it, {}
+        if "[" in it:
+            if not it.endswith("]"):
+                raise PlannerError(f"--planners: {it!r}: expected NAME[KEY=VALUE,...]")
+            name, body = it[:-1].split("[", 1)
+            for kv in filter(None, (x.strip() for x in body.split(","))):
+                if "=" not in kv:
+                    raise PlannerError(f"--planners: {it!r}: expected KEY=VALUE, got {kv!r}")
+                k, v = (x.strip() for x in kv.split("=", 1))
+                params[k] = v
+        out.append((name.strip(), params))
+    if not out:
+        raise PlannerError("--planners is empty")
+    return out
+
+
 def make_trials(args) -> list[Trial]:
     from ..planners.registry import get, resolve_params
     from ..scene import load_scenario
@@ -66,11 +108,18 @@ def make_trials(args) -> list[Trial]:
         raise PlannerError("--jobs must be at least 1")
     if not args.time_limit > 0:
         raise PlannerError("--time-limit must be positive")
-    names = [p.strip() for p in args.planners.split(",") if p.strip()]
-    if not names:
-        raise PlannerError("--planners is empty")
-    specs = [get(n) for n in names]
+    configs = parse_configs(args.planners)
+    names = list(dict.fromkeys(n for n, _ in configs))
+    for n, cp in configs:
+        spec = get(n)
+        for k in cp:
+            if spec.param(k) is None:
+                raise PlannerError(f"--planners: planner {n!r} has no parameter {k!r} "
+                                   f"(known: {', '.join(p.name for p in spec.all_params)})")
     overrides = parse_overrides(args.param, names)
+    configs = [(get(n), {**overrides[n], **cp}) for n, cp in configs]
+    if len({(s.name, json.dumps(p, sort_keys=True)) for s, p in configs}) < len(configs):
+        raise PlannerError("--planners names the same configuration twice")
     trials = []
     for ref in args.scenarios:
         sc = load_scenario(ref)  # validates; errors name the file
@@ -78,15 +127,15 @@ def make_trials(args) -> list[Trial]:
         goals = range(len(sc.goals)) if args.goal is None else [args.goal]
         if args.goal is not None and not 0 <= args.goal < len(sc.goals):
             raise PlannerError(f"--goal {args.goal} out of range ({sc.name} has {len(sc.goals)} goals)")
-        for spec in specs:
+        for spec, params in configs:
             if sc.robot.kind not in spec.robots:
                 raise PlannerError(f"planner {spec.name!r} does not plan for the {sc.robot.kind} ({sc.name}); "
                                    f"it plans for: {', '.join(spec.robots)}")
-            resolve_params(spec, sc.planner_params, overrides[spec.name])  # validates the values
+            resolve_params(spec, sc.planner_params, params)  # validates the values
             for g in goals:
                 for r in range(args.runs):
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
-                                        dict(overrides[spec.name]), float(args.hard_timeout)))
+                                        dict(params), float(args.hard_timeout)))
     # interleave: run 0 of every planner, then run 1, ... so that load drift hits all alike
     order = sorted(range(len(trials)), key=lambda i: (trials[i].run, i))
     return [trials[i] for i in order]

@@ -9,7 +9,10 @@
 """
 from __future__ import annotations
 
+import ctypes
+import functools
 import math
+import threading
 
 import numpy as np
 from ompl import base as ob
@@ -19,7 +22,6 @@ from ompl import util as ou
 
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot, wrap
-from ..validity.fcl_checker import FclChecker
 
 ou.setLogLevel(ou.LOG_ERROR)
 
@@ -71,45 +73,120 @@ def path_array(robot: Robot, path) -> np.ndarray:
     return robot.normalize(np.array([from_ompl(robot, s) for s in path.getStates()], float))
 
 
-class CertifiedMotionValidator(ob.MotionValidator):
-    """OMPL motion validator: conservative advancement over FCL distances (never clips corners)."""
-
-    def __init__(self, si, robot: Robot, fcl: FclChecker):
-        super().__init__(si)
-        self.robot, self.fcl = robot, fcl
-        self.calls = 0
-
-    def checkMotion(self, s1, s2, *rest):  # (s1, s2) or (s1, s2, lastValid) overloads
-        self.calls += 1
-        return bool(self.fcl.motion_valid(from_ompl(self.robot, s1), from_ompl(self.robot, s2)))
+# ---- reading states fast ---------------------------------------------------------------------
+# `space.serialize(buffer, state)` copies a state's doubles into memory in one C++ call (~0.07 us),
+# against ~0.5-0.8 us for reading SO2 components one by one (measured: benchmarks/ompl_callbacks.py).
+# The bindings take the buffer as a void* capsule; nanobind only accepts capsules it recognises
+# by the name "nb_handle".  The numpy array must outlive the capsule: `StateBuffer` keeps both.
+_capsule_new = ctypes.pythonapi.PyCapsule_New
+_capsule_new.restype = ctypes.py_object
+_capsule_new.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p]
 
 
-def make_checker(robot: Robot, fcl: FclChecker):
-    """A Python function validity checker (returns a Python bool, as the bindings require)."""
+class StateBuffer:
+    """A float64 array of a space's state layout (SO2^n: the angles; SE2: x, y, yaw) that OMPL
+    states are copied into (`load`) and out of (`store`) in one call."""
+
+    def __init__(self, space, dim: int):
+        if space.getSerializationLength() != 8 * dim:
+            raise TypeError(f"state layout of {space.getName()} is not {dim} doubles")
+        self.array = np.zeros(dim)
+        self._cap = _capsule_new(self.array.ctypes.data, b"nb_handle", None)
+        ser, de, cap = space.serialize, space.deserialize, self._cap
+        self.load = lambda st: ser(cap, st)
+        self.store = lambda st: de(st, cap)
+
+
+def make_checker(robot: Robot, checker, space):
+    """A Python function validity checker (returning a Python bool, as the bindings require)
+    over `checker` (compiled: one serialize + one compiled call; FCL: its Python method)."""
+    if hasattr(checker, "bind"):
+        return _per_thread(space, robot.dim, lambda bufs: checker.bind("is_valid", bufs[0].array), 1)
+    read = _reader(robot)
+    return lambda s: checker.is_valid(read(s))
+
+
+def _reader(robot: Robot):
     if isinstance(robot, Arm):
         n = robot.dim
-        return lambda s: fcl.is_valid([s[i].value for i in range(n)])
-    return lambda s: fcl.is_valid((s.getX(), s.getY(), s.getYaw()))
+        return lambda s: [s[i].value for i in range(n)]
+    return lambda s: (s.getX(), s.getY(), s.getYaw())
 
 
-def geometric_setup(problem, goal_threshold: float = 1e-9):
-    """SimpleSetup for a geometric problem with the FCL checker and certified motions.
+def _per_thread(space, dim: int, make, nstates: int):
+    """fn(*states) -> bool: copy the states into buffers and call the compiled check bound to
+    them.  OMPL may call back from its own threads (PRM*'s roadmap thread): only the main
+    thread uses the fast shared buffers; another thread gets buffers of its own."""
+    main = threading.get_ident()
+    bufs = [StateBuffer(space, dim) for _ in range(nstates)]
+    fast = make(bufs)
+    others: dict[int, tuple] = {}
+    get_ident = threading.get_ident
 
-    Returns (ss, si, fcl_checker, motion_validator).
+    def other(states):
+        key = get_ident()
+        if key not in others:
+            b = [StateBuffer(space, dim) for _ in range(nstates)]
+            others[key] = (b, make(b))
+        b, f = others[key]
+        for buf, st in zip(b, states):
+            buf.load(st)
+        return bool(f())
+
+    if nstates == 1:
+        load = bufs[0].load
+
+        def one(s):
+            if get_ident() != main:
+                return other((s,))
+            load(s)
+            return fast()
+        return one
+    load_a, load_b = bufs[0].load, bufs[1].load
+
+    def two(s1, s2):
+        if get_ident() != main:
+            return other((s1, s2))
+        load_a(s1)
+        load_b(s2)
+        return fast()
+    return two
+
+
+class CertifiedMotionValidator(ob.MotionValidator):
+    """OMPL motion validator with the checker's certificate (clearance over sweep bound,
+    bisection cover): OMPL cannot return a path that clips a corner."""
+
+    def __init__(self, si, robot: Robot, checker, space):
+        super().__init__(si)
+        if hasattr(checker, "bind"):
+            self._check = _per_thread(space, robot.dim, lambda b: checker.bind("motion_valid", b[0].array,
+                                                                               b[1].array), 2)
+        else:
+            read = _reader(robot)
+            self._check = lambda s1, s2: checker.motion_valid(read(s1), read(s2))
+
+    def checkMotion(self, s1, s2, *rest):  # (s1, s2) or (s1, s2, lastValid) overloads
+        return bool(self._check(s1, s2))
+
+
+def geometric_setup(problem, goal_threshold: float = 1e-9, checker: str = "compiled"):
+    """SimpleSetup for a geometric problem with the chosen checker and certified motions.
+
+    Returns (ss, si, checker).
     """
     robot = problem.robot
     space = geometric_space(robot, problem.scene.bounds)
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
-    fcl = FclChecker(robot, problem.scene)
-    ss.setStateValidityChecker(make_checker(robot, fcl))
-    mv = CertifiedMotionValidator(si, robot, fcl)
-    si.setMotionValidator(mv)
+    chk = problem.single_checker(checker)
+    ss.setStateValidityChecker(make_checker(robot, chk, space))
+    si.setMotionValidator(CertifiedMotionValidator(si, robot, chk, space))
     s, g = si.allocState(), si.allocState()
     to_ompl(robot, s, problem.start)
     to_ompl(robot, g, problem.goal.state)
     ss.setStartAndGoalStates(s, g, goal_threshold)
-    return ss, si, fcl, mv
+    return ss, si, chk
 
 
 # ---- control planning (the needle) ---------------------------------------------------------
@@ -140,12 +217,14 @@ def rate_index(u: float, m: int) -> int:
     return max(0, min(m - 1, int(round(u))))
 
 
-def control_setup(problem, fcl: FclChecker, step: float, min_steps: int, max_steps: int, margin: float):
+def control_setup(problem, checker, step: float, min_steps: int, max_steps: int, margin: float):
     """oc.SimpleSetup for the needle: SE2 + a 1-D RealVectorControlSpace whose value is rounded
     to one of the discrete turn rates inside the propagator (OMPL cannot sample discrete controls
-    from Python).  A state is valid when its tip is a step's sagitta inside the bounds and its clearance exceeds
-    `margin` (half a step's body sweep, so no corner is clipped between checked steps); the start
-    only needs to be valid.  Returns (ss, si, goal, counters)."""
+    from Python).  A state is valid when its tip is a step's sagitta inside the bounds and its
+    clearance exceeds `margin` (half a step's body sweep, so no corner is clipped between checked
+    steps); the start only needs to be valid.  `checker`: a CompiledChecker (propagation and
+    clearance compiled, states read by serialization) or an FclChecker (Python propagation).
+    Returns (ss, si, goal, counters)."""
     robot: Needle = problem.robot
     rates = [float(w) for w in robot.turn_rates]
     m = len(rates)
@@ -158,12 +237,6 @@ def control_setup(problem, fcl: FclChecker, step: float, min_steps: int, max_ste
     si = ss.getSpaceInformation()
     counters = {"propagations": 0}
 
-    def propagate(start, control, duration, result):
-        counters["propagations"] += 1
-        x, y, th = robot.propagate1((start.getX(), start.getY(), start.getYaw()),
-                                    rates[rate_index(control[0], m)], duration)
-        result.setX(x); result.setY(y); result.setYaw(th)  # start may alias result: read first
-
     sx, sy, sth = (float(v) for v in problem.start)
     # an arc deviates from its chord by at most its sagitta: keep the tip that far inside the
     # bounds at every checked state, so the tip cannot leave the box between two of them
@@ -171,14 +244,42 @@ def control_setup(problem, fcl: FclChecker, step: float, min_steps: int, max_ste
     sag = robot.v / wmax * (1.0 - math.cos(0.5 * wmax * step)) if wmax > 0 else 0.0
     (x0, x1), (y0, y1) = problem.scene.bounds
     x0, x1, y0, y1 = x0 + sag, x1 - sag, y0 + sag, y1 - sag
+    eps = checker.eps
 
-    def valid(s) -> bool:
-        q = (s.getX(), s.getY(), s.getYaw())
-        if q == (sx, sy, sth):
-            return bool(fcl.clearance(q) > fcl.eps)
-        if not (x0 <= q[0] <= x1 and y0 <= q[1] <= y1):
-            return False
-        return bool(fcl.clearance(q) > margin)
+    if hasattr(checker, "bind"):
+        inp, out = StateBuffer(space, 3), StateBuffer(space, 3)
+        load_in, store_out, arr = inp.load, out.store, inp.array
+        step_to = checker.bind_propagate(inp.array, out.array)
+        clear = checker.bind("clearance", inp.array, cap=2.0 * margin + eps)
+
+        def propagate(start, control, duration, result):
+            counters["propagations"] += 1
+            load_in(start)
+            step_to(rates[rate_index(control[0], m)], duration)
+            store_out(result)
+
+        def valid(s) -> bool:
+            load_in(s)
+            x, y, th = arr.tolist()
+            if x == sx and y == sy and th == sth:
+                return clear() > eps
+            if not (x0 <= x <= x1 and y0 <= y <= y1):
+                return False
+            return clear() > margin
+    else:
+        def propagate(start, control, duration, result):
+            counters["propagations"] += 1
+            x, y, th = robot.propagate1((start.getX(), start.getY(), start.getYaw()),
+                                        rates[rate_index(control[0], m)], duration)
+            result.setX(x); result.setY(y); result.setYaw(th)  # start may alias result: read first
+
+        def valid(s) -> bool:
+            q = (s.getX(), s.getY(), s.getYaw())
+            if q == (sx, sy, sth):
+                return bool(checker.clearance(q) > eps)
+            if not (x0 <= q[0] <= x1 and y0 <= q[1] <= y1):
+                return False
+            return bool(checker.clearance(q) > margin)
 
     ss.setStatePropagator(propagate)
     ss.setStateValidityChecker(valid)
@@ -203,6 +304,22 @@ def control_path(robot: Needle, ss) -> tuple[list[int], np.ndarray]:
 def control_planner(name: str, si):
     """Construct one of the control planners buildable from Python in OMPL 2.0.1."""
     return {"RRT": oc.RRT, "KPIECE1": oc.KPIECE1, "EST": oc.EST}[name](si)
+
+
+def failures_as_results(name: str):
+    """Decorator for a planner's solve: an exception thrown by OMPL's C++ (nanobind raises it as
+    RuntimeError) becomes a failed Result carrying OMPL's message, never a traceback."""
+    def deco(solve):
+        @functools.wraps(solve)
+        def guarded(problem, **kw):
+            from .base import Result
+            try:
+                return solve(problem, **kw)
+            except RuntimeError as exc:
+                msg = " ".join(str(exc).split()) or type(exc).__name__
+                return Result.failure(name, f"OMPL raised: {msg}")
+        return guarded
+    return deco
 
 
 def exact_solution(status) -> bool:

@@ -12,7 +12,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..validity._kernels import arm_clearance_parts
+from .._compiled import on_warm_up
+from ..validity._single import arm_clearance, arm_motion
+
+#: clearance evaluations one motion check may spend (as in validity.single)
+MAX_EVALS = 100_000
 
 TWO_PI = 2.0 * np.pi
 
@@ -34,67 +38,6 @@ def _dist(a, b):
     for j in range(a.shape[0]):
         s += abs(_wrap(b[j] - a[j]))
     return s
-
-
-@njit(cache=True)
-def _parts(q, base, L, bounds, V, N, c, K, lo, hi, buf_q, buf_out):
-    buf_q[0, :] = q
-    arm_clearance_parts(buf_q, base, L, bounds, V, N, c, K, lo, hi, buf_out)
-    return buf_out[0]
-
-
-@njit(cache=True)
-def motion_free(a, b, base, L, bounds, V, N, c, K, lo, hi, lever_parts, eps, max_evals, counter):
-    """Certified straight joint-space motion a -> b (shortest way round per joint)."""
-    n = a.shape[0]
-    D = np.empty(n)
-    _diff(a, b, D)
-    M = np.zeros(n)  # per-link sweep bound
-    for i in range(n):
-        for k in range(n):
-            M[i] += abs(D[k]) * lever_parts[k, i]
-    bq = np.empty((1, n)); bo = np.empty((1, n)); q = np.empty(n)
-
-    def radius(C):
-        r = np.inf
-        for i in range(n):
-            if M[i] > 0.0:
-                r = min(r, (C[i] - eps) / M[i])
-        return r
-
-    C = _parts(a, base, L, bounds, V, N, c, K, lo, hi, bq, bo)
-    counter[0] += 1
-    if C.min() <= eps:
-        return False
-    r0 = radius(C)
-    C = _parts(b, base, L, bounds, V, N, c, K, lo, hi, bq, bo)
-    counter[0] += 1
-    if C.min() <= eps:
-        return False
-    r1 = radius(C)
-    stack_lo = np.empty(4096); stack_hi = np.empty(4096)
-    top = 0
-    stack_lo[0], stack_hi[0] = r0, 1.0 - r1
-    top = 1
-    evals = 0
-    while top > 0:
-        top -= 1
-        l, h = stack_lo[top], stack_hi[top]
-        if l >= h:
-            continue
-        t = 0.5 * (l + h)
-        for j in range(n):
-            q[j] = _wrap(a[j] + t * D[j])
-        C = _parts(q, base, L, bounds, V, N, c, K, lo, hi, bq, bo)
-        counter[0] += 1
-        evals += 1
-        if C.min() <= eps or evals > max_evals or top + 2 > 4096:
-            return False
-        r = radius(C)
-        stack_lo[top], stack_hi[top] = l, t - r
-        stack_lo[top + 1], stack_hi[top + 1] = t + r, h
-        top += 2
-    return True
 
 
 LEAF = 12
@@ -205,12 +148,13 @@ def kd_nearest(Q, tgt, perm, lo, hi, left, right, start, end, n_built, n_nodes):
 
 @njit(cache=True)
 def rrt_chunk(Q, parent, clear, n_nodes, goal, targets, use_goal, step, tol, max_nodes,
-              base, L, bounds, V, N, c, K, lo, hi, lever, lever_parts, eps, counter, kd):
+              base, L, bounds, V, K, lo, hi, lever, lever_parts, eps, counter, kd):
     """Run one RRT iteration per row of `targets` (or the goal where use_goal).  Returns
-    (node count, index of the node joined to the goal or -1, goal appended?, iterations)."""
+    (node count, index of the node joined to the goal or -1, goal appended?, iterations).
+    counter: [state evaluations, motion checks], incremented."""
     n = Q.shape[1]
-    bq = np.empty((1, n)); bo = np.empty((1, n))
     q = np.empty(n); D = np.empty(n)
+    P = np.empty((n + 1, 2)); parts = np.empty(n); W = np.empty((3, n)); stack = np.empty((4096, 2))
     perm, klo, khi, kleft, kright, kstart, kend, built = kd
     n_built = built[0]
     for it in range(targets.shape[0]):
@@ -233,18 +177,18 @@ def rrt_chunk(Q, parent, clear, n_nodes, goal, targets, use_goal, step, tol, max
         else:
             for j in range(n):
                 q[j] = _wrap(a[j] + step / d * D[j])
-        C = _parts(q, base, L, bounds, V, N, c, K, lo, hi, bq, bo)
-        counter[0] += 1
-        cb = C.min()
+        cb = arm_clearance(q, np.inf, base, L, bounds, V, K, lo, hi, P, parts, counter)
         if cb <= eps:
             continue
         sweep = 0.0
         _diff(a, q, D)
         for j in range(n):
             sweep += abs(D[j]) * lever[j]
-        if not (sweep < max(clear[near], cb) - eps):
-            if not motion_free(a, q, base, L, bounds, V, N, c, K, lo, hi, lever_parts, eps, 4000, counter):
-                continue
+        if sweep < max(clear[near], cb) - eps:
+            counter[1] += 1  # certified by an end clearance alone
+        elif not arm_motion(a, q, base, L, bounds, V, K, lo, hi, lever_parts, eps, MAX_EVALS, P, parts, W, stack,
+                            counter):
+            continue
         Q[n_nodes] = q
         parent[n_nodes] = near
         clear[n_nodes] = cb
@@ -253,7 +197,8 @@ def rrt_chunk(Q, parent, clear, n_nodes, goal, targets, use_goal, step, tol, max
         if dg <= tol:
             if dg <= 1e-12:
                 return n_nodes, n_nodes - 1, False, it + 1
-            if motion_free(q, goal, base, L, bounds, V, N, c, K, lo, hi, lever_parts, eps, 4000, counter):
+            if arm_motion(q, goal, base, L, bounds, V, K, lo, hi, lever_parts, eps, MAX_EVALS, P, parts, W, stack,
+                          counter):
                 return n_nodes, n_nodes - 1, True, it + 1
     return n_nodes, -1, False, targets.shape[0]
 
@@ -263,3 +208,15 @@ def kd_arrays(capacity: int, dim: int):
     m = 4 * (capacity // LEAF + 2)
     return (np.empty(capacity, np.int64), np.empty((m, dim)), np.empty((m, dim)), np.full(m, -1, np.int64),
             np.full(m, -1, np.int64), np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros(1, np.int64))
+
+
+@on_warm_up
+def _warm_up() -> None:
+    Q = np.zeros((8, 2)); Q[0] = (0.1, 0.2)
+    parent = np.full(8, -1, np.int64); clear = np.full(8, 1.0)
+    V = np.array([[[4.0, 4.0], [6.0, 4.0], [5.0, 6.0]]]); K = np.array([3], np.int64)
+    lo, hi = V.min(1), V.max(1)
+    L = np.array([3.0, 3.0]); lever = np.array([6.0, 3.0]); lever_parts = np.array([[3.0, 6.0], [0.0, 3.0]])
+    rrt_chunk(Q, parent, clear, 1, np.array([0.3, 0.1]), np.array([[1.0, -1.0]]), np.array([False]), 0.5, 0.1, 8,
+              np.array([1.0, 1.0]), L, np.array([0.0, 10.0, 0.0, 10.0]), V, K, lo, hi, lever, lever_parts, 1e-5,
+              np.zeros(2, np.int64), kd_arrays(8, 2))

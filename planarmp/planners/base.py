@@ -25,11 +25,33 @@ class Problem:
     name: str = "problem"
     goal_index: int = 0
     checker: NumpyChecker | None = None
+    #: single-state checkers made for this problem (`single_checker`); `run` sums their counts
+    single_checkers: list = field(default_factory=list, repr=False)
 
     def __post_init__(self):
         self.start = np.asarray(self.start, float)
         if self.checker is None:
             self.checker = NumpyChecker(self.robot, self.scene)
+
+    def single_checker(self, kind: str = "compiled"):
+        """A new one-state-at-a-time checker, counted with the problem's batch checker:
+        'compiled' (numba; OMPL's callbacks and sequential planners) or 'fcl' (python-fcl)."""
+        if kind == "compiled":
+            from ..validity.single import CompiledChecker
+            chk = CompiledChecker(self.robot, self.scene)
+        elif kind == "fcl":
+            from ..validity.fcl_checker import FclChecker
+            chk = FclChecker(self.robot, self.scene)
+        else:
+            raise PlannerError(f"unknown checker {kind!r} (known: {', '.join(CHECKERS)})")
+        self.single_checkers.append(chk)
+        return chk
+
+    def check_counts(self) -> tuple[int, int]:
+        """(state evaluations, motion checks) so far, over every checker of this problem: the one
+        place where `collision_checks` and `motion_checks` are counted for every planner."""
+        chks = [self.checker, *self.single_checkers]
+        return sum(c.state_checks for c in chks), sum(c.motion_checks for c in chks)
 
     @classmethod
     def from_scenario(cls, sc: Scenario, goal_index: int = 0) -> "Problem":
@@ -126,6 +148,11 @@ class Param:
 
 
 SolveFn = Callable[..., Result]
+
+#: the single-state checkers a planner can run on (`checker` parameter of OMPL's planners)
+CHECKERS = ("compiled", "fcl")
+CHECKER_PARAM = Param("checker", str, "compiled", "collision checker of the callbacks: compiled (numba kernels, "
+                      "the same as the hand-written planners') or fcl (python-fcl)", choices=CHECKERS)
 
 #: parameters every planner accepts; handled by `run`
 COMMON_PARAMS = (

@@ -35,49 +35,43 @@ def controls_reproduce(robot: Needle, Q, controls, durations, tol: float = 1e-6)
 
 
 class ArcChecker:
-    """Certified validity of single needle arcs via FCL clearances (fast for one arc at a time).
+    """Certified validity of single needle arcs over a single-state checker.
 
     A tip state with clearance c certifies every state whose body points are within c of it:
     along an arc with turn rate w, body points move at most (v + rho |w|) per unit time, so a
     state certifies (c - eps) / (v + rho |w|) of time on either side (conservative advancement,
-    the FCL checker's bisection `cover`).
+    bisection cover).  The compiled checker does the whole arc in one compiled call; over FCL
+    the cover runs in Python (`FclChecker.cover`).  Arcs count as motion checks.
     """
 
-    def __init__(self, robot: Needle, scene, fcl=None):
-        from ..validity.fcl_checker import FclChecker
-        self.robot, self.scene = robot, scene
-        self.fcl = fcl if fcl is not None else FclChecker(robot, scene)
-        self.eps = self.fcl.eps
-        (self.x0, self.x1), (self.y0, self.y1) = scene.bounds
-        self.arc_checks = 0
+    def __init__(self, checker):
+        self.chk = checker
+        self.robot: Needle = checker.robot
+        self.scene = checker.scene
+        self.eps = checker.eps
+        self._compiled = hasattr(checker, "arc_valid")
 
     def clearance(self, q) -> float:
-        return self.fcl.clearance(q)
-
-    def tip_in_bounds(self, q, omega: float, T: float) -> bool:
-        """Exact: the tip stays inside the bounds along the arc."""
-        x, y = q[0], q[1]
-        wall = min(x - self.x0, self.x1 - x, y - self.y0, self.y1 - y)
-        if wall > self.robot.v * T:  # the tip cannot travel farther than the arc length
-            return True
-        return bool(self.robot.tip_arc_in_bounds(np.asarray(q, float)[None], np.array([omega]), np.array([T]),
-                                                 self.scene.bounds)[0])
+        return self.chk.clearance(q)
 
     def arc_valid(self, q, omega: float, T: float, c0: float | None = None, c1: float | None = None) -> bool:
-        """Certified: the body touches nothing along the arc from q (turn rate omega, time T)."""
-        self.arc_checks += 1
-        if not self.tip_in_bounds(q, omega, T):
-            return False
+        """Certified: the tip stays in the bounds and the body touches nothing along the arc
+        from q (turn rate omega, time T)."""
+        if self._compiled:
+            return self.chk.arc_valid(q, omega, T, c0, c1)
+        self.chk.motion_checks += 1
         rob = self.robot
-        speed = rob.v + rob.rho * abs(omega)
         q = np.asarray(q, float)
+        if not rob.tip_arc_in_bounds(q[None], np.array([omega]), np.array([T]), self.scene.bounds)[0]:
+            return False
+        speed = rob.v + rob.rho * abs(omega)
         c0 = self.clearance(q) if c0 is None else c0
         if c0 <= self.eps:
             return False
         if c0 - self.eps >= speed * T:
             return True
         c1 = self.clearance(rob.propagate1(q, omega, T)) if c1 is None else c1
-        return self.fcl.cover(lambda t: rob.propagate1(q, omega, t * T), speed * T, c0, c1)
+        return self.chk.cover(lambda t: rob.propagate1(q, omega, t * T), speed * T, c0, c1)
 
 
 def merge_controls(idx, durations) -> tuple[list[int], list[float]]:

@@ -39,7 +39,7 @@ def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: floa
     blocked = goal_disc_blocked(problem)
     if blocked:
         return Result.failure('needle-lattice', blocked)
-    arcs = ArcChecker(robot, problem.scene)
+    arcs = ArcChecker(problem.single_checker())
     rates = [float(w) for w in robot.turn_rates]
     v = robot.v
     gx, gy, tol = float(goal.position[0]), float(goal.position[1]), float(goal.tolerance)
@@ -115,8 +115,7 @@ def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: floa
                 heapq.heappush(heap, (gc + h(child), -gc, j, False))
             else:
                 heapq.heappush(heap, (gc, -gc, j, True))
-    stats = {"expansions": expansions, "nodes": len(states), "collision_checks": arcs.fcl.state_checks,
-             "motion_checks": arcs.arc_checks}
+    stats = {"expansions": expansions, "nodes": len(states)}
     V = np.array(states)
     graph = {"vertices": V, "edges": np.c_[parent[1:], np.arange(1, len(states))].astype(int)}
     if found < 0:

@@ -31,7 +31,7 @@ def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, m
     blocked = goal_disc_blocked(problem)
     if blocked:
         return Result.failure('needle-rrt', blocked)
-    arcs = ArcChecker(robot, problem.scene)
+    arcs = ArcChecker(problem.single_checker())
     rates = [float(w) for w in robot.turn_rates]
     (x0, x1), (y0, y1) = problem.scene.bounds
     gx, gy, tol = float(goal.position[0]), float(goal.position[1]), float(goal.tolerance)
@@ -70,7 +70,7 @@ def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, m
         Q[n], parent[n], rate[n] = child, near, k
         n += 1
         best = min(best, math.hypot(child[0] - gx, child[1] - gy))
-    stats = {"iterations": it, "nodes": n, "collision_checks": arcs.fcl.state_checks, "motion_checks": arcs.arc_checks}
+    stats = {"iterations": it, "nodes": n}
     graph = {"vertices": Q[:n].copy(), "edges": np.c_[parent[1:n], np.arange(1, n)]}
     d = np.hypot(Q[:n, 0] - gx, Q[:n, 1] - gy)
     hit = np.flatnonzero(d <= tol)

@@ -1,8 +1,8 @@
 """OMPL's control-based planners for the needle: RRT, KPIECE1, EST (ompl 2.0.1 cannot build SST
 or PDST from Python).
 
-Discrete turn rates are a rounded 1-D control; validity is the FCL checker with a clearance
-margin of half a propagation step's body sweep, so nothing is clipped between the checked step
+Discrete turn rates are a rounded 1-D control; propagation and validity are compiled (or, with
+`checker=fcl`, Python propagation and python-fcl), validity with a clearance margin of half a propagation step's body sweep, so nothing is clipped between the checked step
 ends; the returned controls are re-integrated exactly from the start.  Approximate solutions
 are failures.
 """
@@ -12,12 +12,12 @@ import numpy as np
 
 from ..errors import PlannerError
 from . import _ompl as O
-from .base import Param, Problem, Result
+from .base import CHECKER_PARAM, Param, Problem, Result
 from .needle_common import control_result
 from .registry import register
-from ..validity.fcl_checker import FclChecker
 
 _PARAMS = (
+    CHECKER_PARAM,
     Param("step", float, 0.5, "propagation step (time units; the tip moves r*u_phi*step per step)"),
     Param("min_steps", int, 1, "fewest propagation steps per control"),
     Param("max_steps", int, 10, "most propagation steps per control"),
@@ -25,16 +25,17 @@ _PARAMS = (
 
 
 def _make(kind: str):
+    @O.failures_as_results(f"ompl-control:{kind}")
     def solve(problem: Problem, *, time_limit: float, seed: int, step: float, min_steps: int, max_steps: int,
-              goal_bias: float = 0.05) -> Result:
+              checker: str, goal_bias: float = 0.05) -> Result:
         name = f"ompl-control:{kind}"
         if step <= 0 or min_steps < 1 or max_steps < min_steps:
             raise PlannerError(f"{name}: need step > 0 and 1 <= min_steps <= max_steps")
         reproducible = O.seed_ompl(seed)
         robot = problem.robot
-        fcl = FclChecker(robot, problem.scene)
-        margin = 0.5 * float(robot.arc_sweep_bound(np.abs(robot.turn_rates).max(), step)) + fcl.eps
-        ss, si, goal, counters = O.control_setup(problem, fcl, step, min_steps, max_steps, margin)
+        chk = problem.single_checker(checker)
+        margin = 0.5 * float(robot.arc_sweep_bound(np.abs(robot.turn_rates).max(), step)) + chk.eps
+        ss, si, goal, counters = O.control_setup(problem, chk, step, min_steps, max_steps, margin)
         planner = O.control_planner(kind, si)
         if kind == "RRT":
             planner.setGoalBias(goal_bias)
@@ -42,8 +43,7 @@ def _make(kind: str):
         ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
                                                  O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
         status = ss.solve(ptc)
-        stats = {"collision_checks": fcl.state_checks, "propagations": counters["propagations"],
-                 "reproducible_seed": reproducible}
+        stats = {"propagations": counters["propagations"], "reproducible_seed": reproducible}
         try:
             graph = O.planner_data(robot, si, planner)
             stats["nodes"] = int(len(graph["vertices"]))

@@ -1,6 +1,7 @@
 """OMPL's geometric planners behind the planarmp contract (arm and car).
 
-Every OMPL planner here uses the python-fcl validity checker and a certified motion
+Every OMPL planner here checks states with the compiled single-state checker (the same kernels
+as the hand-written planners; `checker=fcl` for python-fcl) and motions with a certified motion
 validator (conservative advancement), so OMPL cannot return a path that clips a corner.
 Approximate solutions are failures.
 """
@@ -11,7 +12,7 @@ import time
 
 import numpy as np
 from . import _ompl as O
-from .base import Param, Problem, Result
+from .base import CHECKER_PARAM, Param, Problem, Result
 from .prm import shortest_path
 from .registry import register
 
@@ -28,8 +29,8 @@ def _step(problem: Problem, step: float, step_deg: float) -> float:
     return 0.0
 
 
-def _finish(problem, name, ss, si, status, fcl, mv, planner, t0, reproducible, extra=None) -> Result:
-    stats = {"collision_checks": fcl.state_checks, "motion_checks": mv.calls, "reproducible_seed": reproducible}
+def _finish(problem, name, ss, si, status, chk, planner, reproducible, extra=None) -> Result:
+    stats = {"reproducible_seed": reproducible}
     stats.update(extra or {})
     try:
         graph = O.planner_data(problem.robot, si, planner)
@@ -43,7 +44,7 @@ def _finish(problem, name, ss, si, status, fcl, mv, planner, t0, reproducible, e
     Q[0] = problem.start
     if problem.robot.distance(Q[-1], problem.goal.state) > 0:
         if problem.robot.distance(Q[-1], problem.goal.state) > 1e-6:
-            if not fcl.motion_valid(Q[-1], problem.goal.state):
+            if not chk.motion_valid(Q[-1], problem.goal.state):
                 return Result.failure(name, "reached the goal tolerance but the join to the exact goal collides",
                                       stats=stats, graph=graph)
             Q = np.vstack([Q, problem.goal.state])
@@ -53,13 +54,13 @@ def _finish(problem, name, ss, si, status, fcl, mv, planner, t0, reproducible, e
 
 
 def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
-    def solve(problem: Problem, *, time_limit: float, seed: int, **p) -> Result:
+    @O.failures_as_results(name)
+    def solve(problem: Problem, *, time_limit: float, seed: int, checker: str, **p) -> Result:
         reproducible = O.seed_ompl(seed)
-        t0 = time.perf_counter()
         thr = 1e-9
         if tolerance:
             thr = math.radians(p["goal_tolerance_deg"]) if problem.robot.kind == "arm" else p["goal_tolerance"]
-        ss, si, fcl, mv = O.geometric_setup(problem, goal_threshold=max(thr, 1e-9))
+        ss, si, chk = O.geometric_setup(problem, goal_threshold=max(thr, 1e-9), checker=checker)
         planner = make(si)
         if uses_range:
             rng = _step(problem, p.get("step", 0.0), p.get("step_deg", 0.0))
@@ -77,11 +78,11 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
             ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(budget),
                                                      O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
             status = ss.solve(ptc)
-        return _finish(problem, name, ss, si, status, fcl, mv, planner, t0, reproducible)
+        return _finish(problem, name, ss, si, status, chk, planner, reproducible)
     return solve
 
 
-_RANGE = (Param("step_deg", float, 0.0, "arm: extension range in degrees of the joint-space L1 metric (0: OMPL default)"),
+_RANGE = (CHECKER_PARAM, Param("step_deg", float, 0.0, "arm: extension range in degrees of the joint-space L1 metric (0: OMPL default)"),
           Param("step", float, 0.0, "extension range in the robot's metric; overrides step_deg (0: unused)"))
 
 register("ompl:RRTConnect", GEOMETRIC, _RANGE, "OMPL RRTConnect (bidirectional RRT)")(
@@ -95,24 +96,27 @@ register("ompl:RRTstar", GEOMETRIC, _RANGE + (
     Param("max_time", float, 1.0, "seconds of optimisation (RRT* uses its whole budget)"),),
     "OMPL RRT* (asymptotically optimal; path length objective)")(
     _simple("ompl:RRTstar", lambda si: O.og.RRTstar(si), objective=True))
-register("ompl:BITstar", GEOMETRIC, (Param("max_time", float, 1.0, "seconds of optimisation"),),
+register("ompl:BITstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0, "seconds of optimisation"),),
          "OMPL BIT* (batch informed trees; path length objective)")(
     _simple("ompl:BITstar", lambda si: O.og.BITstar(si), objective=True, uses_range=False))
-register("ompl:PRMstar", GEOMETRIC, (Param("max_time", float, 1.0, "seconds of roadmap growth and optimisation"),),
+register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0, "seconds of roadmap growth and optimisation"),),
          "OMPL PRM* (k grows with the roadmap; multi-threaded query, not reproducible)")(
     _simple("ompl:PRMstar", lambda si: O.og.PRMstar(si), objective=True, uses_range=False))
 
 
 @register("ompl:PRM", GEOMETRIC, (
+    CHECKER_PARAM,
     Param("samples", int, 1000, "exact number of roadmap milestones"),
     Param("neighbors", int, 15, "nearest neighbours tried per milestone (k)")),
     "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "
     "deterministic query: start and goal joined to their k nearest milestones, shortest path",
     families=("prm",))
-def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int) -> Result:
+@O.failures_as_results("ompl:PRM")
+def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int,
+              checker: str) -> Result:
     reproducible = O.seed_ompl(seed)
     t0 = time.perf_counter()
-    ss, si, fcl, mv = O.geometric_setup(problem)
+    ss, si, chk = O.geometric_setup(problem, checker=checker)
     prm = O.og.PRM(si)
     prm.setMaxNearestNeighbors(int(neighbors))
     ss.setPlanner(prm)
@@ -122,17 +126,15 @@ def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, n
     graph = O.planner_data(problem.robot, si, prm)
     stats = {"nodes": int(len(graph["vertices"])), "edges": int(len(graph["edges"])), "reproducible_seed": reproducible}
     if prm.milestoneCount() < samples:
-        stats.update(collision_checks=fcl.state_checks, motion_checks=mv.calls)
         return Result.failure("ompl:PRM", f"time limit reached after {prm.milestoneCount()} of {samples} milestones",
                               stats=stats, graph=graph)
-    path = _query(problem, graph, neighbors, fcl)
-    stats.update(collision_checks=fcl.state_checks, motion_checks=mv.calls + fcl.motion_checks)
+    path = _query(problem, graph, neighbors, chk)
     if path is None:
         return Result.failure("ompl:PRM", "the roadmap does not connect start and goal", stats=stats, graph=graph)
     return Result(planner="ompl:PRM", success=True, states=path, stats=stats, graph=graph)
 
 
-def _query(problem, graph, k, fcl):
+def _query(problem, graph, k, chk):
     """Join start and goal to their k nearest milestones with certified motions; Dijkstra."""
     robot = problem.robot
     V, E = graph["vertices"], graph["edges"]
@@ -143,9 +145,9 @@ def _query(problem, graph, k, fcl):
     for idx, q in ((s, problem.start), (g, problem.goal.state)):
         d = robot.distance(V, q)
         for j in np.argsort(d, kind="stable")[:k]:
-            if fcl.motion_valid(q, V[j]):
+            if chk.motion_valid(q, V[j]):
                 I.append(np.array([idx])); J.append(np.array([j])); Wl.append(np.array([d[j]]))
-    if fcl.motion_valid(problem.start, problem.goal.state):
+    if chk.motion_valid(problem.start, problem.goal.state):
         I.append(np.array([s])); J.append(np.array([g])); Wl.append(np.array([robot.distance(problem.start, problem.goal.state)]))
     return shortest_path(np.vstack([V, problem.start, problem.goal.state]), np.concatenate(I), np.concatenate(J),
                          np.concatenate(Wl), s, g)

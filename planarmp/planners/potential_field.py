@@ -23,7 +23,6 @@ import time
 import numpy as np
 
 from ..potential import CarPotential, FieldParams
-from ..validity.fcl_checker import FclChecker
 from .base import Param, Problem, Result
 from .registry import register
 from .shortcut import shortcut, thin
@@ -60,7 +59,7 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
               goal_tolerance: float, goal_heading_tol_deg: float, smooth: bool) -> Result:
     robot, goal = problem.robot, problem.goal.state
     field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal, eta, q_star))
-    fcl = FclChecker(robot, problem.scene)
+    chk = problem.single_checker()
     rng = np.random.default_rng(seed)
     deadline = time.perf_counter() + time_limit
     htol = math.radians(goal_heading_tol_deg)
@@ -75,11 +74,11 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
 
     def step_ok(a, b) -> bool:
         """Certified motion a -> b: one clearance suffices when it exceeds the body sweep."""
-        c = fcl.clearance(a)
+        c = chk.clearance(a)
         dth = abs((b[2] - a[2] + math.pi) % (2 * math.pi) - math.pi)
-        if c - fcl.eps > math.hypot(b[0] - a[0], b[1] - a[1]) + rho * dth:
+        if c - chk.eps > math.hypot(b[0] - a[0], b[1] - a[1]) + rho * dth:
             return True
-        return c > fcl.eps and fcl.motion_valid(a, b)
+        return c > chk.eps and chk.motion_valid(a, b)
 
     def budget():
         if counts["descent_steps"] + counts["walk_steps"] >= max_iters:
@@ -157,12 +156,12 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
                              f"{math.degrees(q[2]):.0f} deg), U={U:.3f}, after {escape_walks} random walks")
     except _Stuck as exc:
         reason = str(exc)
-    stats = dict(counts, collision_checks=fcl.state_checks, motion_checks=fcl.motion_checks, raw_states=len(path))
+    stats = dict(counts, raw_states=len(path))
     if reason is not None:
         return Result.failure("potential", f"goal not reached: {reason}", stats=stats)
     Q = np.array(path)
     if robot.distance(Q[-1], goal) > 1e-12:
-        if not fcl.motion_valid(Q[-1], goal):
+        if not chk.motion_valid(Q[-1], goal):
             return Result.failure("potential", "within the goal tolerance but the join to the exact goal collides",
                                   stats=stats)
         Q = np.vstack([Q, goal])

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from .. import potential, validity  # noqa: F401  (kernel modules register their warm-ups on import)
+from .._compiled import warm_up
 from ..errors import PlannerError
 from .base import Param, PlannerSpec, Problem, Result
 
@@ -104,8 +106,8 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
     simplify = vals.pop("simplify")
     if simplify and problem.robot.kind == "needle":
         raise PlannerError("simplify is not available for the needle (its paths are control sequences)")
-    chk = problem.checker
-    n0, m0 = chk.state_checks, chk.motion_checks
+    load_s = warm_up()  # compiled kernels load outside the timer, for every planner alike
+    n0, m0 = problem.check_counts()
     t0 = time.perf_counter()
     res = spec.solve(problem, time_limit=float(time_limit), seed=int(seed), **vals)
     if res.success and simplify:
@@ -113,8 +115,9 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
         res.states = shortcut(problem, res.states, np.random.default_rng(seed))
     res.time_s = time.perf_counter() - t0
     res.planner, res.seed, res.goal_index = planner, seed, problem.goal_index
-    res.stats.setdefault("collision_checks", chk.state_checks - n0)
-    res.stats.setdefault("motion_checks", chk.motion_checks - m0)
+    n1, m1 = problem.check_counts()
+    res.stats["collision_checks"], res.stats["motion_checks"] = n1 - n0, m1 - m0
+    res.stats["load_s"] = load_s
     res.stats["params"] = {k: v for k, v in vals.items()}
     if res.success:
         ok, why = verify(problem, res)

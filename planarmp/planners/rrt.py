@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from ..errors import PlannerError
+from ._rrt_arm import kd_arrays, rrt_chunk
 from .base import Param, Problem, Result
 from .registry import register
 
@@ -142,7 +143,6 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
 def _rrt_arm_compiled(problem: Problem, rng, h: float, tol: float, max_nodes: int, goal_bias: float,
                       time_limit: float) -> Result:
     """`rrt` for the arm with the compiled inner loop (same algorithm, same certification)."""
-    from ._rrt_arm import kd_arrays, rrt_chunk
     robot, chk = problem.robot, problem.checker
     ob = chk.obstacles
     (x0, x1), (y0, y1) = problem.scene.bounds
@@ -150,7 +150,7 @@ def _rrt_arm_compiled(problem: Problem, rng, h: float, tol: float, max_nodes: in
     dim = robot.dim
     Q = np.empty((max_nodes + 1, dim)); parent = np.full(max_nodes + 1, -1, np.int64); clear = np.empty(max_nodes + 1)
     Q[0], clear[0] = problem.start, float(chk.clearance(problem.start[None])[0])
-    counter = np.zeros(1, np.int64)
+    counter = np.zeros(2, np.int64)
     kd = kd_arrays(max_nodes + 1, dim)
     goal = np.asarray(problem.goal.state, float)
     n, it, found, appended = 1, 0, -1, False
@@ -163,15 +163,16 @@ def _rrt_arm_compiled(problem: Problem, rng, h: float, tol: float, max_nodes: in
         targets = robot.sample(rng, 2048, problem.scene.bounds)
         use_goal = rng.random(2048) < goal_bias
         n, found, appended, k = rrt_chunk(Q, parent, clear, n, goal, targets, use_goal, h, tol, max_nodes,
-                                          robot.base, robot.lengths, bounds, ob.V, ob.N, ob.c, ob.K, ob.lo, ob.hi,
+                                          robot.base, robot.lengths, bounds, ob.V, ob.K, ob.lo, ob.hi,
                                           robot.lever, robot.lever_parts, chk.eps, counter, kd)
         it += k
         if found >= 0:
             break
     chk.state_checks += int(counter[0])
+    chk.motion_checks += int(counter[1])
     edges = np.stack([parent[1:n], np.arange(1, n)], 1)
     graph = {"vertices": Q[:n].copy(), "edges": edges}
-    stats = {"nodes": n, "iterations": it, "collision_checks": int(counter[0])}
+    stats = {"nodes": n, "iterations": it}
     if found < 0:
         why = f"time limit reached with {n} nodes" if timed_out else \
             f"node budget exhausted: {max_nodes} nodes without reaching the goal tolerance"

@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .._compiled import on_warm_up
+
 
 @njit(cache=True)
 def nearest(T, n, q, angular, weight, p):
@@ -26,3 +28,8 @@ def nearest(T, n, q, angular, weight, p):
         if acc < best:
             best, bi = acc, i
     return bi
+
+
+@on_warm_up
+def _warm_up() -> None:
+    nearest(np.zeros((2, 3)), 2, np.ones(3), np.array([False, False, True]), np.ones(3), 2)

@@ -1,4 +1,6 @@
-"""Collision checking: numpy batches (hand-written planners) and python-fcl (OMPL callbacks)."""
+"""Collision checking: compiled batches (hand-written planners), compiled single states
+(OMPL's callbacks and sequential planners) and python-fcl (cross-check, `checker=fcl`)."""
 from .batch import NumpyChecker
+from .single import CompiledChecker
 
-__all__ = ["NumpyChecker"]
+__all__ = ["CompiledChecker", "NumpyChecker"]

@@ -1,0 +1,175 @@
+"""The compiled single-state checker (OMPL's callbacks) against the batch checker, FCL and shapely,
+and OMPL's planners on either checker."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from planarmp.planners import Problem, run
+from planarmp.planners.needle_common import arcs_valid
+from planarmp.planners.registry import get
+from planarmp.scene import load_scenario
+from planarmp.validity import CompiledChecker, NumpyChecker
+from planarmp.validity.fcl_checker import FclChecker
+
+from conftest import assert_path_valid, dense_states, shapely_state_valid
+from test_geometry import ROBOTS
+
+SCENES = {"arm": "seed-arm", "car": "seed-car", "needle": "seed-needle-1"}
+
+
+def _states(robot, scene, rng, m):
+    """Uniform states plus, for the arm, states near valid ones (uniform arm states are ~95% out
+    of bounds, so both classes need help to appear often)."""
+    Q = robot.sample(rng, m, scene.bounds)
+    if robot.kind == "arm":
+        V = Q[NumpyChecker(robot, scene).valid_mask(Q)]
+        k = m // 2
+        Q[:k] = robot.normalize(V[rng.integers(len(V), size=k)] + rng.normal(0, 0.3, (k, robot.dim)))
+    return Q
+
+
+@pytest.mark.parametrize("kind", list(ROBOTS))
+def test_states_agree_with_batch_fcl_and_shapely(kind):
+    robot, scene = ROBOTS[kind]
+    Q = _states(robot, scene, np.random.default_rng(11), 20000)
+    cc, npk, fc = CompiledChecker(robot, scene), NumpyChecker(robot, scene), FclChecker(robot, scene)
+    a = np.array([cc.is_valid(q) for q in Q])
+    assert 0.05 < a.mean() < 0.95
+    assert (a == npk.valid_mask(Q)).all()
+    assert (a == shapely_state_valid(robot, scene, Q)).all()
+    sub = np.arange(0, len(Q), 5)
+    assert (a[sub] == np.array([fc.is_valid(q) for q in Q[sub]])).all()
+    c = np.array([cc.clearance(q) for q in Q])
+    assert np.array_equal(c, npk.clearance(Q))  # the same arithmetic: bit for bit
+    cf = np.array([fc.clearance(q) for q in Q[sub]])
+    v = a[sub]
+    assert np.allclose(c[sub][v], cf[v], atol=1e-9) and (cf[~v] <= 0).all() and (c[sub][~v] == 0).all()
+    assert cc.state_checks == 40000
+
+
+@pytest.mark.parametrize("kind", list(ROBOTS))
+def test_motions_agree_with_batch_fcl_and_dense_shapely(kind):
+    robot, scene = ROBOTS[kind]
+    rng = np.random.default_rng(12)
+    npk, cc, fc = NumpyChecker(robot, scene), CompiledChecker(robot, scene), FclChecker(robot, scene)
+    Q = _states(robot, scene, rng, 40000)
+    V = Q[npk.valid_mask(Q)]
+    A = V[rng.integers(len(V), size=2000)]
+    B = V[rng.integers(len(V), size=2000)]
+    B = robot.normalize(A + rng.uniform(0.05, 0.6, (2000, 1)) * robot.difference(A, B))  # mixed lengths
+    ok_b = npk.motions_valid(A, B)
+    ok_c = np.array([cc.motion_valid(a, b) for a, b in zip(A, B)])
+    assert 0.1 < ok_c.mean() < 0.95
+    assert (ok_c == ok_b).all()
+    assert cc.motion_checks == 2000
+    sub = np.arange(0, 2000, 10)
+    assert (ok_c[sub] == np.array([fc.motion_valid(a, b) for a, b in zip(A[sub], B[sub])])).all()
+    # certified: nothing accepted collides anywhere along the motion (dense shapely check)
+    for a, b in zip(A[ok_c][:150], B[ok_c][:150]):
+        assert shapely_state_valid(robot, scene, dense_states(robot, np.stack([a, b]), 2e-3 * scene.size)).all()
+
+
+def test_needle_arcs_and_propagation_agree_with_batch():
+    sc = load_scenario("seed-needle-1")
+    robot, scene = sc.robot, sc.scene
+    rng = np.random.default_rng(13)
+    npk, cc = NumpyChecker(robot, scene), CompiledChecker(robot, scene)
+    S = robot.sample(rng, 6000, scene.bounds)
+    S = S[npk.valid_mask(S)][:2000]
+    om = rng.choice(robot.turn_rates, len(S))
+    T = rng.uniform(0.2, 12.0, len(S))
+    ok_b = arcs_valid(npk, S, om, T)
+    ok_c = np.array([cc.arc_valid(s, w, t) for s, w, t in zip(S, om, T)])
+    assert 0.1 < ok_c.mean() < 0.95
+    assert (ok_c == ok_b).all()
+    P = np.array([cc.propagate(s, w, t) for s, w, t in zip(S, om, T)])
+    assert np.allclose(P, robot.propagate(S, om, T), atol=1e-12)
+
+
+def test_bound_callables_read_their_buffers_at_call_time():
+    sc = load_scenario("seed-arm")
+    cc = CompiledChecker(sc.robot, sc.scene)
+    q = np.zeros(sc.robot.dim)
+    valid = cc.bind("is_valid", q)
+    clear = cc.bind("clearance", q, cap=0.5)
+    q[:] = sc.start
+    assert valid() and cc.is_valid(sc.start)
+    assert clear() == min(0.5, cc.clearance(sc.start))
+    q[:] = np.pi / 2 + np.zeros(sc.robot.dim)  # folded back over the base: leaves the workspace
+    assert not valid() and not cc.is_valid(q)
+    with pytest.raises(ValueError):
+        cc.bind("is_valid", np.zeros(3))
+
+
+def _plan_json(tmp_path, scenario, planner, seed, checker):
+    out = tmp_path / f"{planner.replace(':', '_')}-{checker}-{seed}.json"
+    subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", scenario, "--planner", planner, "--seed", str(seed),
+                    "--goal", "0", "--param", f"checker={checker}", "--json", str(out)],
+                   check=True, capture_output=True, text=True)
+    return json.loads(out.read_text())["results"][0]
+
+
+@pytest.mark.parametrize("scenario,planner", [("seed-arm", "ompl:RRTConnect"), ("seed-car", "ompl:RRTConnect"),
+                                              ("seed-needle-1", "ompl-control:RRT")])
+def test_same_seed_same_path_with_either_checker(tmp_path, scenario, planner):
+    """Both checkers answer every query alike, so OMPL's run under one seed is the same (fresh
+    processes: OMPL's RNG is seeded once per process)."""
+    a = _plan_json(tmp_path, scenario, planner, 3, "compiled")
+    b = _plan_json(tmp_path, scenario, planner, 3, "fcl")
+    assert a["success"] and b["success"]
+    assert np.array_equal(np.array(a["states"]), np.array(b["states"]))
+    assert a["stats"]["motion_checks"] == b["stats"]["motion_checks"]
+    assert a["stats"]["params"]["checker"] == "compiled" and b["stats"]["params"]["checker"] == "fcl"
+
+
+@pytest.mark.parametrize("name", ["ompl:RRTConnect", "ompl:PRM", "ompl:RRT", "ompl:RRTstar", "ompl:PRMstar",
+                                  "ompl:BITstar", "ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"])
+def test_every_ompl_planner_declares_the_checker(name):
+    p = get(name).param("checker")
+    assert p is not None and p.default == "compiled" and set(p.choices) == {"compiled", "fcl"}
+
+
+@pytest.mark.parametrize("scenario,planner,params", [
+    ("seed-arm", "ompl:PRM", {"samples": 300}), ("seed-car", "ompl:RRT", {}), ("seed-car", "ompl:PRM", {}),
+    ("car-slot", "ompl:RRTConnect", {}), ("seed-needle-2", "ompl-control:KPIECE1", {})])
+def test_compiled_checker_paths_pass_the_dense_check(scenario, planner, params):
+    sc = load_scenario(scenario)
+    pb = Problem.from_scenario(sc)
+    res = run(pb, planner, seed=2, time_limit=30, params=params, scenario_params=sc.planner_params)
+    assert_path_valid(pb, res)
+    assert res.stats["collision_checks"] > 0 and res.stats["load_s"] >= 0
+    if planner.startswith("ompl-control"):  # states are checked at step ends; no motion checks
+        assert res.stats["motion_checks"] == 0 and res.stats["propagations"] > 0
+    else:
+        assert res.stats["motion_checks"] > 0
+
+
+def test_unknown_checker_is_a_clear_error(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", "seed-arm", "--planner", "ompl:RRTConnect",
+                        "--param", "checker=gjk"], capture_output=True, text=True)
+    assert p.returncode == 2
+    assert p.stderr.strip().count("\n") == 0 and "checker" in p.stderr and "compiled" in p.stderr
+
+
+def test_warm_up_runs_before_the_timer(monkeypatch):
+    """Kernel loading happens before the planner's clock starts and is reported as load_s."""
+    from planarmp import _compiled
+    from planarmp.planners import registry
+    events = []
+    _compiled.on_warm_up(lambda: events.append("warm"))
+    spec = registry.get("prm")
+
+    def solve(problem, **kw):
+        events.append("solve")
+        return spec.solve(problem, **kw)
+    monkeypatch.setitem(registry._REGISTRY, "prm", spec.__class__(spec.name, spec.robots, spec.params, solve,
+                                                                  spec.description, spec.families))
+    sc = load_scenario("seed-arm")
+    res = run(Problem.from_scenario(sc), "prm", seed=0, params={"samples": 200})
+    assert events == ["warm", "solve"]
+    assert res.stats["load_s"] > 0
