@@ -46,35 +46,31 @@ def state_reads(robot, space, si) -> dict[str, float]:
     return out
 
 
-def validity_through_ompl(pb: Problem, checker: str) -> tuple[float, int]:
-    """OMPL's own DiscreteMotionValidator walks a long motion at a fine resolution, calling the
-    validity callback once per state from C++: seconds per callback."""
+def validity_through_ompl(pb: Problem, checker: str, A, B) -> tuple[float, int]:
+    """OMPL's own DiscreteMotionValidator walks a long collision-free motion at a fine
+    resolution, calling the validity callback once per state from C++: us per callback."""
     robot = pb.robot
     space = O.geometric_space(robot, pb.scene.bounds)
     ss = O.og.SimpleSetup(space)
     si = ss.getSpaceInformation()
     chk = pb.single_checker(checker)
     ss.setStateValidityChecker(O.make_checker(robot, chk, space))
-    si.setStateValidityCheckingResolution(1e-5)
+    si.setStateValidityCheckingResolution(2e-5)
+    ok = pb.checker.motions_valid(A, B)
+    i = int(np.argmax(np.where(ok, robot.distance(A, B), -1.0)))  # the longest free edge
     a, b = si.allocState(), si.allocState()
-    O.to_ompl(robot, a, pb.start)
-    O.to_ompl(robot, b, pb.start)
+    O.to_ompl(robot, a, A[i])
+    O.to_ompl(robot, b, B[i])
     ss.setStartAndGoalStates(a, b)
     ss.setup()
-    rng = np.random.default_rng(0)
-    # a motion between two random states: OMPL stops at the first invalid one, so count calls
-    qa, qb = pb.start, robot.sample(rng, 1, pb.scene.bounds)[0]
-    O.to_ompl(robot, a, qa)
-    O.to_ompl(robot, b, qb)
-    best = math.inf
-    calls = 0
+    best, calls = math.inf, 0
     for _ in range(3):
         n0 = chk.state_checks
         t0 = time.perf_counter()
-        si.checkMotion(a, b)
+        assert si.checkMotion(a, b)
         dt = time.perf_counter() - t0
         calls = chk.state_checks - n0
-        best = min(best, dt / max(calls, 1))
+        best = min(best, dt / calls)
     return best * 1e6, calls
 
 
@@ -144,11 +140,11 @@ def main():
     for name in ("seed-arm", "seed-arm5", "seed-car", "car-slot"):
         sc = load_scenario(name)
         pb = Problem.from_scenario(sc)
-        vc, nc = validity_through_ompl(pb, "compiled")
-        vf, _ = validity_through_ompl(pb, "fcl")
-        lines.append(f"| {name} | state validity ({nc} states along one motion) | {vc:.2f} | {vf:.2f} | "
-                     f"{vf / vc:.1f}x | <= 5 |")
         A, B = typical_edges(pb, args.edges, rng)
+        vc, nc = validity_through_ompl(pb, "compiled", A, B)
+        vf, _ = validity_through_ompl(pb, "fcl", A, B)
+        lines.append(f"| {name} | state validity ({nc} states along one free motion) | {vc:.2f} | {vf:.2f} | "
+                     f"{vf / vc:.1f}x | <= 5 |")
         mc, frac = motion_through_ompl(pb, "compiled", A, B)
         mf, _ = motion_through_ompl(pb, "fcl", A[:200], B[:200])
         lines.append(f"| {name} | certified motion, {args.edges} RRT edges at OMPL's default range "

@@ -64,8 +64,10 @@ def test_motions_agree_with_batch_fcl_and_dense_shapely(kind):
     B = robot.normalize(A + rng.uniform(0.05, 0.6, (2000, 1)) * robot.difference(A, B))  # mixed lengths
     ok_b = npk.motions_valid(A, B)
     ok_c = np.array([cc.motion_valid(a, b) for a, b in zip(A, B)])
+    # the numpy bisection cover (a separate implementation of the same certificate)
+    ok_n = npk.certify(lambda e, t: robot.interpolate(A[e], B[e], t), robot.sweep_parts(A, B))
     assert 0.1 < ok_c.mean() < 0.95
-    assert (ok_c == ok_b).all()
+    assert (ok_c == ok_b).all() and (ok_c == ok_n).all()
     assert cc.motion_checks == 2000
     sub = np.arange(0, 2000, 10)
     assert (ok_c[sub] == np.array([fc.motion_valid(a, b) for a, b in zip(A[sub], B[sub])])).all()
@@ -85,8 +87,12 @@ def test_needle_arcs_and_propagation_agree_with_batch():
     T = rng.uniform(0.2, 12.0, len(S))
     ok_b = arcs_valid(npk, S, om, T)
     ok_c = np.array([cc.arc_valid(s, w, t) for s, w, t in zip(S, om, T)])
+    # numpy: the exact tip-in-bounds test and the numpy bisection cover along the arcs
+    ok_n = robot.tip_arc_in_bounds(S, om, T, scene.bounds)
+    ok_n[ok_n] = npk.certify(lambda e, t: robot.propagate(S[ok_n][e], om[ok_n][e], t * T[ok_n][e]),
+                             robot.arc_sweep_bound(om[ok_n], T[ok_n]))
     assert 0.1 < ok_c.mean() < 0.95
-    assert (ok_c == ok_b).all()
+    assert (ok_c == ok_b).all() and (ok_c == ok_n).all()
     P = np.array([cc.propagate(s, w, t) for s, w, t in zip(S, om, T)])
     assert np.allclose(P, robot.propagate(S, om, T), atol=1e-12)
 
@@ -135,7 +141,7 @@ def test_every_ompl_planner_declares_the_checker(name):
 
 
 @pytest.mark.parametrize("scenario,planner,params", [
-    ("seed-arm", "ompl:PRM", {"samples": 300}), ("seed-car", "ompl:RRT", {}), ("seed-car", "ompl:PRM", {}),
+    ("seed-arm", "ompl:PRM", {"samples": 1000}), ("seed-car", "ompl:RRT", {}), ("seed-car", "ompl:PRM", {}),
     ("car-slot", "ompl:RRTConnect", {}), ("seed-needle-2", "ompl-control:KPIECE1", {})])
 def test_compiled_checker_paths_pass_the_dense_check(scenario, planner, params):
     sc = load_scenario(scenario)

@@ -11,13 +11,7 @@ from ..validity.batch import NumpyChecker
 
 def arcs_valid(chk: NumpyChecker, S: np.ndarray, omega: np.ndarray, T: np.ndarray) -> np.ndarray:
     """(E,) certified validity of the arcs from tip states S with turn rates omega for times T."""
-    robot: Needle = chk.robot
-    S, omega, T = np.atleast_2d(S), np.asarray(omega, float), np.asarray(T, float)
-    M = robot.arc_sweep_bound(omega, T)
-    ok = robot.tip_arc_in_bounds(S, omega, T, chk.scene.bounds)
-    idx = np.flatnonzero(ok)
-    ok[idx] = chk.certify(lambda e, t: robot.propagate(S[idx[e]], omega[idx[e]], t * T[idx[e]]), M[idx][:, None])
-    return ok
+    return chk.arcs_valid(S, omega, T)
 
 
 def controls_reproduce(robot: Needle, Q, controls, durations, tol: float = 1e-6) -> bool:

@@ -49,6 +49,11 @@ class Car(SE2Metric, Robot):
         J[:, 1, 2] = c * local[:, 0] - s * local[:, 1]
         return J
 
+    @property
+    def local_polygon(self) -> np.ndarray:
+        """The body polygon (k, 2), CCW, in the pose's frame."""
+        return self.local_corners
+
     def body(self, Q):
         return self.corners(Q)
 

@@ -103,6 +103,11 @@ class Needle(SE2Metric, Robot):
         """Bound on any body point's travel along an arc of turn rate omega lasting t."""
         return np.abs(t) * (self.v + self.rho * np.abs(omega))
 
+    @property
+    def local_polygon(self) -> np.ndarray:
+        """The body polygon (k, 2), CCW, in the pose's frame."""
+        return self.local_body
+
     def body(self, Q):
         Q = np.atleast_2d(np.asarray(Q, float))
         c, s = np.cos(Q[:, 2])[:, None], np.sin(Q[:, 2])[:, None]

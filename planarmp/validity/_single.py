@@ -1,7 +1,7 @@
 """Compiled (numba) kernels for ONE state or ONE motion: what OMPL's callbacks call.
 
-Same geometry and contact rule as `_kernels.py` (the batch kernels) and `geometry.py`: a body
-touching an obstacle collides.  Each entry point is one compiled call with no allocation:
+Same geometry and contact rule as `geometry.py` (numpy): a body touching an obstacle collides.
+The batch kernels (`_kernels.py`) loop over these per-state functions.  Each entry point is one compiled call with no allocation:
 the caller owns the work arrays (`P` body points, `parts` per-link clearances, `stack` the
 bisection cover's gaps) and an int64 counter array `cnt` = [state evaluations, motions].
 
@@ -17,7 +17,6 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels import _aabb_gap, _pt_seg2
 
 TWO_PI = 2.0 * math.pi
 
@@ -27,21 +26,61 @@ def _wrap(a):
     return (a + math.pi) % TWO_PI - math.pi
 
 
-# ---- primitives: contact tests and distances to one convex obstacle (its first k rows) ----------
+# ---- obstacles, packed once -------------------------------------------------------------------
+#: columns of the packed obstacle edges G (O, k, 9), row j of obstacle o = its edge v_j -> v_j+1
+VX, VY, EX, EY, IL2, NX, NY, NC, INORM = range(9)
+
+
+def pack_obstacles(V: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Per edge: start vertex, edge vector, 1/|e|^2, outward normal n = (ey, -ex) (not unit: the
+    same arithmetic as geometry.py, so the contact rule is bit for bit the same), its offset
+    n.v and 1/|n|.  V (O, k, 2) CCW vertices, K (O,) real vertex counts; padding rows unused."""
+    O, k = V.shape[:2]
+    G = np.zeros((O, max(k, 1), 9))
+    for o in range(O):
+        n = int(K[o])
+        P = V[o, :n]
+        E = np.roll(P, -1, axis=0) - P
+        ll = (E * E).sum(1)
+        G[o, :n, VX], G[o, :n, VY] = P[:, 0], P[:, 1]
+        G[o, :n, EX], G[o, :n, EY] = E[:, 0], E[:, 1]
+        G[o, :n, IL2] = 1.0 / ll
+        G[o, :n, NX], G[o, :n, NY] = E[:, 1], -E[:, 0]
+        G[o, :n, NC] = E[:, 1] * P[:, 0] - E[:, 0] * P[:, 1]
+        G[o, :n, INORM] = 1.0 / np.sqrt(ll)
+    return G
+
+
+# ---- primitives: contact tests and distances to one convex obstacle (its first k rows of G) -----
+@njit(cache=True, inline="always")
+def _pt_seg2(px, py, ax, ay, ex, ey, il2):
+    """Squared distance from p to the segment a -> a + e (il2 = 1/|e|^2, 0 for a point)."""
+    t = ((px - ax) * ex + (py - ay) * ey) * il2
+    t = min(max(t, 0.0), 1.0)
+    dx, dy = ax + t * ex - px, ay + t * ey - py
+    return dx * dx + dy * dy
+
+
 @njit(cache=True)
-def _seg_hit(ax, ay, bx, by, V, k):
-    """Segment ab touches or overlaps convex CCW polygon V (separating axis test)."""
+def _seg_sep(ax, ay, bx, by, G, k):
+    """max over the obstacle's edges of the smaller signed distance of a and b to the edge's line:
+    > 0 iff an edge separates, and a lower bound on the segment's distance to the polygon."""
+    lb = -np.inf
     for j in range(k):
-        j2 = j + 1 if j + 1 < k else 0
-        nx, ny = V[j2, 1] - V[j, 1], V[j, 0] - V[j2, 0]
-        cj = nx * V[j, 0] + ny * V[j, 1]
-        if nx * ax + ny * ay > cj and nx * bx + ny * by > cj:
-            return False
+        sa = G[j, NX] * ax + G[j, NY] * ay - G[j, NC]
+        sb = G[j, NX] * bx + G[j, NY] * by - G[j, NC]
+        lb = max(lb, min(sa, sb) * G[j, INORM])
+    return lb
+
+
+@njit(cache=True)
+def _seg_axis_hit(ax, ay, bx, by, G, k):
+    """With no obstacle edge separating: the segment's own normal decides (contact collides)."""
     sx, sy = ay - by, bx - ax
     pos = False
     neg = False
     for j in range(k):
-        w = sx * (V[j, 0] - ax) + sy * (V[j, 1] - ay)
+        w = sx * (G[j, VX] - ax) + sy * (G[j, VY] - ay)
         if w >= 0.0:
             pos = True
         if w <= 0.0:
@@ -50,54 +89,93 @@ def _seg_hit(ax, ay, bx, by, V, k):
 
 
 @njit(cache=True)
-def _seg_dist(ax, ay, bx, by, V, k, best):
-    """Distance from segment ab to polygon V, 0 on contact; `best` when it cannot be closer."""
-    if _seg_hit(ax, ay, bx, by, V, k):
+def _seg_hit(ax, ay, bx, by, G, k):
+    """Segment ab touches or overlaps the convex obstacle (separating axis test)."""
+    return _seg_sep(ax, ay, bx, by, G, k) <= 0.0 and _seg_axis_hit(ax, ay, bx, by, G, k)
+
+
+@njit(cache=True)
+def _seg_dist(ax, ay, bx, by, G, k, best):
+    """Distance from segment ab to the obstacle, 0 on contact; `best` when it cannot be closer."""
+    lb = _seg_sep(ax, ay, bx, by, G, k)
+    if lb >= best:
+        return best
+    if lb <= 0.0 and _seg_axis_hit(ax, ay, bx, by, G, k):
         return 0.0
+    ex, ey = bx - ax, by - ay
+    ll = ex * ex + ey * ey
+    il2 = 1.0 / ll if ll > 0.0 else 0.0
     d2 = best * best
     for j in range(k):
-        j2 = j + 1 if j + 1 < k else 0
-        d2 = min(d2, _pt_seg2(ax, ay, V[j, 0], V[j, 1], V[j2, 0], V[j2, 1]))
-        d2 = min(d2, _pt_seg2(bx, by, V[j, 0], V[j, 1], V[j2, 0], V[j2, 1]))
-        d2 = min(d2, _pt_seg2(V[j, 0], V[j, 1], ax, ay, bx, by))
+        vx, vy, gx, gy, gl = G[j, VX], G[j, VY], G[j, EX], G[j, EY], G[j, IL2]
+        d2 = min(d2, _pt_seg2(ax, ay, vx, vy, gx, gy, gl))
+        d2 = min(d2, _pt_seg2(bx, by, vx, vy, gx, gy, gl))
+        d2 = min(d2, _pt_seg2(vx, vy, ax, ay, ex, ey, il2))
     return math.sqrt(d2)
 
 
 @njit(cache=True)
-def _separates(A, ka, B, kb):
-    """Some edge normal of convex CCW polygon A has all of B strictly outside."""
-    for j in range(ka):
-        j2 = j + 1 if j + 1 < ka else 0
-        nx, ny = A[j2, 1] - A[j, 1], A[j, 0] - A[j2, 0]
-        cj = nx * A[j, 0] + ny * A[j, 1]
-        out = True
+def _obst_sep(P, kb, G, k):
+    """max over the obstacle's edges of the body's smallest signed distance to the edge line."""
+    lb = -np.inf
+    for j in range(k):
+        m = np.inf
         for i in range(kb):
-            if nx * B[i, 0] + ny * B[i, 1] <= cj:
-                out = False
-                break
-        if out:
-            return True
-    return False
+            m = min(m, G[j, NX] * P[i, 0] + G[j, NY] * P[i, 1] - G[j, NC])
+        lb = max(lb, m * G[j, INORM])
+    return lb
 
 
 @njit(cache=True)
-def _poly_hit(P, kb, V, k):
-    """Convex CCW body P (kb rows) touches or overlaps convex CCW obstacle V (k rows)."""
-    return not (_separates(V, k, P, kb) or _separates(P, kb, V, k))
+def _body_sep(P, kb, G, k):
+    """max over the body's edges (CCW) of the obstacle's smallest signed distance to the edge line."""
+    lb = -np.inf
+    for i in range(kb):
+        i2 = i + 1 if i + 1 < kb else 0
+        nx, ny = P[i2, 1] - P[i, 1], P[i, 0] - P[i2, 0]
+        c = nx * P[i, 0] + ny * P[i, 1]
+        m = np.inf
+        for j in range(k):
+            m = min(m, nx * G[j, VX] + ny * G[j, VY] - c)
+        lb = max(lb, m / math.sqrt(nx * nx + ny * ny))
+    return lb
 
 
 @njit(cache=True)
-def _poly_dist(P, kb, V, k, best):
-    if _poly_hit(P, kb, V, k):
-        return 0.0
+def _poly_hit(P, kb, G, k):
+    """Convex CCW body P (kb rows) touches or overlaps the convex obstacle."""
+    return _obst_sep(P, kb, G, k) <= 0.0 and _body_sep(P, kb, G, k) <= 0.0
+
+
+@njit(cache=True)
+def _poly_dist(P, kb, G, k, best):
+    lb = _obst_sep(P, kb, G, k)
+    if lb >= best:
+        return best
+    if lb <= 0.0:
+        lb = _body_sep(P, kb, G, k)
+        if lb <= 0.0:
+            return 0.0
+        if lb >= best:
+            return best
     d2 = best * best
     for i in range(kb):
         i2 = i + 1 if i + 1 < kb else 0
+        px, py = P[i, 0], P[i, 1]
+        ex, ey = P[i2, 0] - px, P[i2, 1] - py
+        ll = ex * ex + ey * ey
+        il2 = 1.0 / ll if ll > 0.0 else 0.0
         for j in range(k):
-            j2 = j + 1 if j + 1 < k else 0
-            d2 = min(d2, _pt_seg2(P[i, 0], P[i, 1], V[j, 0], V[j, 1], V[j2, 0], V[j2, 1]))
-            d2 = min(d2, _pt_seg2(V[j, 0], V[j, 1], P[i, 0], P[i, 1], P[i2, 0], P[i2, 1]))
+            d2 = min(d2, _pt_seg2(px, py, G[j, VX], G[j, VY], G[j, EX], G[j, EY], G[j, IL2]))
+            d2 = min(d2, _pt_seg2(G[j, VX], G[j, VY], px, py, ex, ey, il2))
     return math.sqrt(d2)
+
+
+@njit(cache=True, inline="always")
+def _aabb_gap(x0, y0, x1, y1, lo, hi):
+    gx = max(lo[0] - x1, x0 - hi[0], 0.0)
+    gy = max(lo[1] - y1, y0 - hi[1], 0.0)
+    return math.sqrt(gx * gx + gy * gy)
 
 
 # ---- the arm: links are segments from the base ------------------------------------------------
@@ -114,7 +192,7 @@ def _arm_joints(q, base, L, P):
 
 
 @njit(cache=True)
-def arm_valid(q, base, L, bounds, V, K, lo, hi, P, cnt):
+def arm_valid(q, base, L, bounds, G, K, lo, hi, P, cnt):
     """Every joint inside the bounds (walls may be touched) and no link touches an obstacle."""
     cnt[0] += 1
     n = q.shape[0]
@@ -125,30 +203,30 @@ def arm_valid(q, base, L, bounds, V, K, lo, hi, P, cnt):
     for i in range(n):
         ax, ay, bx, by = P[i, 0], P[i, 1], P[i + 1, 0], P[i + 1, 1]
         x0, x1, y0, y1 = min(ax, bx), max(ax, bx), min(ay, by), max(ay, by)
-        for o in range(V.shape[0]):
+        for o in range(G.shape[0]):
             if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) > 0.0:
                 continue
-            if _seg_hit(ax, ay, bx, by, V[o], K[o]):
+            if _seg_hit(ax, ay, bx, by, G[o], K[o]):
                 return False
     return True
 
 
 @njit(cache=True)
-def _link_clear(ax, ay, bx, by, w, cap, V, K, lo, hi):
+def _link_clear(ax, ay, bx, by, w, cap, G, K, lo, hi):
     """Clearance of link ab (its far joint's wall clearance w), at most `cap`."""
     best = min(w, cap)
     x0, x1, y0, y1 = min(ax, bx), max(ax, bx), min(ay, by), max(ay, by)
-    for o in range(V.shape[0]):
+    for o in range(G.shape[0]):
         if best <= 0.0:
             break
         if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) >= best:
             continue
-        best = min(best, _seg_dist(ax, ay, bx, by, V[o], K[o], best))
+        best = min(best, _seg_dist(ax, ay, bx, by, G[o], K[o], best))
     return max(best, 0.0)
 
 
 @njit(cache=True)
-def arm_clearance(q, cap, base, L, bounds, V, K, lo, hi, P, parts, cnt):
+def arm_clearance(q, cap, base, L, bounds, G, K, lo, hi, P, parts, cnt):
     """Per-link clearance into `parts` (link i to the obstacles and its far joint to the walls,
     each at most `cap`); returns their minimum.  All zeros when a joint is out of bounds."""
     cnt[0] += 1
@@ -162,22 +240,35 @@ def arm_clearance(q, cap, base, L, bounds, V, K, lo, hi, P, parts, cnt):
             for j in range(n):
                 parts[j] = 0.0
             return 0.0
-        parts[i] = _link_clear(P[i, 0], P[i, 1], bx, by, w, cap, V, K, lo, hi)
+        parts[i] = _link_clear(P[i, 0], P[i, 1], bx, by, w, cap, G, K, lo, hi)
         m = min(m, parts[i])
     return m
 
 
 @njit(cache=True)
-def _arm_radius(parts, M, eps):
-    r = np.inf
-    for i in range(M.shape[0]):
+def _arm_radius(q, f, M, eps, base, L, bounds, G, K, lo, hi, P):
+    """The fraction of the motion certified on either side of state q, at most f; -1 when q's
+    clearance is <= eps.  Link i certifies (c_i - eps) / M_i; once a radius r is known, link i
+    only needs clearance up to eps + r M_i to matter, so its distance loops stop early there."""
+    n = q.shape[0]
+    _arm_joints(q, base, L, P)
+    r = f
+    for i in range(n):
+        bx, by = P[i + 1, 0], P[i + 1, 1]
+        w = min(bx - bounds[0], bounds[1] - bx, by - bounds[2], bounds[3] - by)
+        if w <= eps:
+            return -1.0
+        cap = eps + r * M[i] if M[i] > 0.0 else 2.0 * eps
+        c = _link_clear(P[i, 0], P[i, 1], bx, by, w, cap * (1.0 + 1e-12), G, K, lo, hi)
+        if c <= eps:
+            return -1.0
         if M[i] > 0.0:
-            r = min(r, (parts[i] - eps) / M[i])
+            r = min(r, (c - eps) / M[i])
     return r
 
 
 @njit(cache=True)
-def arm_motion(a, b, base, L, bounds, V, K, lo, hi, lever_parts, eps, max_evals, P, parts, W, stack, cnt):
+def arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, parts, W, stack, cnt):
     """Certified straight joint-space motion a -> b (each joint the shortest way round).
 
     W (3, n) work rows: joint differences, per-link sweep bounds, the current state.
@@ -192,15 +283,14 @@ def arm_motion(a, b, base, L, bounds, V, K, lo, hi, lever_parts, eps, max_evals,
     for i in range(n):  # a point of link i moves at most sum_k |dq_k| * lever_parts[k, i]
         for k in range(i + 1):
             M[i] += abs(D[k]) * lever_parts[k, i]
-    inf = np.inf
-    if arm_clearance(a, inf, base, L, bounds, V, K, lo, hi, P, parts, cnt) <= eps:
+    cnt[0] += 1
+    r0 = _arm_radius(a, 1.0, M, eps, base, L, bounds, G, K, lo, hi, P)
+    if r0 < 0.0:
         return False
-    r0 = _arm_radius(parts, M, eps)
-    if arm_clearance(b, inf, base, L, bounds, V, K, lo, hi, P, parts, cnt) <= eps:
+    cnt[0] += 1
+    r1 = _arm_radius(b, 1.0, M, eps, base, L, bounds, G, K, lo, hi, P)
+    if r1 < 0.0:
         return False
-    if r0 >= 1.0:
-        return True
-    r1 = _arm_radius(parts, M, eps)
     cap = stack.shape[0]
     stack[0, 0], stack[0, 1] = r0, 1.0 - r1
     head, count = 0, 1
@@ -215,11 +305,15 @@ def arm_motion(a, b, base, L, bounds, V, K, lo, hi, lever_parts, eps, max_evals,
         for j in range(n):
             q[j] = _wrap(a[j] + t * D[j])
         evals += 1
-        if arm_clearance(q, inf, base, L, bounds, V, K, lo, hi, P, parts, cnt) <= eps:
+        cnt[0] += 1
+        f = 0.5 * (h - l)
+        r = _arm_radius(q, f, M, eps, base, L, bounds, G, K, lo, hi, P)
+        if r < 0.0:
             return False
+        if r >= f:
+            continue  # the whole gap is certified
         if evals > max_evals or count + 2 > cap:
             return False  # not certified within the budget: reject
-        r = _arm_radius(parts, M, eps)
         tail = (head + count) % cap
         stack[tail, 0], stack[tail, 1] = l, t - r
         tail = (tail + 1) % cap
@@ -261,23 +355,23 @@ def _box(P, kb):
 
 
 @njit(cache=True)
-def poly_valid(q, local, walls, bounds, V, K, lo, hi, P, cnt):
+def poly_valid(q, local, walls, bounds, G, K, lo, hi, P, cnt):
     cnt[0] += 1
     kb = local.shape[0]
     _place(q[0], q[1], q[2], local, P)
     if _poly_wall(q[0], q[1], P, kb, walls, bounds) < 0.0:
         return False
     x0, y0, x1, y1 = _box(P, kb)
-    for o in range(V.shape[0]):
+    for o in range(G.shape[0]):
         if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) > 0.0:
             continue
-        if _poly_hit(P, kb, V[o], K[o]):
+        if _poly_hit(P, kb, G[o], K[o]):
             return False
     return True
 
 
 @njit(cache=True)
-def _poly_clear(x, y, th, cap, local, walls, bounds, V, K, lo, hi, P):
+def _poly_clear(x, y, th, cap, local, walls, bounds, G, K, lo, hi, P):
     kb = local.shape[0]
     _place(x, y, th, local, P)
     w = _poly_wall(x, y, P, kb, walls, bounds)
@@ -285,35 +379,35 @@ def _poly_clear(x, y, th, cap, local, walls, bounds, V, K, lo, hi, P):
         return 0.0
     best = min(w, cap)
     x0, y0, x1, y1 = _box(P, kb)
-    for o in range(V.shape[0]):
+    for o in range(G.shape[0]):
         if best <= 0.0:
             break
         if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) >= best:
             continue
-        best = min(best, _poly_dist(P, kb, V[o], K[o], best))
+        best = min(best, _poly_dist(P, kb, G[o], K[o], best))
     return max(best, 0.0)
 
 
 @njit(cache=True)
-def poly_clearance(q, cap, local, walls, bounds, V, K, lo, hi, P, cnt):
+def poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, P, cnt):
     """Distance from the body to the nearest obstacle (and wall, for the car), at most `cap`."""
     cnt[0] += 1
-    return _poly_clear(q[0], q[1], q[2], cap, local, walls, bounds, V, K, lo, hi, P)
+    return _poly_clear(q[0], q[1], q[2], cap, local, walls, bounds, G, K, lo, hi, P)
 
 
 @njit(cache=True)
-def poly_motion(a, b, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt):
+def poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt):
     """Certified straight SE(2) motion a -> b (heading the shortest way round); every body
     point moves at most |dxy| + rho |dtheta| (rho: the farthest body point from the pose)."""
     cnt[1] += 1
     dx, dy, dth = b[0] - a[0], b[1] - a[1], _wrap(b[2] - a[2])
     M = math.hypot(dx, dy) + rho * abs(dth)
     cnt[0] += 1
-    ca = _poly_clear(a[0], a[1], a[2], np.inf, local, walls, bounds, V, K, lo, hi, P)
+    ca = _poly_clear(a[0], a[1], a[2], np.inf, local, walls, bounds, G, K, lo, hi, P)
     if ca <= eps:
         return False
     cnt[0] += 1
-    cb = _poly_clear(b[0], b[1], b[2], np.inf, local, walls, bounds, V, K, lo, hi, P)
+    cb = _poly_clear(b[0], b[1], b[2], np.inf, local, walls, bounds, G, K, lo, hi, P)
     if cb <= eps:
         return False
     if M == 0.0:
@@ -330,11 +424,16 @@ def poly_motion(a, b, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P
         t = 0.5 * (l + h)
         evals += 1
         cnt[0] += 1
-        c = _poly_clear(a[0] + t * dx, a[1] + t * dy, _wrap(a[2] + t * dth), np.inf, local, walls, bounds,
-                        V, K, lo, hi, P)
-        if c <= eps or evals > max_evals or top + 2 > cap:
+        f = 0.5 * (h - l)
+        c = _poly_clear(a[0] + t * dx, a[1] + t * dy, _wrap(a[2] + t * dth), (eps + f * M) * (1.0 + 1e-12), local,
+                        walls, bounds, G, K, lo, hi, P)
+        if c <= eps:
             return False
         r = (c - eps) / M
+        if r >= f:
+            continue  # the whole gap is certified (a clearance capped at eps + f M suffices)
+        if evals > max_evals or top + 2 > cap:
+            return False
         stack[top, 0], stack[top, 1] = l, t - r
         stack[top + 1, 0], stack[top + 1, 1] = t + r, h
         top += 2
@@ -385,7 +484,7 @@ def tip_arc_in_bounds(x, y, th, omega, T, v, bounds):
 
 
 @njit(cache=True)
-def needle_arc(q, omega, T, c0, c1, v, rho, local, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt):
+def needle_arc(q, omega, T, c0, c1, v, rho, local, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt):
     """Certified arc from tip state q, turn rate omega, time T: the tip stays in the bounds
     (exact) and the body touches nothing (bisection cover; body points move at most
     v + rho |omega| per unit time).  c0, c1: known end clearances, or negative to compute."""
@@ -396,7 +495,7 @@ def needle_arc(q, omega, T, c0, c1, v, rho, local, bounds, V, K, lo, hi, eps, ma
     M = (v + rho * abs(omega)) * T
     if c0 < 0.0:
         cnt[0] += 1
-        c0 = _poly_clear(x, y, th, np.inf, local, False, bounds, V, K, lo, hi, P)
+        c0 = _poly_clear(x, y, th, np.inf, local, False, bounds, G, K, lo, hi, P)
     if c0 <= eps:
         return False
     if c0 - eps >= M:
@@ -404,7 +503,7 @@ def needle_arc(q, omega, T, c0, c1, v, rho, local, bounds, V, K, lo, hi, eps, ma
     if c1 < 0.0:
         ex, ey, eth = _arc(x, y, th, omega, T, v)
         cnt[0] += 1
-        c1 = _poly_clear(ex, ey, eth, np.inf, local, False, bounds, V, K, lo, hi, P)
+        c1 = _poly_clear(ex, ey, eth, np.inf, local, False, bounds, G, K, lo, hi, P)
     if c1 <= eps:
         return False
     cap = stack.shape[0]
@@ -420,10 +519,15 @@ def needle_arc(q, omega, T, c0, c1, v, rho, local, bounds, V, K, lo, hi, eps, ma
         px, py, pth = _arc(x, y, th, omega, t * T, v)
         evals += 1
         cnt[0] += 1
-        c = _poly_clear(px, py, pth, np.inf, local, False, bounds, V, K, lo, hi, P)
-        if c <= eps or evals > max_evals or top + 2 > cap:
+        f = 0.5 * (h - l)
+        c = _poly_clear(px, py, pth, (eps + f * M) * (1.0 + 1e-12), local, False, bounds, G, K, lo, hi, P)
+        if c <= eps:
             return False
         r = (c - eps) / M
+        if r >= f:
+            continue  # the whole gap is certified
+        if evals > max_evals or top + 2 > cap:
+            return False
         stack[top, 0], stack[top, 1] = l, t - r
         stack[top + 1, 0], stack[top + 1, 1] = t + r, h
         top += 2

@@ -15,6 +15,10 @@ from .. import geometry as geo
 from ..scene import Scene
 from ..spaces.base import Robot
 from . import _kernels as _k
+from ._single import pack_obstacles
+
+#: clearance evaluations one motion check may spend before it is rejected (conservative)
+MAX_EVALS = 100_000
 
 CHUNK = 4096
 
@@ -34,6 +38,10 @@ class NumpyChecker:
             raise ValueError(f"unknown motion-check method {method!r}")
         self.robot, self.scene = robot, scene
         self.obstacles = geo.ObstacleSet.from_polygons(scene.obstacles)
+        self._G = pack_obstacles(self.obstacles.V, self.obstacles.K)
+        (x0, x1), (y0, y1) = scene.bounds
+        self._bounds = np.array([x0, x1, y0, y1], float)
+        self._local = None if robot.body_kind == "segments" else np.ascontiguousarray(robot.local_polygon, float)
         self.method = method
         self.resolution = float(resolution if resolution is not None else 0.005 * scene.size)
         self.eps = float(eps if eps is not None else 1e-6 * scene.size)
@@ -87,27 +95,51 @@ class NumpyChecker:
         """(m, parts) clearance of each body part (arm: per link, with its far joint's walls)."""
         Q = np.atleast_2d(np.asarray(Q, float))
         self.state_checks += len(Q)
-        ob = self.obstacles
-        (x0, x1), (y0, y1) = self.scene.bounds
-        if self.robot.body_kind == "segments":
-            out = np.empty((len(Q), self.robot.dim))
-            _k.arm_clearance_parts(Q, self.robot.base, self.robot.lengths, np.array([x0, x1, y0, y1]),
-                                   ob.V, ob.N, ob.c, ob.K, ob.lo, ob.hi, out)
+        ob, r = self.obstacles, self.robot
+        Q = np.ascontiguousarray(Q)
+        if r.body_kind == "segments":
+            out = np.empty((len(Q), r.dim))
+            _k.arm_clearance_parts(Q, r.base, r.lengths, self._bounds, self._G, ob.K, ob.lo, ob.hi, out)
             return out
-        wall = self._wall_clearance(Q)
-        if not self.robot.walls_in_clearance:
-            wall = np.where(wall >= 0, np.inf, 0.0)
         out = np.empty(len(Q))
-        _k.poly_clearance(np.ascontiguousarray(self.robot.body(Q)), wall, ob.V, ob.N, ob.c, ob.K, ob.lo, ob.hi, out)
+        _k.poly_clearances(Q, self._local, bool(r.walls_in_clearance), self._bounds, self._G, ob.K, ob.lo, ob.hi, out)
         return out[:, None]
 
     # ---- motions ---------------------------------------------------------------------------
     def motions_valid(self, A, B) -> np.ndarray:
         """(E,) certified validity of the straight (shortest-arc) motions A[i] -> B[i]."""
-        A = np.atleast_2d(np.asarray(A, float))
-        B = np.atleast_2d(np.asarray(B, float))
-        M = self.robot.sweep_parts(A, B)
-        return self.certify(lambda e, t: self.robot.interpolate(A[e], B[e], t), M)
+        A = np.ascontiguousarray(np.atleast_2d(np.asarray(A, float)))
+        B = np.ascontiguousarray(np.atleast_2d(np.asarray(B, float)))
+        if self.method == "resolution":
+            return self.certify(lambda e, t: self.robot.interpolate(A[e], B[e], t), self.robot.sweep_parts(A, B))
+        # conservative advancement: the compiled per-motion certificate, one compiled call for all
+        r, ob = self.robot, self.obstacles
+        out = np.empty(len(A), bool)
+        cnt = np.zeros(2, np.int64)
+        if r.body_kind == "segments":
+            _k.arm_motions(A, B, r.base, r.lengths, self._bounds, self._G, ob.K, ob.lo, ob.hi,
+                           np.ascontiguousarray(r.lever_parts, float), self.eps, MAX_EVALS, out, cnt)
+        else:
+            _k.poly_motions(A, B, float(r.rho), self._local, bool(r.walls_in_clearance), self._bounds, self._G, ob.K,
+                            ob.lo, ob.hi, self.eps, MAX_EVALS, out, cnt)
+        self.state_checks += int(cnt[0])
+        self.motion_checks += int(cnt[1])
+        return out
+
+    def arcs_valid(self, S, omega, T) -> np.ndarray:
+        """Needle: (E,) certified validity of the arcs from tip states S at turn rates omega for
+        times T: the tip stays in the bounds (exact), the body touches nothing (bisection cover)."""
+        r, ob = self.robot, self.obstacles
+        S = np.ascontiguousarray(np.atleast_2d(np.asarray(S, float)))
+        omega = np.ascontiguousarray(np.broadcast_to(np.asarray(omega, float), (len(S),)))
+        T = np.ascontiguousarray(np.broadcast_to(np.asarray(T, float), (len(S),)))
+        out = np.empty(len(S), bool)
+        cnt = np.zeros(2, np.int64)
+        _k.needle_arcs(S, omega, T, float(r.v), float(r.rho), self._local, self._bounds, self._G, ob.K, ob.lo, ob.hi,
+                       self.eps, MAX_EVALS, out, cnt)
+        self.state_checks += int(cnt[0])
+        self.motion_checks += int(cnt[1])
+        return out
 
     def motion_valid(self, a, b) -> bool:
         return bool(self.motions_valid(np.asarray(a, float)[None], np.asarray(b, float)[None])[0])

@@ -17,9 +17,8 @@ from ..scene import Scene
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
 from . import _single as _s
+from .batch import MAX_EVALS
 
-#: most clearance evaluations one motion check may spend before it is rejected (conservative)
-MAX_EVALS = 100_000
 _STACK = 4096
 
 
@@ -35,7 +34,8 @@ class CompiledChecker:
         self.eps = float(eps if eps is not None else 1e-6 * scene.size)
         self.max_evals = int(max_evals)
         ob = geo.ObstacleSet.from_polygons(scene.obstacles)
-        self._V, self._K = np.ascontiguousarray(ob.V), np.ascontiguousarray(ob.K, np.int64)
+        self._K = np.ascontiguousarray(ob.K, np.int64)
+        self._V = _s.pack_obstacles(ob.V, self._K)  # packed edges (see _single.pack_obstacles)
         self._lo, self._hi = np.ascontiguousarray(ob.lo), np.ascontiguousarray(ob.hi)
         (x0, x1), (y0, y1) = scene.bounds
         self._bounds = np.array([x0, x1, y0, y1], float)
@@ -48,8 +48,7 @@ class CompiledChecker:
             self._base, self._L = np.asarray(robot.base, float), np.asarray(robot.lengths, float)
             self._lever = np.ascontiguousarray(robot.lever_parts, float)
         elif isinstance(robot, (Car, Needle)):
-            self._local = np.ascontiguousarray(robot.local_corners if isinstance(robot, Car) else robot.local_body,
-                                               float)
+            self._local = np.ascontiguousarray(robot.local_polygon, float)
             self._P = np.empty_like(self._local)
             self._walls = bool(robot.walls_in_clearance)
             self._rho = float(robot.rho)
@@ -165,6 +164,8 @@ def _warm_up() -> None:
         chk.motion_valid(q, b)
         batch = NumpyChecker(robot, scene)
         batch.motions_valid(q[None], b[None])
+        batch.clearance(np.vstack([q, b]))
         if robot.kind == "needle":
+            batch.arcs_valid(q[None], 0.5, 0.5)
             chk.arc_valid(q, 0.5, 0.5)
             chk.propagate(q, 0.5, 0.5)
