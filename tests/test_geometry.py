@@ -104,7 +104,7 @@ def test_fcl_numpy_shapely_agree(kind):
     b = np.array([fc.is_valid(q) for q in Q])
     s = shapely_state_valid(robot, scene, Q)
     assert 0.05 < a.mean() < 0.95  # both classes present
-    assert (a == s).all() and (b == s).all()
+    assert (a == s).all() and (b == s).all() and (npk.valid_mask_numpy(Q) == s).all()
     # clearances: numba kernel vs FCL distance vs shapely distance (valid states)
     idx = np.flatnonzero(a)[:2000]
     c_np = npk.clearance(Q[idx])

@@ -105,37 +105,46 @@ def test_unknown_planner_and_param(seed_arm):
         run(pb, "prm", params={"samples": "lots"})
 
 
-def test_rrt_seed_settings_report(seed_arm):
-    """The seed's RRT settings (5000 nodes, 1 deg, 3 deg tolerance) either succeed with a valid
-    path or fail with the node-budget reason: never a false success."""
+def test_the_seeds_literal_rrt_settings_fail_and_the_shipped_ones_work(seed_arm):
+    """The seed's RRT (5000 nodes, 1 deg step, 3 deg tolerance) exhausts its node budget on
+    seed-arm (README and examples/arm_seed.py report the rate); the scenario's own [planner.rrt]
+    settings plan a valid path."""
     pb = Problem.from_scenario(seed_arm)
-    res = run(pb, "rrt", seed=0, scenario_params=seed_arm.planner_params)
-    if res.success:
-        assert_path_valid(pb, res)
-    else:
-        assert "node budget exhausted" in res.reason
+    literal = run(pb, "rrt", seed=0, params={"max_nodes": 5000, "step_deg": 1, "goal_tolerance_deg": 3})
+    assert not literal.success and "node budget exhausted" in literal.reason
+    assert literal.stats["nodes"] == 5000
+    shipped = run(pb, "rrt", seed=0, scenario_params=seed_arm.planner_params)
+    assert_path_valid(pb, shipped)
 
 
-def test_compiled_arm_rrt_kd_tree_nearest_is_exact():
-    from planarmp.planners._rrt_arm import kd_arrays, kd_build, kd_nearest
+@pytest.mark.parametrize("metric", ["arm", "car"])
+def test_kd_tree_nearest_is_exact_with_ties(metric):
+    from planarmp.planners._trees import kd_arrays, kd_build, nearest
     rng = np.random.default_rng(3)
-    for n in (2, 4, 5, 8):
+    for n in ((2, 4, 5, 8) if metric == "arm" else (3,)):
+        ang = np.ones(n, bool) if metric == "arm" else np.array([False, False, True])
+        w = np.ones(n) if metric == "arm" else np.array([1.0, 1.0, 2.5])
+        p = 1 if metric == "arm" else 2
         for m in (1, 13, 500, 5000):
             Q = rng.uniform(-np.pi, np.pi, (m, n))
             Q[: m // 2] *= 0.2  # clustered like a tree, plus spread points across the wrap
-            perm, lo, hi, left, right, start, end, _ = kd_arrays(m, n)
-            built = (3 * m) // 4
-            kd_build(Q, built, perm, lo, hi, left, right, start, end)
-            for t in rng.uniform(-np.pi, np.pi, (100, n)):
+            Q[m // 2:: 7] = np.round(Q[m // 2:: 7], 1)  # a grid of rounded points: many exact ties
+            if m > 20:
+                Q[10:20] = Q[5]  # duplicates: the lowest index must win
+            kd = kd_arrays(m, n)
+            kd_build(Q, (3 * m) // 4, kd)
+            T = np.vstack([rng.uniform(-np.pi, np.pi, (100, n)), np.round(rng.uniform(-3, 3, (50, n)), 1), Q[:5]])
+            for t in T:
                 d = np.abs(Q - t)
-                ref = np.minimum(d, 2 * np.pi - d).sum(1)
-                i, best = kd_nearest(Q, t, perm, lo, hi, left, right, start, end, built, m)
-                assert best == pytest.approx(ref.min(), abs=1e-12) and ref[i] == pytest.approx(ref.min(), abs=1e-12)
+                d = np.where(ang, np.minimum(d, 2 * np.pi - d), d) * w
+                ref = d.sum(1) if p == 1 else (d * d).sum(1)
+                i = nearest(Q, m, t, kd, ang, w, p)
+                assert i == int(np.flatnonzero(ref == ref.min())[0])
 
 
 def test_compiled_arm_rrt_is_deterministic_and_the_numpy_loop_still_plans(seed_arm):
-    """The compiled arm RRT is deterministic per seed; with a resolution-mode checker `rrt`
-    takes the generic numpy loop, which also returns a valid path."""
+    """The compiled RRT is deterministic per seed; with a resolution-mode checker `rrt` takes
+    the generic numpy loop, which also returns a valid path."""
     pb = Problem.from_scenario(seed_arm)
     a = run(pb, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})
     b = run(pb, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})

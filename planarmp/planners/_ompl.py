@@ -13,6 +13,7 @@ import ctypes
 import functools
 import math
 import threading
+import time
 
 import numpy as np
 from ompl import base as ob
@@ -320,6 +321,50 @@ def failures_as_results(name: str):
                 return Result.failure(name, f"OMPL raised: {msg}")
         return guarded
     return deco
+
+
+def path_length_objective(si, robot: Robot):
+    """Path length as OMPL's optimisation objective.  For the arm's compound of SO2 spaces,
+    OMPL's informed sampler for path length (BIT*) throws ("only supports RealVector, SE2, ...");
+    wrapped in a MultiOptimizationObjective the cost is the same, and OMPL falls back to its
+    rejection sampler, which works on any space."""
+    obj = ob.PathLengthOptimizationObjective(si)
+    if isinstance(robot, Arm):
+        multi = ob.MultiOptimizationObjective(si)
+        multi.addObjective(obj, 1.0)
+        return multi
+    return obj
+
+
+def solve_then_optimise(ss, planner, time_limit: float, max_time: float):
+    """Plan until the first exact solution (within `time_limit` s), then optimise it for at most
+    `max_time` more seconds (never past the time limit).  Returns (status, seconds to the first
+    solution or None).
+
+    Binding quirks: RRT* and BIT* publish their solution only when solve() returns, so the first
+    phase stops on their `bestCost()` becoming finite (a Python termination condition); PRM*
+    runs a second C++ thread that would deadlock on a Python condition, so it is solved in
+    doubling time slices (its roadmap persists between calls) until it has a solution."""
+    t0 = time.perf_counter()
+    deadline = t0 + time_limit
+    pdef = ss.getProblemDefinition()
+    best = getattr(planner, "bestCost", None)
+    if best is not None:
+        status = ss.solve(ptc_fn(lambda: time.perf_counter() > deadline or math.isfinite(best().value())))
+    else:
+        slice_s = 0.05
+        while True:
+            status = ss.solve(ptc_time(max(1e-3, min(slice_s, deadline - time.perf_counter()))))
+            if exact_solution(status) or time.perf_counter() >= deadline:
+                break
+            slice_s *= 2
+    if not exact_solution(status):
+        return status, None
+    first = time.perf_counter() - t0
+    left = min(max_time, deadline - time.perf_counter())
+    if left > 0:
+        status = ss.solve(ptc_time(left))
+    return status, first
 
 
 def exact_solution(status) -> bool:

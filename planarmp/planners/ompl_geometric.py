@@ -68,17 +68,18 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
                 planner.setRange(rng)
         if "goal_bias" in p:
             planner.setGoalBias(p["goal_bias"])
+        extra = {}
         if objective:
-            ss.setOptimizationObjective(O.ob.PathLengthOptimizationObjective(si))
+            ss.setOptimizationObjective(O.path_length_objective(si, problem.robot))
         ss.setPlanner(planner)
-        budget = min(time_limit, p["max_time"]) if "max_time" in p else time_limit
         if objective:
-            status = ss.solve(O.ptc_time(budget))
+            status, first = O.solve_then_optimise(ss, planner, time_limit, p["max_time"])
+            extra["first_solution_s"] = first
         else:
-            ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(budget),
+            ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
                                                      O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
             status = ss.solve(ptc)
-        return _finish(problem, name, ss, si, status, chk, planner, reproducible)
+        return _finish(problem, name, ss, si, status, chk, planner, reproducible, extra)
     return solve
 
 
@@ -93,13 +94,15 @@ register("ompl:RRT", GEOMETRIC, _RANGE + (
     Param("goal_tolerance", float, 0.0, "car: stop within this metric distance, then join the exact goal")),
     "OMPL RRT", families=("rrt",))(_simple("ompl:RRT", lambda si: O.og.RRT(si), tolerance=True))
 register("ompl:RRTstar", GEOMETRIC, _RANGE + (
-    Param("max_time", float, 1.0, "seconds of optimisation (RRT* uses its whole budget)"),),
+    Param("max_time", float, 1.0, "seconds of optimisation after the first solution (found within the time limit)"),),
     "OMPL RRT* (asymptotically optimal; path length objective)")(
     _simple("ompl:RRTstar", lambda si: O.og.RRTstar(si), objective=True))
-register("ompl:BITstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0, "seconds of optimisation"),),
+register("ompl:BITstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0,
+                                                         "seconds of optimisation after the first solution"),),
          "OMPL BIT* (batch informed trees; path length objective)")(
     _simple("ompl:BITstar", lambda si: O.og.BITstar(si), objective=True, uses_range=False))
-register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0, "seconds of roadmap growth and optimisation"),),
+register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0,
+                                                          "seconds of roadmap growth after the first solution"),),
          "OMPL PRM* (k grows with the roadmap; multi-threaded query, not reproducible)")(
     _simple("ompl:PRMstar", lambda si: O.og.PRMstar(si), objective=True, uses_range=False))
 

@@ -3,8 +3,14 @@
 Each tree node stores its clearance.  An extension whose sweep bound is below the clearance of
 either end is certified free without any further check (a body that moves less than its
 clearance cannot touch anything), so most small steps cost a single clearance evaluation.
-For the arm, `rrt` runs the same loop compiled (`_rrt_arm`: numba, with an exact k-d tree for
-the wrapped joint metric); the car uses the numpy loop below.
+Both planners run compiled (`_trees`: numba, exact k-d tree nearest neighbours under the
+robot's metric) for the arm and the car; the readable numpy loops below are the same
+algorithms, used when the problem's checker certifies motions by fixed resolution instead.
+
+The default extension step is 0.2 of the configuration space's extent in the robot's metric
+(the rule OMPL uses for its range): for an n-link arm 0.2 n pi rad of summed joint motion,
+for the car 0.2 (workspace diagonal + rho pi).  With certified motions a long step costs few
+checks where space is free, which is why the seed's 1-degree step fails within 5000 nodes.
 """
 from __future__ import annotations
 
@@ -13,22 +19,28 @@ import time
 
 import numpy as np
 
-from ..errors import PlannerError
-from ._rrt_arm import kd_arrays, rrt_chunk
+from . import _trees  # noqa: F401  (its kernels register their warm-up on import)
 from .base import Param, Problem, Result
 from .registry import register
 
 
-def metric_step(problem: Problem, step: float, step_deg: float, default_frac: float = 0.02) -> float:
-    """Extension step in the robot's metric: `step`, else radians(step_deg) for the arm, else a
-    fraction of the workspace size."""
+def space_extent(problem: Problem) -> float:
+    """The largest distance between two configurations in the robot's metric (its extent)."""
+    r = problem.robot
+    if r.kind == "arm":
+        return r.dim * math.pi
+    (x0, x1), (y0, y1) = problem.scene.bounds
+    return math.hypot(x1 - x0, y1 - y0) + r.rho * math.pi
+
+
+def metric_step(problem: Problem, step: float, step_deg: float) -> float:
+    """Extension step in the robot's metric: `step`, else radians(step_deg) for the arm, else
+    0.2 of the space's extent."""
     if step > 0:
         return step
-    if problem.robot.kind == "arm":
-        if step_deg <= 0:
-            raise PlannerError("step_deg must be positive")
+    if problem.robot.kind == "arm" and step_deg > 0:
         return math.radians(step_deg)
-    return default_frac * problem.scene.size
+    return 0.2 * space_extent(problem)
 
 
 class Tree:
@@ -81,12 +93,13 @@ class Extender:
         return self.chk.motion_valid(a, b), cb
 
 
-_STEP = (Param("step_deg", float, 1.0, "arm: extension step in degrees (joint-space L1 metric)"),
-         Param("step", float, 0.0, "extension step in the robot's metric; overrides step_deg (car default: 2% of the workspace)"))
+_STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed joint motion (0: the default "
+                                        "step, 0.2 of the space's extent)"),
+         Param("step", float, 0.0, "extension step in the robot's metric; overrides step_deg (0: the default step)"))
 
 
 @register("rrt", ("arm", "car"), (
-    Param("max_nodes", int, 5000, "node budget; failure when exhausted"),
+    Param("max_nodes", int, 200000, "node budget; failure when exhausted"),
     *_STEP,
     Param("goal_bias", float, 0.05, "probability of sampling the goal"),
     Param("goal_tolerance_deg", float, 3.0, "arm: within this L1 joint distance (deg) join the exact goal"),
@@ -99,8 +112,10 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
     h = metric_step(problem, step, step_deg)
     tol = goal_tolerance if goal_tolerance > 0 else (math.radians(goal_tolerance_deg) if robot.kind == "arm" else h)
     goal = problem.goal.state
-    if robot.kind == "arm" and chk.method == "advance":
-        return _rrt_arm_compiled(problem, rng, h, tol, max_nodes, goal_bias, time_limit)
+    if chk.method == "advance":
+        run = _kernel(problem).rrt(problem.start, goal, rng, step=h, tol=tol, max_nodes=max_nodes,
+                                   goal_bias=goal_bias, deadline=time.perf_counter() + time_limit)
+        return _tree_result(problem, "rrt", run, max_nodes)
     ext = Extender(problem, h)
     c0 = float(chk.clearance(problem.start[None])[0])
     tree = Tree(problem.start, c0, max_nodes + 1)
@@ -140,62 +155,39 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
                           graph={"vertices": tree.Q[:tree.n].copy(), "edges": tree.edges()})
 
 
-def _rrt_arm_compiled(problem: Problem, rng, h: float, tol: float, max_nodes: int, goal_bias: float,
-                      time_limit: float) -> Result:
-    """`rrt` for the arm with the compiled inner loop (same algorithm, same certification)."""
-    robot, chk = problem.robot, problem.checker
-    ob = chk.obstacles
-    (x0, x1), (y0, y1) = problem.scene.bounds
-    bounds = np.array([x0, x1, y0, y1], float)
-    dim = robot.dim
-    Q = np.empty((max_nodes + 1, dim)); parent = np.full(max_nodes + 1, -1, np.int64); clear = np.empty(max_nodes + 1)
-    Q[0], clear[0] = problem.start, float(chk.clearance(problem.start[None])[0])
-    counter = np.zeros(2, np.int64)
-    kd = kd_arrays(max_nodes + 1, dim)
-    goal = np.asarray(problem.goal.state, float)
-    n, it, found, appended = 1, 0, -1, False
-    deadline = time.perf_counter() + time_limit
-    timed_out = False
-    while n < max_nodes:
-        if time.perf_counter() > deadline:
-            timed_out = True
-            break
-        targets = robot.sample(rng, 2048, problem.scene.bounds)
-        use_goal = rng.random(2048) < goal_bias
-        n, found, appended, k = rrt_chunk(Q, parent, clear, n, goal, targets, use_goal, h, tol, max_nodes,
-                                          robot.base, robot.lengths, bounds, ob.V, ob.K, ob.lo, ob.hi,
-                                          robot.lever, robot.lever_parts, chk.eps, counter, kd)
-        it += k
-        if found >= 0:
-            break
-    chk.state_checks += int(counter[0])
-    chk.motion_checks += int(counter[1])
-    edges = np.stack([parent[1:n], np.arange(1, n)], 1)
-    graph = {"vertices": Q[:n].copy(), "edges": edges}
-    stats = {"nodes": n, "iterations": it}
-    if found < 0:
-        why = f"time limit reached with {n} nodes" if timed_out else \
-            f"node budget exhausted: {max_nodes} nodes without reaching the goal tolerance"
-        return Result.failure("rrt", why, stats=stats, graph=graph)
-    chain = [found]
-    while parent[chain[-1]] >= 0:
-        chain.append(int(parent[chain[-1]]))
-    path = Q[chain[::-1]]
-    if appended:
-        path = np.vstack([path, goal])
-    return Result(planner="rrt", success=True, states=path, stats=stats, graph=graph)
+def _kernel(problem: Problem):
+    from .tree_planning import TreeKernel
+    return TreeKernel(problem.robot, problem.scene, problem.checker.eps)
+
+
+def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:
+    """A Result from a compiled tree run; its evaluations are counted on the problem's checker."""
+    chk = problem.checker
+    chk.state_checks += run.state_checks
+    chk.motion_checks += run.motion_checks
+    n = len(run.vertices)
+    stats = {"nodes": n, "iterations": run.iterations}
+    graph = {"vertices": run.vertices, "edges": run.edges}
+    if not run.success:
+        why = f"time limit reached with {n} nodes" if run.timed_out else \
+            f"node budget exhausted: {max_nodes} nodes without reaching the goal"
+        return Result.failure(name, why, stats=stats, graph=graph)
+    return Result(planner=name, success=True, states=run.path, stats=stats, graph=graph)
 
 
 @register("rrt-connect", ("arm", "car"), (
-    Param("max_nodes", int, 20000, "node budget over both trees"),
-    Param("step_deg", float, 5.0, "arm: extension step in degrees (joint-space L1 metric)"),
-    Param("step", float, 0.0, "extension step in the robot's metric; overrides step_deg")),
+    Param("max_nodes", int, 200000, "node budget over both trees"),
+    *_STEP),
     "hand-written RRT-Connect: two trees, extend one, greedily connect the other")
 def solve_rrt_connect(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float,
                       step: float) -> Result:
     robot, chk = problem.robot, problem.checker
     rng = np.random.default_rng(seed)
     h = metric_step(problem, step, step_deg)
+    if chk.method == "advance":
+        run = _kernel(problem).connect(problem.start, problem.goal.state, rng, step=h, max_nodes=max_nodes,
+                                       deadline=time.perf_counter() + time_limit)
+        return _tree_result(problem, "rrt-connect", run, max_nodes)
     ext = Extender(problem, h)
     ta = Tree(problem.start, float(chk.clearance(problem.start[None])[0]), max_nodes + 2)
     tb = Tree(problem.goal.state, float(chk.clearance(problem.goal.state[None])[0]), max_nodes + 2)

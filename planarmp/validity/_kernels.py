@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._single import arm_clearance, arm_motion, needle_arc, poly_clearance, poly_motion
+from ._single import (arm_clearance, arm_motion, arm_valid, needle_arc, poly_clearance, poly_motion,
+                      poly_valid)
 
 
 @njit(cache=True)
@@ -56,3 +57,21 @@ def needle_arcs(S, omega, T, v, rho, local, bounds, G, K, lo, hi, eps, max_evals
     for e in range(S.shape[0]):
         out[e] = needle_arc(S[e], omega[e], T[e], -1.0, -1.0, v, rho, local, bounds, G, K, lo, hi, eps, max_evals, P,
                             stack, cnt)
+
+
+@njit(cache=True)
+def arm_valid_mask(Q, base, L, bounds, G, K, lo, hi, out):
+    """Validity (m,) of the arm states Q (see `_single.arm_valid`)."""
+    P = np.empty((Q.shape[1] + 1, 2))
+    cnt = np.zeros(2, np.int64)
+    for s in range(Q.shape[0]):
+        out[s] = arm_valid(Q[s], base, L, bounds, G, K, lo, hi, P, cnt)
+
+
+@njit(cache=True)
+def poly_valid_mask(Q, local, walls, bounds, G, K, lo, hi, out):
+    """Validity (m,) of the rigid polygon body at the poses Q (see `_single.poly_valid`)."""
+    P = np.empty_like(local)
+    cnt = np.zeros(2, np.int64)
+    for s in range(Q.shape[0]):
+        out[s] = poly_valid(Q[s], local, walls, bounds, G, K, lo, hi, P, cnt)

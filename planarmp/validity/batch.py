@@ -67,9 +67,22 @@ class NumpyChecker:
         return geo.polygons_intersect_polygons(body, self.obstacles).any(-1)
 
     def valid_mask(self, Q) -> np.ndarray:
-        """(m,) True where the state is inside the bounds and touches no obstacle."""
-        Q = np.atleast_2d(np.asarray(Q, float))
+        """(m,) True where the state is inside the bounds and touches no obstacle (one compiled
+        call; `valid_mask_numpy` is the same test in numpy)."""
+        Q = np.ascontiguousarray(np.atleast_2d(np.asarray(Q, float)))
         self.state_checks += len(Q)
+        r, ob = self.robot, self.obstacles
+        out = np.empty(len(Q), bool)
+        if r.body_kind == "segments":
+            _k.arm_valid_mask(Q, r.base, r.lengths, self._bounds, self._G, ob.K, ob.lo, ob.hi, out)
+        else:
+            _k.poly_valid_mask(Q, self._local, bool(r.walls_in_clearance), self._bounds, self._G, ob.K, ob.lo, ob.hi,
+                               out)
+        return out
+
+    def valid_mask_numpy(self, Q) -> np.ndarray:
+        """`valid_mask` with geometry.py's numpy kernels (the reference the tests compare with)."""
+        Q = np.atleast_2d(np.asarray(Q, float))
         out = np.zeros(len(Q), bool)
         for i in range(0, len(Q), CHUNK):
             q = Q[i:i + CHUNK]

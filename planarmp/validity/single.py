@@ -165,6 +165,7 @@ def _warm_up() -> None:
         batch = NumpyChecker(robot, scene)
         batch.motions_valid(q[None], b[None])
         batch.clearance(np.vstack([q, b]))
+        batch.valid_mask(np.vstack([q, b]))
         if robot.kind == "needle":
             batch.arcs_valid(q[None], 0.5, 0.5)
             chk.arc_valid(q, 0.5, 0.5)

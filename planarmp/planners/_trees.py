@@ -1,0 +1,315 @@
+"""Compiled tree planners (numba): RRT and RRT-Connect for the arm and the car, one loop each.
+
+The robot enters through a `kind` (0: arm, line-segment links; 1: rigid polygon in SE(2)) and
+its packed geometry, the metric through (angular mask, weights, p): weighted L1 (p = 1, the
+arm's) or L2 (p = 2, the car's), angles wrapped.  Trees live in caller-owned arrays so the
+loops run in chunks (the caller checks its time limit between chunks); random targets are
+drawn by the caller's numpy Generator, so results depend only on the seed.
+
+Nearest neighbours are exact: a k-d tree over each tree's older nodes (branch and bound on box
+distances under the same metric) plus a scan of the nodes added since its last rebuild.
+Extensions are certified as everywhere in planarmp: an extension whose sweep bound is below the
+larger end clearance (minus eps) is free; otherwise the bisection cover (`_single`) decides.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .._compiled import on_warm_up
+from ..validity._single import arm_clearance, arm_motion, poly_clearance, poly_motion
+
+TWO_PI = 2.0 * np.pi
+LEAF = 12
+#: clearance evaluations one motion check may spend (as in the validity checkers)
+MAX_EVALS = 100_000
+
+
+# ---- metric ------------------------------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _wrap(a):
+    return (a + np.pi) % TWO_PI - np.pi
+
+
+@njit(cache=True, inline="always")
+def _coord_gap(a, b, angular):
+    d = abs(a - b)
+    if angular:
+        return min(d, TWO_PI - d)
+    return d
+
+
+@njit(cache=True)
+def _dist_acc(Q, i, tgt, ang, w, p, best):
+    """Accumulated distance (p = 1) or squared distance (p = 2) from node i to tgt; stops early
+    once it exceeds `best` (strictly: a value equal to best is always the whole sum)."""
+    acc = 0.0
+    for j in range(tgt.shape[0]):
+        d = _coord_gap(tgt[j], Q[i, j], ang[j]) * w[j]
+        acc += d if p == 1 else d * d
+        if acc > best:
+            return acc
+    return acc
+
+
+@njit(cache=True)
+def _dist(a, b, ang, w, p):
+    acc = 0.0
+    for j in range(a.shape[0]):
+        d = _coord_gap(a[j], b[j], ang[j]) * w[j]
+        acc += d if p == 1 else d * d
+    return acc if p == 1 else np.sqrt(acc)
+
+
+# ---- k-d tree ----------------------------------------------------------------------------------
+@njit(cache=True)
+def kd_build(Q, n, kd):
+    """Static k-d tree over Q[:n] (boxes in raw coordinates)."""
+    perm, lo, hi, left, right, start, end, built = kd
+    dim = Q.shape[1]
+    for i in range(n):
+        perm[i] = i
+    stack = np.empty(128, np.int64)
+    count = 1
+    start[0], end[0] = 0, n
+    stack[0] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        k = stack[top]
+        s0, e0 = start[k], end[k]
+        for j in range(dim):
+            lo[k, j], hi[k, j] = np.inf, -np.inf
+        for t in range(s0, e0):
+            i = perm[t]
+            for j in range(dim):
+                lo[k, j] = min(lo[k, j], Q[i, j])
+                hi[k, j] = max(hi[k, j], Q[i, j])
+        if e0 - s0 <= LEAF:
+            left[k] = right[k] = -1
+            continue
+        sd, spread = 0, -1.0
+        for j in range(dim):
+            if hi[k, j] - lo[k, j] > spread:
+                sd, spread = j, hi[k, j] - lo[k, j]
+        seg = perm[s0:e0].copy()
+        order = np.argsort(Q[seg, sd])
+        for t in range(e0 - s0):
+            perm[s0 + t] = seg[order[t]]
+        mid = (s0 + e0) // 2
+        left[k], right[k] = count, count + 1
+        start[count], end[count] = s0, mid
+        start[count + 1], end[count + 1] = mid, e0
+        stack[top], stack[top + 1] = count, count + 1
+        top += 2
+        count += 2
+    built[0] = n
+
+
+@njit(cache=True)
+def _box_bound(tgt, lo, hi, k, ang, w, p):
+    acc = 0.0
+    for j in range(tgt.shape[0]):
+        t = tgt[j]
+        if t < lo[k, j] or t > hi[k, j]:
+            d = min(_coord_gap(t, lo[k, j], ang[j]), _coord_gap(t, hi[k, j], ang[j])) * w[j]
+            acc += d if p == 1 else d * d
+    return acc
+
+
+@njit(cache=True)
+def nearest(Q, n_nodes, tgt, kd, ang, w, p):
+    """Exact nearest node of Q[:n_nodes] to tgt (ties: the lowest index)."""
+    perm, lo, hi, left, right, start, end, built = kd
+    n_built = built[0]
+    best, near = np.inf, -1
+    if n_built > 0:
+        stack = np.empty(256, np.int64)
+        stack[0] = 0
+        top = 1
+        while top > 0:
+            top -= 1
+            k = stack[top]
+            if _box_bound(tgt, lo, hi, k, ang, w, p) > best:
+                continue
+            if left[k] < 0:
+                for t in range(start[k], end[k]):
+                    i = perm[t]
+                    d = _dist_acc(Q, i, tgt, ang, w, p, best)
+                    if d < best or (d == best and i < near):
+                        best, near = d, i
+                continue
+            a, b = left[k], right[k]
+            if _box_bound(tgt, lo, hi, a, ang, w, p) < _box_bound(tgt, lo, hi, b, ang, w, p):
+                a, b = b, a
+            stack[top], stack[top + 1] = a, b  # the nearer child is popped first
+            top += 2
+    for i in range(n_built, n_nodes):
+        d = _dist_acc(Q, i, tgt, ang, w, p, best)
+        if d < best:
+            best, near = d, i
+    return near
+
+
+@njit(cache=True)
+def _maybe_rebuild(Q, n, kd):
+    if n - kd[7][0] > max(64, kd[7][0] // 16):  # rebuild when the unindexed tail grows
+        kd_build(Q, n, kd)
+
+
+def kd_arrays(capacity: int, dim: int):
+    """Work arrays of a k-d tree over up to `capacity` nodes."""
+    m = 4 * (capacity // LEAF + 2)
+    return (np.empty(capacity, np.int64), np.empty((m, dim)), np.empty((m, dim)), np.full(m, -1, np.int64),
+            np.full(m, -1, np.int64), np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros(1, np.int64))
+
+
+# ---- the robot: clearance, sweep bound, certified motion ------------------------------------------
+@njit(cache=True)
+def clearance(kind, q, rb, G, K, lo, hi, W, cnt):
+    """kind 0 (arm) or 1 (polygon); rb: the robot's packed arrays; W: work arrays."""
+    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    P, parts, Wm, stack, Pp = W
+    if kind == 0:
+        return arm_clearance(q, np.inf, base, L, bounds, G, K, lo, hi, P, parts, cnt)
+    return poly_clearance(q, np.inf, local, walls, bounds, G, K, lo, hi, Pp, cnt)
+
+
+@njit(cache=True)
+def _sweep(kind, a, b, rb):
+    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    if kind == 0:
+        s = 0.0
+        for j in range(a.shape[0]):
+            s += abs(_wrap(b[j] - a[j])) * lever[j]
+        return s
+    return np.hypot(b[0] - a[0], b[1] - a[1]) + rho * abs(_wrap(b[2] - a[2]))
+
+
+@njit(cache=True)
+def motion(kind, a, b, rb, G, K, lo, hi, eps, W, cnt):
+    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    P, parts, Wm, stack, Pp = W
+    if kind == 0:
+        return arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P, parts, Wm, stack, cnt)
+    return poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack, cnt)
+
+
+@njit(cache=True)
+def _steer(a, tgt, h, ang, w, p, out):
+    """out = the state h along the metric line a -> tgt (tgt itself when closer); returns the
+    distance covered."""
+    d = _dist(a, tgt, ang, w, p)
+    if d <= h:
+        for j in range(a.shape[0]):
+            out[j] = tgt[j]
+        return d
+    f = h / d
+    for j in range(a.shape[0]):
+        dj = _wrap(tgt[j] - a[j]) if ang[j] else tgt[j] - a[j]
+        out[j] = a[j] + f * dj
+        if ang[j]:
+            out[j] = _wrap(out[j])
+    return h
+
+
+@njit(cache=True)
+def _extend(Q, parent, clear, n, kd, tgt, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
+    """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1."""
+    _maybe_rebuild(Q, n, kd)
+    near = nearest(Q, n, tgt, kd, ang, w, p)
+    a = Q[near]
+    _steer(a, tgt, h, ang, w, p, q)
+    cq = clearance(kind, q, rb, G, K, lo, hi, W, cnt)
+    if cq <= eps:
+        return -1
+    if _sweep(kind, a, q, rb) < max(clear[near], cq) - eps:
+        cnt[1] += 1  # certified by an end clearance alone
+    elif not motion(kind, a, q, rb, G, K, lo, hi, eps, W, cnt):
+        return -1
+    Q[n] = q
+    parent[n] = near
+    clear[n] = cq
+    return n
+
+
+# ---- planners ----------------------------------------------------------------------------------
+@njit(cache=True)
+def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, tol, max_nodes, kind, rb, G, K, lo, hi, eps,
+              ang, w, p, W, cnt):
+    """One RRT iteration per row of `targets` (the goal where use_goal).  Returns (node count,
+    index of the node joined to the goal or -1, goal appended?, iterations)."""
+    q = np.empty(Q.shape[1])
+    for it in range(targets.shape[0]):
+        if n >= max_nodes or n >= Q.shape[0]:  # the budget, or the arrays, are full
+            return n, -1, False, it
+        tgt = goal if use_goal[it] else targets[it]
+        i = _extend(Q, parent, clear, n, kd, tgt, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+        if i < 0:
+            continue
+        n += 1
+        dg = _dist(Q[i], goal, ang, w, p)
+        if dg <= tol:
+            if dg <= 1e-12:
+                return n, i, False, it + 1
+            if motion(kind, Q[i], goal, rb, G, K, lo, hi, eps, W, cnt):
+                return n, i, True, it + 1
+    return n, -1, False, targets.shape[0]
+
+
+@njit(cache=True)
+def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, max_nodes, kind, rb, G, K, lo, hi,
+                  eps, ang, w, p, W, cnt):
+    """RRT-Connect: per target, extend one tree toward it, then greedily extend the other tree
+    toward the new node until it is reached or blocked; the trees swap roles every iteration
+    (iteration it0 + i extends A when even).  Returns (nA, nB, node of A, node of B, iterations):
+    the two nodes are the same configuration when connected, else both -1."""
+    q = np.empty(QA.shape[1])
+    qn = np.empty(QA.shape[1])
+    capA, capB = QA.shape[0], QB.shape[0]
+    for it in range(targets.shape[0]):
+        if nA + nB >= max_nodes or nA >= capA or nB >= capB:  # the budget, or the arrays, are full
+            return nA, nB, -1, -1, it
+        a_is_A = (it0 + it) % 2 == 0
+        if a_is_A:
+            i = _extend(QA, PA, CA, nA, kdA, targets[it], h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+            if i < 0:
+                continue
+            nA += 1
+            qn[:] = QA[i]
+        else:
+            i = _extend(QB, PB, CB, nB, kdB, targets[it], h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+            if i < 0:
+                continue
+            nB += 1
+            qn[:] = QB[i]
+        while nA + nB < max_nodes and nA < capA and nB < capB:  # connect the other tree to qn
+            if a_is_A:
+                j = _extend(QB, PB, CB, nB, kdB, qn, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+                if j < 0:
+                    break
+                nB += 1
+                if _dist(QB[j], qn, ang, w, p) <= 1e-12:
+                    return nA, nB, i, j, it + 1
+            else:
+                j = _extend(QA, PA, CA, nA, kdA, qn, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+                if j < 0:
+                    break
+                nA += 1
+                if _dist(QA[j], qn, ang, w, p) <= 1e-12:
+                    return nA, nB, j, i, it + 1
+    return nA, nB, -1, -1, targets.shape[0]
+
+
+@on_warm_up
+def _warm_up() -> None:
+    from ..scene import Scene
+    from ..spaces import Arm, Car
+    from .tree_planning import TreeKernel
+    scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
+    for robot, a, b in ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]),
+                        (Car(1.0, 0.5), [2.0, 2.0, 0.0], [2.5, 2.0, 0.1])):
+        tk = TreeKernel(robot, scene)
+        tk.rrt(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, tol=0.1, max_nodes=8, goal_bias=0.5,
+               deadline=np.inf)
+        tk.connect(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, max_nodes=8, deadline=np.inf)

@@ -1,0 +1,149 @@
+"""The Python side of the compiled tree planners (`_trees`): packing a robot and a scene for
+the kernels, drawing the targets from the planner's seeded Generator, running the loops in
+chunks against the time limit, and turning trees into paths."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import geometry as geo
+from ..scene import Scene
+from ..spaces.base import Robot
+from ..validity._single import pack_obstacles
+from . import _trees as _t
+
+CHUNK = 256
+#: initial node capacity of a tree's arrays (doubled when full, up to the node budget)
+INITIAL = 1024
+
+
+@dataclass
+class TreeRun:
+    """What a tree planner grew: success, the path (k, dim), the trees for plots, counters."""
+
+    success: bool
+    path: np.ndarray | None
+    vertices: np.ndarray
+    edges: np.ndarray
+    iterations: int
+    timed_out: bool
+    state_checks: int
+    motion_checks: int
+
+
+class TreeKernel:
+    """One robot in one scene, packed for the compiled RRT and RRT-Connect loops."""
+
+    def __init__(self, robot: Robot, scene: Scene, eps: float | None = None):
+        self.robot, self.scene = robot, scene
+        self.eps = float(eps if eps is not None else 1e-6 * scene.size)
+        ob = geo.ObstacleSet.from_polygons(scene.obstacles)
+        self.K = np.ascontiguousarray(ob.K, np.int64)
+        self.G = pack_obstacles(ob.V, self.K)
+        self.lo, self.hi = np.ascontiguousarray(ob.lo), np.ascontiguousarray(ob.hi)
+        (x0, x1), (y0, y1) = scene.bounds
+        bounds = np.array([x0, x1, y0, y1], float)
+        n = robot.dim
+        if robot.body_kind == "segments":
+            self.kind = 0
+            self.rb = (np.asarray(robot.base, float), np.asarray(robot.lengths, float),
+                       np.asarray(robot.lever, float), np.ascontiguousarray(robot.lever_parts, float),
+                       np.zeros((3, 2)), False, 0.0, bounds)
+            kb = 3
+        else:
+            self.kind = 1
+            local = np.ascontiguousarray(robot.local_polygon, float)
+            self.rb = (np.zeros(2), np.zeros(1), np.zeros(1), np.zeros((1, 1)), local, bool(robot.walls_in_clearance),
+                       float(robot.rho), bounds)
+            kb = len(local)
+        self.W = (np.empty((n + 1, 2)), np.empty(n), np.empty((3, n)), np.empty((4096, 2)), np.empty((kb, 2)))
+        self.ang = np.asarray(robot.angular, bool)
+        self.w = np.asarray(robot.metric_weights, float)
+        self.p = int(robot.metric_p)
+        self.cnt = np.zeros(2, np.int64)
+
+    def _geo(self):
+        return self.kind, self.rb, self.G, self.K, self.lo, self.hi, self.eps
+
+    def _tree(self, root: np.ndarray, capacity: int):
+        Q = np.empty((capacity, self.robot.dim))
+        parent = np.full(capacity, -1, np.int64)
+        clear = np.empty(capacity)
+        Q[0] = root
+        clear[0] = _t.clearance(self.kind, np.ascontiguousarray(root, float), self.rb, self.G, self.K, self.lo,
+                                self.hi, self.W, self.cnt)
+        return Q, parent, clear, _t.kd_arrays(capacity, self.robot.dim)
+
+    def _grow(self, tree, n: int, limit: int):
+        """The tree's arrays with twice the capacity (at most `limit`); its k-d tree is rebuilt."""
+        Q, parent, clear, _ = tree
+        if n < len(Q) or len(Q) >= limit:
+            return tree
+        cap = min(2 * len(Q), limit)
+        Q2, P2, C2 = np.empty((cap, Q.shape[1])), np.full(cap, -1, np.int64), np.empty(cap)
+        Q2[:n], P2[:n], C2[:n] = Q[:n], parent[:n], clear[:n]
+        return Q2, P2, C2, _t.kd_arrays(cap, Q.shape[1])
+
+    def rrt(self, start, goal, rng: np.random.Generator, *, step: float, tol: float, max_nodes: int,
+            goal_bias: float, deadline: float) -> TreeRun:
+        """RRT from start toward goal: extension `step`, goal bias, within `tol` of the goal join
+        it with a certified motion."""
+        n0 = self.cnt.copy()
+        goal = np.ascontiguousarray(goal, float)
+        tree = self._tree(start, min(INITIAL, max_nodes + 1))
+        n, it, found, appended, timed_out = 1, 0, -1, False, False
+        bounds = self.scene.bounds
+        while n < max_nodes and found < 0:
+            if time.perf_counter() > deadline:
+                timed_out = True
+                break
+            tree = self._grow(tree, n, max_nodes + 1)
+            Q, parent, clear, kd = tree
+            targets = self.robot.sample(rng, CHUNK, bounds)
+            use_goal = rng.random(CHUNK) < goal_bias
+            n, found, appended, k = _t.rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, step, tol,
+                                                 max_nodes, *self._geo(), self.ang, self.w, self.p, self.W, self.cnt)
+            it += k
+        path = None
+        if found >= 0:
+            path = Q[_chain(parent, found)[::-1]]
+            if appended:
+                path = np.vstack([path, goal])
+        d = self.cnt - n0
+        return TreeRun(found >= 0, path, Q[:n].copy(), np.stack([parent[1:n], np.arange(1, n)], 1), it, timed_out,
+                       int(d[0]), int(d[1]))
+
+    def connect(self, start, goal, rng: np.random.Generator, *, step: float, max_nodes: int,
+                deadline: float) -> TreeRun:
+        """RRT-Connect between start and goal with extension `step` and a node budget over both trees."""
+        n0 = self.cnt.copy()
+        ta = self._tree(start, min(INITIAL, max_nodes + 1))
+        tb = self._tree(goal, min(INITIAL, max_nodes + 1))
+        nA, nB, it, ia, ib, timed_out = 1, 1, 0, -1, -1, False
+        while nA + nB < max_nodes and ia < 0:
+            if time.perf_counter() > deadline:
+                timed_out = True
+                break
+            ta, tb = self._grow(ta, nA, max_nodes + 1), self._grow(tb, nB, max_nodes + 1)
+            (QA, PA, CA, kdA), (QB, PB, CB, kdB) = ta, tb
+            targets = self.robot.sample(rng, CHUNK, self.scene.bounds)
+            nA, nB, ia, ib, k = _t.connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it, step,
+                                                 max_nodes, *self._geo(), self.ang, self.w, self.p, self.W, self.cnt)
+            it += k
+        path = None
+        if ia >= 0:
+            pa, pb = QA[_chain(PA, ia)[::-1]], QB[_chain(PB, ib)]
+            path = np.vstack([pa, pb[1:]])
+        V = np.vstack([QA[:nA], QB[:nB]])
+        E = np.vstack([np.stack([PA[1:nA], np.arange(1, nA)], 1), np.stack([PB[1:nB], np.arange(1, nB)], 1) + nA])
+        d = self.cnt - n0
+        return TreeRun(ia >= 0, path, V, E, it, timed_out, int(d[0]), int(d[1]))
+
+
+def _chain(parent: np.ndarray, i: int) -> list[int]:
+    out = [int(i)]
+    while parent[out[-1]] >= 0:
+        out.append(int(parent[out[-1]]))
+    return out
