@@ -2,7 +2,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test install install-test clean bench
+.PHONY: demo test install install-test clean bench bench-defaults
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -21,6 +21,9 @@ test: install-test
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 bench: install
+	$(BIN)/python benchmarks/ompl_callbacks.py
+	$(BIN)/python benchmarks/defaults.py
+	$(BIN)/python benchmarks/compare.py
 	$(BIN)/python benchmarks/grid.py
 	$(BIN)/python benchmarks/needle.py
 	$(BIN)/python benchmarks/car.py
@@ -28,3 +31,6 @@ bench: install
 
 clean:
 	rm -rf $(VENV) out build *.egg-info
+
+bench-defaults: install
+	$(BIN)/python benchmarks/defaults.py

@@ -66,7 +66,8 @@ def test_listing_commands(tmp_path):
 
 def test_failed_plan_exits_nonzero(tmp_path):
     out = tmp_path / "f.json"
-    p = cli("plan", "seed-arm", "--planner", "prm", "--param", "samples=5", "--param", "neighbors=2", "--json", str(out))
+    p = cli("plan", "seed-arm", "--planner", "prm", "--param", "samples=5", "--param", "neighbors=2", "--param", "grow=false",
+            "--json", str(out))
     assert p.returncode == 1
     r = json.loads(out.read_text())["results"][0]
     assert r["success"] is False and r["states"] == [] and r["reason"]

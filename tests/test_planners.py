@@ -89,8 +89,10 @@ def test_roadmap_that_cannot_answer_fails_cleanly():
     from planarmp.spaces import Car
     pb = Problem(scene, Car(1.0, 0.3), np.array([2.0, 5.0, 0.0]), Goal(state=np.array([8.0, 5.0, 0.0])))
     for planner in ("prm", "ompl:PRM"):
-        res = run(pb, planner, seed=0, time_limit=30, params={"samples": 300})
+        res = run(pb, planner, seed=0, time_limit=30, params={"samples": 300, "grow": False})
         assert not res.success and "does not connect" in res.reason and len(res.states) == 0
+        grown = run(pb, planner, seed=0, time_limit=1.0, params={"samples": 300})  # grows until the limit
+        assert not grown.success and len(grown.states) == 0
     res = run(pb, "rrt", seed=0, time_limit=30, params={"max_nodes": 500})
     assert not res.success and "budget" in res.reason
 

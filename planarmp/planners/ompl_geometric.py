@@ -109,14 +109,16 @@ register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0
 
 @register("ompl:PRM", GEOMETRIC, (
     CHECKER_PARAM,
-    Param("samples", int, 1000, "exact number of roadmap milestones"),
-    Param("neighbors", int, 15, "nearest neighbours tried per milestone (k)")),
+    Param("samples", int, 1000, "exact number of roadmap milestones; with grow, of the first roadmap"),
+    Param("neighbors", int, 15, "nearest neighbours tried per milestone (k)"),
+    Param("grow", bool, True, "when the roadmap does not connect start and goal, grow it to twice the "
+                              "milestones and query again, until it does or the time limit is reached")),
     "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "
     "deterministic query: start and goal joined to their k nearest milestones, shortest path",
     families=("prm",))
 @O.failures_as_results("ompl:PRM")
 def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int,
-              checker: str) -> Result:
+              checker: str, grow: bool) -> Result:
     reproducible = O.seed_ompl(seed)
     t0 = time.perf_counter()
     ss, si, chk = O.geometric_setup(problem, checker=checker)
@@ -125,16 +127,23 @@ def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, n
     ss.setPlanner(prm)
     ss.setup()  # required before growRoadmap
     deadline = t0 + time_limit
-    prm.growRoadmapPtc(O.ptc_fn(lambda: prm.milestoneCount() >= samples or time.perf_counter() > deadline))
-    graph = O.planner_data(problem.robot, si, prm)
-    stats = {"nodes": int(len(graph["vertices"])), "edges": int(len(graph["edges"])), "reproducible_seed": reproducible}
-    if prm.milestoneCount() < samples:
-        return Result.failure("ompl:PRM", f"time limit reached after {prm.milestoneCount()} of {samples} milestones",
-                              stats=stats, graph=graph)
-    path = _query(problem, graph, neighbors, chk)
-    if path is None:
-        return Result.failure("ompl:PRM", "the roadmap does not connect start and goal", stats=stats, graph=graph)
-    return Result(planner="ompl:PRM", success=True, states=path, stats=stats, graph=graph)
+    target, rounds = samples, 0
+    while True:
+        rounds += 1
+        prm.growRoadmapPtc(O.ptc_fn(lambda: prm.milestoneCount() >= target or time.perf_counter() > deadline))
+        graph = O.planner_data(problem.robot, si, prm)
+        stats = {"nodes": int(len(graph["vertices"])), "edges": int(len(graph["edges"])),
+                 "reproducible_seed": reproducible, "rounds": rounds}
+        if prm.milestoneCount() < target:
+            return Result.failure("ompl:PRM", f"time limit reached after {prm.milestoneCount()} of {target} milestones",
+                                  stats=stats, graph=graph)
+        path = _query(problem, graph, neighbors, chk)
+        if path is not None:
+            return Result(planner="ompl:PRM", success=True, states=path, stats=stats, graph=graph)
+        if not grow or time.perf_counter() > deadline:
+            return Result.failure("ompl:PRM", f"the roadmap does not connect start and goal (N={target})",
+                                  stats=stats, graph=graph)
+        target *= 2
 
 
 def _query(problem, graph, k, chk):

@@ -45,7 +45,7 @@ class _Stuck(Exception):
     Param("max_iters", int, 200_000, "descent and walk steps in all before giving up"),
     Param("escape_walks", int, 8, "random walks tried per local minimum (200, 400, ... steps)"),
     Param("walk_steps", int, 200, "length of the first walk at a minimum (doubles per retry)"),
-    Param("max_minima", int, 50, "local minima escaped before giving up"),
+    Param("max_minima", int, 500, "local minima visited (escape attempts, backtracking included) before giving up"),
     Param("stall_window", int, 60, "steps over which progress is measured"),
     Param("stall_drop", float, 0.02, "least potential drop over the window (relative once U < 1)"),
     Param("accept_drop", float, 0.05, "a walk must lead to a minimum this much lower"),
@@ -63,7 +63,7 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
     rng = np.random.default_rng(seed)
     deadline = time.perf_counter() + time_limit
     htol = math.radians(goal_heading_tol_deg)
-    counts = {"descent_steps": 0, "walk_steps": 0, "minima": 0, "walks": 0, "escapes": 0}
+    counts = {"descent_steps": 0, "walk_steps": 0, "minima": 0, "walks": 0, "escapes": 0, "backtracks": 0}
     corners = robot.local_corners
 
     def at_goal(q):
@@ -135,25 +135,41 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
 
     path = [np.asarray(problem.start, float)]
     reason = None
+    dead: list[np.ndarray] = []  # minima from which no walk escaped (dead ends)
+
+    def is_dead(q) -> bool:
+        return any(robot.distance(q, d) < rho for d in dead)
+
     try:
         seg, q, U, reached = descend(path[0])
         path += seg
+        stack = [(len(path), q, U)]  # the minima along the current path: where to backtrack to
         while not reached:
             counts["minima"] += 1
             if counts["minima"] > max_minima:
-                raise _Stuck(f"{max_minima} local minima escaped without reaching the goal")
+                raise _Stuck(f"{max_minima} local minima visited without reaching the goal")
             for k in range(escape_walks):
                 counts["walks"] += 1
                 wseg, wq = walk(q, walk_steps * 2 ** k)
                 dseg, dq, dU, reached = descend(wq)
-                if reached or dU < U - accept_drop:
+                if reached or (dU < U - accept_drop and not is_dead(dq)):
                     counts["escapes"] += 1
                     path += wseg + dseg
                     q, U = dq, dU
+                    stack.append((len(path), q, U))
                     break
             else:
-                raise _Stuck(f"no escape from the local minimum at ({q[0]:.2f}, {q[1]:.2f}, "
-                             f"{math.degrees(q[2]):.0f} deg), U={U:.3f}, after {escape_walks} random walks")
+                # a dead end: never accept it again, and go back to the previous minimum on the
+                # path (Barraquand-Latombe backtracking over the graph of local minima)
+                dead.append(q)
+                stack.pop()
+                if not stack:
+                    raise _Stuck(f"no escape from the local minimum at ({q[0]:.2f}, {q[1]:.2f}, "
+                                 f"{math.degrees(q[2]):.0f} deg), U={U:.3f}, after {escape_walks} random walks "
+                                 f"and {counts['backtracks']} backtracks")
+                counts["backtracks"] += 1
+                n, q, U = stack[-1]
+                del path[n:]
     except _Stuck as exc:
         reason = str(exc)
     stats = dict(counts, raw_states=len(path))

@@ -119,25 +119,32 @@ def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
 
 
 @register("prm", ("arm", "car"), (
-    Param("samples", int, 1000, "number of collision-free milestones (N)"),
-    Param("neighbors", int, 15, "nearest neighbours linked per milestone (K)")),
+    Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's"),
+    Param("neighbors", int, 15, "nearest neighbours linked per milestone (K)"),
+    Param("grow", bool, True, "when the roadmap does not connect start and goal, double N and rebuild "
+                              "(the same first milestones) until it does or the time limit is reached")),
     "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "
     "certified batched edge checks, Dijkstra query")
-def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int) -> Result:
+def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int, grow: bool) -> Result:
     if samples < 1 or neighbors < 1:
         from ..errors import PlannerError
         raise PlannerError("prm needs samples >= 1 and neighbors >= 1")
-    rng = np.random.default_rng(seed)
     deadline = time.perf_counter() + time_limit
-    try:
-        rm = Roadmap.build(problem.robot, problem.checker, problem.scene.bounds, samples, neighbors, rng, deadline)
-    except BudgetExceeded as exc:
-        return Result.failure("prm", str(exc))
-    path = rm.query(problem.start, problem.goal.state)
-    stats = {"nodes": len(rm.V), "edges": len(rm.E), "samples_drawn": int(rm.samples_drawn),
-             "components": int(rm.components.max() + 1) if len(rm.V) else 0}
-    if path is None:
-        return Result.failure("prm", "the roadmap does not connect start and goal "
-                              f"({stats['components']} components); try more samples or neighbors",
-                              stats=stats, graph=rm.graph())
-    return Result(planner="prm", success=True, states=path, stats=stats, graph=rm.graph())
+    n, rounds = samples, 0
+    while True:
+        rounds += 1
+        rng = np.random.default_rng(seed)  # each round draws the same first milestones, then more
+        try:
+            rm = Roadmap.build(problem.robot, problem.checker, problem.scene.bounds, n, neighbors, rng, deadline)
+        except BudgetExceeded as exc:
+            return Result.failure("prm", str(exc) + (f" (round {rounds}, N={n})" if rounds > 1 else ""))
+        path = rm.query(problem.start, problem.goal.state)
+        stats = {"nodes": len(rm.V), "edges": len(rm.E), "samples_drawn": int(rm.samples_drawn),
+                 "components": int(rm.components.max() + 1) if len(rm.V) else 0, "rounds": rounds}
+        if path is not None:
+            return Result(planner="prm", success=True, states=path, stats=stats, graph=rm.graph())
+        if not grow or time.perf_counter() > deadline:
+            return Result.failure("prm", "the roadmap does not connect start and goal "
+                                  f"({stats['components']} components, N={n}); try more samples or neighbors",
+                                  stats=stats, graph=rm.graph())
+        n *= 2
