@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
-from planarmp.mazes import make_maze
-from planarmp.planners.grid import GridSearcher, warmup
+from planarmp.grid.mazes import make_maze
+from planarmp.grid.search import GridSearcher, warmup
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ALGS = [("dijkstra", 0), ("astar-euclidean", 2), ("astar-octile", 3)]

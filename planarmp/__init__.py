@@ -2,4 +2,11 @@
 from .errors import GridError, IKError, InvalidStartError, PlanarmpError, PlannerError, ScenarioError
 
 __version__ = "0.1.0"
-__all__ = ["PlanarmpError", "ScenarioError", "InvalidStartError", "IKError", "PlannerError", "GridError"]
+__all__ = ["PlanarmpError", "ScenarioError", "InvalidStartError", "IKError", "PlannerError", "GridError", "plan"]
+
+
+def plan(scenario, planner: str = "prm", *, seed: int = 0, goal: int = 0, time_limit: float = 30.0, **params):
+    """Plan one goal of a scenario (a shipped name, a path, TOML text or a loaded Scenario) with a
+    named planner; see `planarmp.api.plan`."""
+    from .api import plan as _plan
+    return _plan(scenario, planner, seed=seed, goal=goal, time_limit=time_limit, **params)

@@ -2,11 +2,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
-import tempfile
 
+from . import _io
 from .errors import PlanarmpError, PlannerError
 
 
@@ -14,19 +13,6 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, status 2
         sys.stderr.write(f"planarmp: error: {message}\n")
         raise SystemExit(2)
-
-
-def write_json_atomic(path: str, data) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, suffix=".json")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=1)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def parse_params(items: list[str]) -> dict[str, str]:
@@ -64,8 +50,10 @@ def cmd_show(args):
 
 def cmd_plan(args):
     from .planners import Problem, get, run
+    from .planners.registry import check_tables
     from .scene import load_scenario
     sc = load_scenario(args.scenario)
+    check_tables(sc.planner_params, f"{sc.source}: ")
     spec = get(args.planner)
     params = parse_params(args.param)
     goals = range(len(sc.goals)) if args.goal is None else [args.goal]
@@ -80,7 +68,7 @@ def cmd_plan(args):
         print(f"{sc.name} goal {gi} {spec.name}: {status} ({res.time_s:.3f} s, "
               f"{res.stats.get('collision_checks', 0)} collision checks)")
     if args.json:
-        write_json_atomic(args.json, {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
+        _io.write_json(args.json, {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
                                       "results": [r.to_json() for r in results]})
     if args.plot:
         from .viz import plot_result
@@ -123,7 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot")
     s.add_argument("--animate", metavar="OUT.mp4|OUT.gif")
     s.set_defaults(fn=cmd_plan)
-    from .grid_cli import add_grid_commands
+    from .grid.cli import add_grid_commands
     add_grid_commands(sub)
     from .bench import add_bench_command
     add_bench_command(sub)

@@ -33,6 +33,11 @@ def polygon_area2(P: np.ndarray) -> float:
     return float(np.dot(P[:, 0], np.roll(P[:, 1], -1)) - np.dot(P[:, 1], np.roll(P[:, 0], -1)))
 
 
+#: largest coordinate magnitude planarmp accepts (workspace units): beyond it squared distances
+#: lose all precision long before they overflow, and python-fcl misbehaves
+MAX_COORD = 1e9
+
+
 def as_ccw_convex(vertices, *, tol: float = 1e-12) -> np.ndarray:
     """Check that `vertices` is a finite, strictly convex polygon; return it CCW as (k, 2).
 
@@ -46,6 +51,8 @@ def as_ccw_convex(vertices, *, tol: float = 1e-12) -> np.ndarray:
         raise ValueError(f"a polygon needs at least 3 vertices, got {len(P)}")
     if not np.all(np.isfinite(P)):
         raise ValueError("vertex coordinates must be finite (no NaN or inf)")
+    if np.abs(P).max() > MAX_COORD:
+        raise ValueError(f"vertex coordinates must lie within +-{MAX_COORD:g}")
     area2 = polygon_area2(P)
     scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
     if abs(area2) <= tol * scale * scale:

@@ -35,6 +35,8 @@ class Scene:
         (x0, x1), (y0, y1) = [(float(a), float(b)) for a, b in bounds]
         if not all(map(math.isfinite, (x0, x1, y0, y1))) or not (x0 < x1 and y0 < y1):
             raise ScenarioError(f"invalid workspace bounds {bounds!r}")
+        if max(abs(x0), abs(x1), abs(y0), abs(y1)) > geo.MAX_COORD:
+            raise ScenarioError(f"workspace bounds must lie within +-{geo.MAX_COORD:g}, got {bounds!r}")
         polys = tuple(geo.as_ccw_convex(p) for p in obstacles)
         names = tuple(names) if names is not None else tuple(f"obstacle {i}" for i in range(len(polys)))
         return cls(((x0, x1), (y0, y1)), polys, names)
@@ -198,6 +200,8 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     bounds = np.asarray(b, float)
     if not np.all(np.isfinite(bounds)):
         rd.fail("workspace.bounds", "must be finite (no NaN or inf)")
+    if np.abs(bounds).max() > geo.MAX_COORD:
+        rd.fail("workspace.bounds", f"must lie within +-{geo.MAX_COORD:g} (planarmp's magnitude limit)")
     for axis, (lo, hi) in zip("xy", bounds):
         if not lo < hi:
             rd.fail("workspace.bounds", f"{axis} bounds are inverted or empty: [{lo}, {hi}]")
@@ -365,16 +369,17 @@ def _parse_needle(rd, data, rob, scene):
 
 
 def _parse_planner_tables(rd, data) -> dict[str, dict[str, Any]]:
+    """The [planner.NAME] tables as they are (tables of scalars): which planners exist and what
+    they accept is the planners' business (`planners.registry.check_tables`)."""
     pl = data.get("planner", {})
     if not isinstance(pl, dict):
         rd.fail("planner", "expected tables [planner.NAME]")
-    from .planners.registry import validate_params
     out = {}
     for pname, tbl in pl.items():
         if not isinstance(tbl, dict):
             rd.fail(f"planner.{pname}", "expected a table of parameters")
-        try:
-            out[pname] = validate_params(pname, tbl, family_ok=True)
-        except Exception as exc:  # PlannerError: re-raise with the file name
-            rd.fail(f"planner.{pname}", str(exc))
+        for k, v in tbl.items():
+            if isinstance(v, (dict, list)):
+                rd.fail(f"planner.{pname}.{k}", "expected a single value")
+        out[pname] = dict(tbl)
     return out

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 
 import matplotlib
 
@@ -11,6 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
+from . import _io  # noqa: E402
 from .scene import Scenario, Scene  # noqa: E402
 
 OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
@@ -103,12 +103,9 @@ def plot_problem(sc: Scenario, out: str, title: str | None = None):
     save(fig, out)
 
 
-def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int = 12):
-    """Workspace with the robot at start, goal and ghosted along the path, plus the roadmap/tree
-    projected on the first two coordinates when the planner returned one."""
-    has_graph = result.graph is not None and len(result.graph.get("vertices", [])) > 0
-    fig, axes = plt.subplots(1, 2 if has_graph else 1, figsize=(12 if has_graph else 6, 6))
-    ax = axes[0] if has_graph else axes
+def draw_result(ax, sc: Scenario, result, states_dense=None, ghosts: int = 12):
+    """The workspace with the robot at the start, the goal and ghosted along the path on `ax`;
+    returns the dense path drawn."""
     draw_scene(ax, sc.scene)
     robot = sc.robot
     Q = np.asarray(result.states)
@@ -126,6 +123,18 @@ def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int =
         ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.5))
     status = f"length {result.path_length:.3g}" if result.success else f"FAILED: {result.reason}"
     ax.set_title(f"{sc.name} | {result.planner} | {status} | {result.time_s:.2f} s", fontsize=9)
+    return D
+
+
+def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int = 12):
+    """Workspace with the robot at start, goal and ghosted along the path, plus the roadmap/tree
+    projected on the first two coordinates when the planner returned one."""
+    has_graph = result.graph is not None and len(result.graph.get("vertices", [])) > 0
+    fig, axes = plt.subplots(1, 2 if has_graph else 1, figsize=(12 if has_graph else 6, 6))
+    ax = axes[0] if has_graph else axes
+    D = draw_result(ax, sc, result, states_dense, ghosts)
+    robot = sc.robot
+    Q = np.asarray(result.states)
     if has_graph:
         ax2 = axes[1]
         V, E = result.graph["vertices"], result.graph["edges"]
@@ -170,42 +179,25 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
         fig.canvas.draw()
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
-    tmp = _tmp_for(out)
-    try:
-        if out.lower().endswith(".mp4"):
-            try:
+    if out.lower().endswith(".mp4"):
+        try:
+            with _io.atomic_output(out) as tmp:
                 imageio.mimsave(tmp, images, fps=fps, format="FFMPEG", macro_block_size=1)
-            except Exception:
-                out = out[:-4] + ".gif"
-                tmp = _tmp_for(out)
-                imageio.mimsave(tmp, images, duration=1.0 / fps, format="GIF")
-        else:
-            imageio.mimsave(tmp, images, duration=1.0 / fps, format="GIF")
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+            return out
+        except Exception:  # no working ffmpeg: a GIF beside it instead
+            out = out[:-4] + ".gif"
+    with _io.atomic_output(out) as tmp:
+        imageio.mimsave(tmp, images, duration=1.0 / fps, format="GIF")
     return out
-
-
-def _tmp_for(out: str) -> str:
-    d = os.path.dirname(os.path.abspath(out))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, suffix=os.path.splitext(out)[1])
-    os.close(fd)
-    return tmp
 
 
 def save(fig, out: str):
     """Write atomically: a partial figure never appears under `out`."""
-    tmp = _tmp_for(out)
     try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight", format=os.path.splitext(out)[1][1:] or "png")
-        os.replace(tmp, out)
+        with _io.atomic_output(out) as tmp:
+            fig.savefig(tmp, dpi=110, bbox_inches="tight", format=os.path.splitext(out)[1][1:] or "png")
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def plot_potential(sc: Scenario, field, result, out: str, heading: float | None = None, frames: int = 5):

@@ -164,3 +164,26 @@ def test_the_subprocess_isolation_used_on_dask_workers_records_crashes(tmp_path,
     assert rec["test:hang"]["status"] == "timeout"
     assert rec["test:exit"]["status"] == "crash" and "status 3" in rec["test:exit"]["reason"]
     assert rec["test:raise"]["status"] == "error" and "boom" in rec["test:raise"]["reason"]
+
+
+def test_one_planner_in_several_configurations(tmp_path):
+    """NAME[KEY=VALUE,...] entries are planner configurations of their own, in the db too."""
+    out = tmp_path / "cfg"
+    p = bench(["seed-arm", "--planners", "ompl:RRTConnect,ompl:RRTConnect[checker=fcl],prm[samples=300,grow=false]",
+               "--runs", "2", "--jobs", "2", "--time-limit", "20", "--quiet", "--out", str(out)])
+    assert p.returncode == 0
+    counts = db_counts(out / "results.db")
+    assert set(counts) == {"ompl:RRTConnect", "ompl:RRTConnect[checker=fcl]", "prm[grow=false,samples=300]"}
+    recs = [json.loads(line) for line in open(out / "runs.jsonl")]
+    assert sorted(r["params"].get("checker", "-") for r in recs if r["planner"] == "ompl:RRTConnect") == \
+        ["-", "-", "fcl", "fcl"]
+    assert all(r["load_s"] >= 0 for r in recs)
+
+
+@pytest.mark.parametrize("spec,why", [("prm[samples=1", "unbalanced"), ("prm]", "unbalanced"),
+                                      ("prm[nope=3]", "no parameter 'nope'"), ("prm[samples]", "KEY=VALUE"),
+                                      ("prm,prm", "same configuration twice")])
+def test_bad_planner_configurations_are_one_line_errors(tmp_path, spec, why):
+    p = bench(["seed-arm", "--planners", spec, "--runs", "1", "--out", str(tmp_path / "x")], check=False)
+    assert p.returncode == 2 and why in p.stderr and p.stderr.strip().count("\n") == 0
+    assert not (tmp_path / "x").exists()

@@ -161,5 +161,6 @@ def test_scenario_sets_potential_parameters():
     res = run(Problem.from_scenario(sc), "potential", seed=1, scenario_params=sc.planner_params)
     assert res.stats["params"]["eta"] == 0.08 and res.stats["params"]["escape_walks"] == 9
     from planarmp.errors import PlanarmpError
-    with pytest.raises(PlanarmpError, match="unknown parameter 'etta'"):
-        parse_scenario(resolve_scenario("seed-car")[1] + "\n[planner.potential]\netta = 0.08\n")
+    typo = parse_scenario(resolve_scenario("seed-car")[1] + "\n[planner.potential]\netta = 0.08\n")
+    with pytest.raises(PlanarmpError, match="unknown parameter 'etta'"):  # checked by the planner side
+        run(Problem.from_scenario(typo), "potential", seed=1, scenario_params=typo.planner_params)

@@ -71,3 +71,16 @@ def test_failed_plan_exits_nonzero(tmp_path):
     assert p.returncode == 1
     r = json.loads(out.read_text())["results"][0]
     assert r["success"] is False and r["states"] == [] and r["reason"]
+
+
+def test_outputs_get_the_users_umask_and_leave_no_temporary_files(tmp_path):
+    """Atomic writes through mkstemp used to leave every output at mode 0600."""
+    import os
+    import stat
+    out, fig = tmp_path / "r.json", tmp_path / "r.png"
+    p = subprocess.run(["sh", "-c", f"umask 022 && {sys.executable} -m planarmp.cli plan seed-car --planner prm "
+                                    f"--json {out} --plot {fig}"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    for f in (out, fig):
+        assert stat.S_IMODE(os.stat(f).st_mode) == 0o644
+    assert sorted(os.listdir(tmp_path)) == ["r.json", "r.png"]

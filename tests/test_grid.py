@@ -9,8 +9,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra as sp_dijkstra
 
 from planarmp.errors import GridError
-from planarmp.mazes import make_maze
-from planarmp.planners.grid import ALGORITHMS, GridSearcher
+from planarmp.grid.mazes import make_maze
+from planarmp.grid.search import ALGORITHMS, GridSearcher
 
 
 def oracle_cost(B, s, g, conn):

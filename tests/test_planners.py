@@ -156,3 +156,30 @@ def test_compiled_arm_rrt_is_deterministic_and_the_numpy_loop_still_plans(seed_a
                   checker=NumpyChecker(seed_arm.robot, seed_arm.scene, method="resolution"))
     c = run(pb2, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})
     assert_path_valid(pb2, c)
+
+
+@pytest.mark.parametrize("planner", ["ompl:BITstar", "ompl:RRTstar", "ompl:PRMstar"])
+def test_optimising_planners_solve_the_arm_first_then_optimise(seed_arm, planner):
+    """BIT* on SO(2)^n used to raise (informed sampling); the optimisers plan to a first exact
+    solution, then optimise for max_time, and report both times."""
+    pb = Problem.from_scenario(seed_arm)
+    res = run(pb, planner, seed=1, time_limit=30, params={"max_time": 0.3})
+    assert_path_valid(pb, res)
+    first = res.stats["first_solution_s"]
+    assert 0 < first < res.time_s and res.time_s < first + 0.3 + 1.0
+
+
+def test_an_ompl_exception_becomes_a_failed_result(seed_arm):
+    """A real OMPL exception (path-length informed sampling on a compound SO2 space) comes back
+    as a failed result with OMPL's message, not a traceback."""
+    from planarmp.planners import _ompl as O
+
+    @O.failures_as_results("probe")
+    def solve(problem, **kw):
+        ss, si, _ = O.geometric_setup(problem)
+        ss.setOptimizationObjective(O.ob.PathLengthOptimizationObjective(si))  # not the wrapped one
+        ss.setPlanner(O.og.BITstar(si))
+        ss.solve(O.ptc_time(1.0))
+        raise AssertionError("OMPL did not raise")
+    res = solve(Problem.from_scenario(seed_arm))
+    assert not res.success and "OMPL raised" in res.reason and "PathLengthDirectInfSampler" in res.reason

@@ -97,12 +97,43 @@ def bad(text, match, cls=ScenarioError):
     (lambda s: s.replace('type = "car"', 'type = "boat"'), "robot.type: unknown robot type 'boat'"),
     (lambda s: s.replace("format = 1", "format = 2"), "format: unsupported"),
     (lambda s: s.replace("pose = [1, 1, 0]", "pose = [1, 1]"), "start.pose: expected 3 numbers"),
-    (lambda s: s + '\n[planner.nope]\nx = 1\n', "planner.nope: unknown planner 'nope'"),
-    (lambda s: s + '\n[planner.prm]\nsampels = 10\n', "planner.prm: unknown parameter 'sampels'"),
-    (lambda s: s + '\n[planner.prm]\nsamples = "many"\n', "planner.prm: parameter 'samples' expects int"),
+    (lambda s: s + '\n[planner.prm]\nsamples = [1, 2]\n', "planner.prm.samples: expected a single value"),
+    (lambda s: s.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [1e308, 4], [6, 6], [4, 6]]"), "'box'.*within"),
+    (lambda s: s.replace("[[0, 10], [0, 10]]", "[[0, 1e160], [0, 10]]"), "workspace.bounds: must lie within"),
 ])
 def test_malformed_car(edit, match):
     bad(edit(CAR), match)
+
+
+@pytest.mark.parametrize("table,match", [
+    ('[planner.nope]\nx = 1\n', "planner.nope: unknown planner 'nope'"),
+    ('[planner.prm]\nsampels = 10\n', "planner.prm: unknown parameter 'sampels'"),
+    ('[planner.prm]\nsamples = "many"\n', "planner.prm: parameter 'samples' expects int"),
+])
+def test_bad_planner_tables_are_refused_by_the_planner_side(tmp_path, table, match):
+    """The scene keeps its tables raw; the registry checks them (CLI before planning, `run`,
+    `planarmp.plan`), with the same one-line error naming the file."""
+    import subprocess
+    import sys
+    from planarmp.errors import PlannerError
+    from planarmp.planners.registry import check_tables
+    sc = parse_scenario(CAR + "\n" + table, "bad.toml")
+    with pytest.raises(PlannerError, match=match) as ei:
+        check_tables(sc.planner_params, "bad.toml: ")
+    assert str(ei.value).startswith("bad.toml: ") and "\n" not in str(ei.value)
+    f = tmp_path / "bad.toml"
+    f.write_text(CAR + "\n" + table)
+    p = subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", str(f), "--planner", "rrt-connect"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and match.split(": ")[-1].split("'")[0] in p.stderr and p.stderr.count("\n") == 1
+
+
+def test_scene_imports_no_planner_code():
+    import subprocess
+    import sys
+    code = "import sys, planarmp.scene; print(any(m.startswith('planarmp.planners') for m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip()
+    assert out == "False"
 
 
 def test_start_in_collision_is_invalid_start():
@@ -137,3 +168,14 @@ def test_unseen_scenario_plans(tmp_path):
     for planner in ("prm", "ompl:RRTConnect"):
         res = run(pb, planner, seed=3, time_limit=30)
         assert_path_valid(pb, res)
+
+
+def test_extreme_magnitudes_print_one_line_and_no_warning(tmp_path):
+    import subprocess
+    import sys
+    f = tmp_path / "huge.toml"
+    f.write_text(CAR.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [1e308, 4], [6, 6], [4, 6]]"))
+    p = subprocess.run([sys.executable, "-W", "default", "-m", "planarmp.cli", "show", str(f), "--out",
+                        str(tmp_path / "x.png")], capture_output=True, text=True)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Warning" not in p.stderr
+    assert not (tmp_path / "x.png").exists()

@@ -179,3 +179,27 @@ def test_warm_up_runs_before_the_timer(monkeypatch):
     res = run(Problem.from_scenario(sc), "prm", seed=0, params={"samples": 200})
     assert events == ["warm", "solve"]
     assert res.stats["load_s"] > 0
+
+
+def _shipped_by_robot():
+    from planarmp.scene import shipped_scenarios
+    out = []
+    for name in shipped_scenarios():
+        sc = load_scenario(name)
+        for g in range(len(sc.goals)):
+            out.append((name, sc.robot.kind, g))
+    return out
+
+
+OMPL_GEOMETRIC = ["ompl:PRM", "ompl:RRT", "ompl:RRTConnect", "ompl:RRTstar", "ompl:BITstar", "ompl:PRMstar"]
+OMPL_CONTROL = ["ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]
+
+
+@pytest.mark.parametrize("name,kind,goal", _shipped_by_robot())
+def test_every_ompl_planner_on_every_shipped_scenario_passes_the_dense_check(name, kind, goal):
+    sc = load_scenario(name)
+    for planner in OMPL_CONTROL if kind == "needle" else OMPL_GEOMETRIC:
+        pb = Problem.from_scenario(sc, goal)
+        params = {"max_time": 0.05} if planner in ("ompl:RRTstar", "ompl:BITstar", "ompl:PRMstar") else {}
+        res = run(pb, planner, seed=1, time_limit=30, params=params, scenario_params=sc.planner_params)
+        assert_path_valid(pb, res)

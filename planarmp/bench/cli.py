@@ -7,6 +7,7 @@ import os
 import sys
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
+from .. import _io
 from ..errors import PlannerError
 from .ompl_log import build_db, write_log
 from .report import plots, summary, write_csv
@@ -100,7 +101,7 @@ def parse_configs(text: str) -> list[tuple[str, dict[str, str]]]:
 
 
 def make_trials(args) -> list[Trial]:
-    from ..planners.registry import get, resolve_params
+    from ..planners.registry import check_tables, get, resolve_params
     from ..scene import load_scenario
     if args.runs < 1:
         raise PlannerError("--runs must be at least 1")
@@ -123,6 +124,7 @@ def make_trials(args) -> list[Trial]:
     trials = []
     for ref in args.scenarios:
         sc = load_scenario(ref)  # validates; errors name the file
+        check_tables(sc.planner_params, f"{sc.source}: ")
         src = ref if ref in _shipped() else os.path.abspath(ref)  # workers elsewhere need the same path
         goals = range(len(sc.goals)) if args.goal is None else [args.goal]
         if args.goal is not None and not 0 <= args.goal < len(sc.goals):
@@ -219,8 +221,7 @@ def finish(out: str, records: list[dict], time_limit: float, quiet: bool = False
     build_db(os.path.join(out, "results.db"), logs)
     write_csv(os.path.join(out, "runs.csv"), records)
     table = summary(records)
-    with open(os.path.join(out, "summary.md"), "w") as f:
-        f.write(table + "\n")
+    _io.write_text(os.path.join(out, "summary.md"), table + "\n")
     plots(os.path.join(out, "plots"), records)
     if not quiet:
         print(table)

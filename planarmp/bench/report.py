@@ -1,26 +1,23 @@
 """runs.csv, the summary table and the plots of a sweep."""
 from __future__ import annotations
 
-import csv
 import math
 import os
 
 import numpy as np
 
+from .. import _io
 from .ompl_log import planner_label
 from .trial import FIELDS
 
 
 def write_csv(path: str, records: list[dict]) -> None:
-    tmp = path + ".tmp"
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(FIELDS), extrasaction="ignore")
-        w.writeheader()
-        for r in sorted(records, key=lambda r: r["key"]):
-            row = dict(r)
-            row["params"] = ";".join(f"{k}={v}" for k, v in sorted((r.get("params") or {}).items()))
-            w.writerow(row)
-    os.replace(tmp, path)
+    rows = []
+    for r in sorted(records, key=lambda r: r["key"]):
+        row = dict(r)
+        row["params"] = ";".join(f"{k}={v}" for k, v in sorted((r.get("params") or {}).items()))
+        rows.append(row)
+    _io.write_csv(path, FIELDS, rows, extrasaction="ignore")
 
 
 def _groups(records):

@@ -73,6 +73,14 @@ def execute(t: Trial) -> dict:
                    nodes=s.get("nodes"), switches=s.get("switches"), load_s=s.get("load_s", math.nan))
 
 
+def run_one(t: Trial) -> dict:
+    """`execute`, with a planner's exception recorded as a failed run with its reason."""
+    try:
+        return execute(t)
+    except Exception as exc:  # a planner error is a failed run with its reason, not a crash
+        return _record(t, status="error", reason=f"{type(exc).__name__}: {exc}".splitlines()[0])
+
+
 def _killed_by(code: int) -> str:
     """Reason for a worker that ended with the negative exit code of a signal."""
     try:
@@ -85,7 +93,6 @@ _PRELOAD = ["planarmp.bench.trial", "planarmp.planners._ompl", "planarmp.bench.p
 
 
 def _forked_child(t: Trial, conn) -> None:
-    from .worker import run_one
     conn.send(run_one(t))
     conn.close()
 

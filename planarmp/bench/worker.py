@@ -3,14 +3,7 @@ import json
 import math
 import sys
 
-from .trial import Trial, _record, execute
-
-
-def run_one(t: Trial) -> dict:
-    try:
-        return execute(t)
-    except Exception as exc:  # a planner error is a failed run with its reason, not a crash
-        return _record(t, status="error", reason=f"{type(exc).__name__}: {exc}".splitlines()[0])
+from .trial import Trial, run_one
 
 
 def main() -> int:

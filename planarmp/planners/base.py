@@ -75,6 +75,30 @@ class Result:
     goal_index: int = 0
     #: roadmap or tree for plotting: {"vertices": (V, dim), "edges": (E, 2) int}; not serialised
     graph: dict[str, np.ndarray] | None = None
+    #: the scenario planned in (set by `planarmp.plan`; needed by `plot` and `animate`)
+    scenario: Scenario | None = None
+
+    def _scenario(self) -> Scenario:
+        if self.scenario is None:
+            raise PlannerError("this result does not know its scenario: set result.scenario, or plan with "
+                               "planarmp.plan(...)")
+        return self.scenario
+
+    def plot(self, ax=None):
+        """Draw the scene, the robot at the start and the goal and ghosted along the path on `ax`
+        (a new figure when None); returns the axes."""
+        from ..viz import draw_result
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 6))
+        draw_result(ax, self._scenario(), self)
+        return ax
+
+    def animate(self, path: str) -> str:
+        """Write an MP4 (or GIF, by the suffix) of the robot moving along the path; returns the
+        file written (a GIF beside it when MP4 encoding is unavailable)."""
+        from ..viz import animate_result
+        return animate_result(self._scenario(), self, path)
 
     @classmethod
     def failure(cls, planner: str, reason: str, **kw) -> "Result":

@@ -75,6 +75,19 @@ def validate_params(planner: str, table: dict[str, Any], family_ok: bool = False
     return out
 
 
+def check_tables(tables: dict[str, dict] | None, where: str = "") -> dict[str, dict[str, Any]]:
+    """A scenario's [planner.NAME] tables checked against the registry (planner known, every key
+    one of its parameters or of a planner reading the table as a family) and converted; errors
+    are one line starting with `where` (e.g. "FILE: ")."""
+    out = {}
+    for pname, tbl in (tables or {}).items():
+        if pname not in planners():
+            raise PlannerError(f"{where}planner.{pname}: unknown planner {pname!r} "
+                               f"(known: {', '.join(sorted(_REGISTRY))})")
+        out[pname] = validate_params(pname, tbl, family_ok=True, where=f"{where}planner.{pname}: ")
+    return out
+
+
 def resolve_params(spec: PlannerSpec, scenario_params: dict[str, dict] | None,
                    overrides: dict[str, Any] | None) -> dict[str, Any]:
     """Defaults <- scenario family tables (shared keys) <- the planner's own table <- overrides."""
@@ -102,7 +115,7 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
     if problem.robot.kind not in spec.robots:
         raise PlannerError(f"planner {planner!r} does not plan for the {problem.robot.kind} "
                            f"(it plans for: {', '.join(spec.robots)})")
-    vals = resolve_params(spec, scenario_params, params)
+    vals = resolve_params(spec, check_tables(scenario_params, "scenario "), params)
     simplify = vals.pop("simplify")
     if simplify and problem.robot.kind == "needle":
         raise PlannerError("simplify is not available for the needle (its paths are control sequences)")

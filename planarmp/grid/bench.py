@@ -1,15 +1,14 @@
 """Grid benchmark: sizes x maze seeds x algorithms, median-of-repeats timing, CSV and plots."""
 from __future__ import annotations
 
-import csv
 import os
-import tempfile
 import warnings
 
 import numpy as np
 
+from .. import _io
 from .mazes import make_maze
-from .planners.grid import GridSearcher
+from .search import GridSearcher
 
 COLUMNS = ["size", "kind", "connectivity", "maze_seed", "algorithm", "success", "cost", "steps", "path_length",
            "expansions", "time_s", "score"]
@@ -41,19 +40,14 @@ def run_bench(sizes, kind, connectivity, seeds, repeats, algorithms, out_dir, qu
                                  "expansions": r.expansions, "time_s": t,
                                  "score": t * r.steps * r.path_length / (n * n)})
                 bar.update(1)
-    tmp = tempfile.NamedTemporaryFile("w", dir=out_dir, delete=False, suffix=".csv", newline="")
-    with tmp:
-        w = csv.DictWriter(tmp, COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp.name, os.path.join(out_dir, "grid.csv"))
+    _io.write_csv(os.path.join(out_dir, "grid.csv"), COLUMNS, rows)
     plot_bench(rows, algorithms, out_dir, f"{kind}, {connectivity}-connected")
     return rows
 
 
 def plot_bench(rows, algorithms, out_dir, label):
     import matplotlib.pyplot as plt
-    from .viz import save
+    from ..viz import save
     metrics = [("steps", "steps (moves)", False), ("path_length", "path length (cells)", False),
                ("time_s", "search time [s]", True), ("score", "overall score = time x steps x length / N^2", True),
                ("expansions", "nodes expanded", True)]

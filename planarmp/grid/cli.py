@@ -7,8 +7,9 @@ import warnings
 
 import numpy as np
 
-from .errors import GridError
-from .planners.grid import ALGORITHMS, GridSearcher
+from .. import _io
+from ..errors import GridError
+from .search import ALGORITHMS, GridSearcher
 
 
 def load_map(path: str):
@@ -63,12 +64,11 @@ def _cell(text: str, what: str):
 
 
 def cmd_grid_plan(args):
-    from .cli import write_json_atomic
     B, s, g = load_map(args.map)
     H, W = B.shape
     start = _cell(args.start, "start") if args.start else (s or (H - 1, 0))
     goal = _cell(args.goal, "goal") if args.goal else (g or (0, W - 1))
-    from .planners.grid import warmup
+    from .search import warmup
     warmup()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -81,10 +81,10 @@ def cmd_grid_plan(args):
     else:
         print(f"{args.algorithm}: no path from {start} to {goal} ({res.expansions} expansions)")
     if args.json:
-        write_json_atomic(args.json, res.to_json())
+        _io.write_json(args.json, res.to_json())
     if args.plot:
         import matplotlib.pyplot as plt
-        from .viz import save
+        from ..viz import save
         fig, ax = plt.subplots(figsize=(6, 6))
         ax.imshow(B, cmap="gray_r", interpolation="nearest")
         if res.success:
@@ -98,7 +98,7 @@ def cmd_grid_plan(args):
 
 
 def cmd_grid_bench(args):
-    from .grid_bench import run_bench
+    from .bench import run_bench
     sizes = [int(v) for v in args.sizes.split(",")]
     algs = args.algorithms.split(",")
     for a in algs:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .errors import GridError
+from ..errors import GridError
 
 KINDS = ("seed", "density:P", "perfect", "braided")
 

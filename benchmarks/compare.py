@@ -1,0 +1,89 @@
+"""Hand-written planners against OMPL's, both on the compiled checker, with OMPL on python-fcl
+beside them (`[checker=fcl]`) so that the checker's share of the old gap is visible.
+
+One `planarmp bench` run per robot (a fresh process per trial; equal N and K for the PRMs,
+grown to exactly N; the default step on both sides for the RRTs), 20 seeds, 30 s limit.
+Writes benchmarks/results/compare.md.  Usage:
+    python benchmarks/compare.py [--runs 20] [--jobs 2] [--out out/bench-compare]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FCL = "[checker=fcl]"
+GEOMETRIC = [("prm", "ompl:PRM"), ("rrt", "ompl:RRT"), ("rrt-connect", "ompl:RRTConnect")]
+GROUPS = {
+    "arm": (["seed-arm", "seed-arm5"], GEOMETRIC, ["prm.grow=false", "ompl:PRM.grow=false"]),
+    "car": (["seed-car", "car-trap", "car-slot"], GEOMETRIC, ["prm.grow=false", "ompl:PRM.grow=false"]),
+    "needle": (["seed-needle-1", "seed-needle-2"],
+               [("needle-rrt", "ompl-control:RRT"), ("needle-lattice", "ompl-control:KPIECE1"),
+                (None, "ompl-control:EST")], []),
+}
+
+
+def sweep(scenes, planners, params, runs, jobs, out, time_limit):
+    cmd = [sys.executable, "-m", "planarmp.cli", "bench", *scenes, "--planners", ",".join(planners),
+           "--runs", str(runs), "--jobs", str(jobs), "--time-limit", str(time_limit), "--out", out, "--quiet"]
+    for p in params:
+        cmd += ["--param", p]
+    if os.path.exists(os.path.join(out, "runs.jsonl")):
+        cmd.append("--resume")
+    subprocess.run(cmd, check=True)
+    with open(os.path.join(out, "runs.jsonl")) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def cell(rs):
+    if not rs:
+        return "-", math.nan
+    t = float(np.median([r["time_s"] for r in rs]))
+    ok = sum(r["success"] for r in rs)
+    return f"{ok}/{len(rs)}, {t:.4f}", t
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--time-limit", type=float, default=30.0)
+    ap.add_argument("--out", default="out/bench-compare")
+    ap.add_argument("--results", default=os.path.join(HERE, "results", "compare.md"))
+    args = ap.parse_args()
+    lines = ["# Hand-written vs OMPL on the same checker", "",
+             f"`benchmarks/compare.py`: {args.runs} seeds, {args.time_limit:g} s limit, one `planarmp bench` run per "
+             f"robot (`--jobs {args.jobs}`, a fresh process per trial), {platform.machine()} with {os.cpu_count()} "
+             "cores. Cells: successes, median time [s] (failures count with their time). `hand` and `OMPL` both "
+             "use the compiled checker; `OMPL [fcl]` is the same OMPL planner with python-fcl callbacks. PRMs: "
+             "N=1000, K=15 on both sides, no growing; RRTs: each side's default step (0.2 of the space's extent).",
+             "", "| scene#goal | hand | OMPL | hand (compiled) | OMPL (compiled) | OMPL [fcl] | hand / OMPL | "
+             "[fcl] / compiled |", "|---|---|---|---|---|---|---|---|"]
+    for kind, (scenes, pairs, params) in GROUPS.items():
+        planners = [p for h, o in pairs for p in ([h] if h else []) + [o, o + FCL]]
+        recs = sweep(scenes, planners, params, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit)
+        for sc in sorted({(r["scenario"], r["goal_index"]) for r in recs}):
+            for h, o in pairs:
+                pick = lambda name, fcl: [r for r in recs if (r["scenario"], r["goal_index"]) == sc and r["planner"] == name
+                                          and (r["params"].get("checker") == "fcl") == fcl]
+                ch, th = cell(pick(h, False)) if h else ("-", math.nan)
+                co, to = cell(pick(o, False))
+                cf, tf = cell(pick(o, True))
+                lines.append(f"| {sc[0]}#{sc[1]} | {h or '-'} | {o} | {ch} | {co} | {cf} | "
+                             f"{th / to:.2f} | {tf / to:.1f}x |")
+        print("\n".join(lines), flush=True)
+    text = "\n".join(lines) + "\n"
+    with open(args.results, "w") as f:
+        f.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
