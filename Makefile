@@ -18,6 +18,7 @@ demo: install
 	MPLBACKEND=Agg $(BIN)/python examples/demo_all.py
 
 test: install-test
+	$(BIN)/ruff check .
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 bench: install

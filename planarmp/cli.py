@@ -64,7 +64,8 @@ def cmd_plan(args):
         res = run(Problem.from_scenario(sc, gi), spec.name, seed=args.seed, time_limit=args.time_limit,
                   params=params, scenario_params=sc.planner_params)
         results.append(res)
-        status = f"ok, length {res.path_length:.4g}, {len(res.states)} states" if res.success else f"FAILED: {res.reason}"
+        status = (f"ok, length {res.path_length:.4g}, {len(res.states)} states" if res.success
+                  else f"FAILED: {res.reason}")
         print(f"{sc.name} goal {gi} {spec.name}: {status} ({res.time_s:.3f} s, "
               f"{res.stats.get('collision_checks', 0)} collision checks)")
     if args.json:

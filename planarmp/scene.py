@@ -344,7 +344,8 @@ def _parse_needle(rd, data, rob, scene):
     rd.keys(rob, {"type", "length", "width", "wheel_radius", "speed", "turn_rates_deg"}, "robot.")
     rates = rd.vector(rob, "turn_rates_deg", "robot.", min_len=1)
     robot = Needle(rd.number(rob, "length", "robot.", positive=True), rd.number(rob, "width", "robot.", positive=True),
-                   rd.number(rob, "wheel_radius", "robot.", positive=True), rd.number(rob, "speed", "robot.", positive=True),
+                   rd.number(rob, "wheel_radius", "robot.", positive=True),
+                   rd.number(rob, "speed", "robot.", positive=True),
                    np.radians(rates))
     chk = _checker(robot, scene)
     st = rd.table(data, "start")

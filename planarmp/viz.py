@@ -19,7 +19,7 @@ OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
 def draw_scene(ax, scene: Scene):
     (x0, x1), (y0, y1) = scene.bounds
     ax.add_patch(MplPolygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], closed=True, fill=False, ec="k", lw=1.2))
-    for i, (P, name) in enumerate(zip(scene.obstacles, scene.names)):
+    for i, P in enumerate(scene.obstacles):
         ax.add_patch(MplPolygon(P, closed=True, fc=OBST_COLORS[i % len(OBST_COLORS)], alpha=0.6, ec="k", lw=0.8))
     pad = 0.03 * scene.size
     ax.set_xlim(x0 - pad, x1 + pad)
@@ -134,7 +134,6 @@ def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int =
     ax = axes[0] if has_graph else axes
     D = draw_result(ax, sc, result, states_dense, ghosts)
     robot = sc.robot
-    Q = np.asarray(result.states)
     if has_graph:
         ax2 = axes[1]
         V, E = result.graph["vertices"], result.graph["edges"]
@@ -145,7 +144,7 @@ def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int =
             from matplotlib.collections import LineCollection
             ax2.add_collection(LineCollection(seg[short], colors="0.6", lw=0.4))
         ax2.plot(V[:, 0], V[:, 1], ".", color="0.3", ms=2)
-        if len(Q):
+        if len(result.states):
             ax2.plot(D[:, 0], D[:, 1], "-", color="tab:orange", lw=1.5)
         labels = ("joint 1 [rad]", "joint 2 [rad]") if robot.kind == "arm" else ("x", "y")
         ax2.set_xlabel(labels[0]); ax2.set_ylabel(labels[1])
@@ -164,7 +163,6 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
     """MP4 (ffmpeg from imageio-ffmpeg) or GIF, chosen by the file suffix; GIF if MP4 fails."""
     import imageio.v2 as imageio
     robot = sc.robot
-    Q = np.asarray(result.states)
     D = states_dense if states_dense is not None else path_dense(robot, result, 16)
     idx = np.linspace(0, len(D) - 1, min(frames, len(D))).astype(int)
     tr = robot_trace(robot, D)

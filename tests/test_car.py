@@ -5,13 +5,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_path_valid
 
 from planarmp.planners import Problem, run
 from planarmp.potential import CarPotential, FieldParams
 from planarmp.scene import load_scenario, parse_scenario
 from planarmp.validity import NumpyChecker
-
-from conftest import assert_path_valid
 
 
 def _valid_poses(sc, n, rng):

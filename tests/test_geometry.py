@@ -1,14 +1,13 @@
 import numpy as np
 import pytest
 import shapely
+from conftest import shapely_state_valid
 
 from planarmp import geometry as geo
 from planarmp.scene import Scene
 from planarmp.spaces import Arm, Car, Needle
 from planarmp.validity import NumpyChecker
 from planarmp.validity.fcl_checker import FclChecker
-
-from conftest import shapely_state_valid
 
 rng = np.random.default_rng(7)
 

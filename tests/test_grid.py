@@ -71,7 +71,7 @@ def test_costs_match_scipy_oracle(kind, conn):
 def test_random_grids_with_unreachable_goals():
     rng = np.random.default_rng(1)
     gs = GridSearcher((15, 15))
-    for t in range(60):
+    for _ in range(60):
         B = rng.random((15, 15)) < 0.4
         B[14, 0] = B[0, 14] = False
         ref = oracle_cost(B, (14, 0), (0, 14), 4)

@@ -5,12 +5,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_path_valid, shapely_state_valid
 
 from planarmp.planners import registry
 from planarmp.planners.base import Problem
-from planarmp.scene import Goal, Scene, load_scenario, parse_scenario
+from planarmp.scene import Goal, load_scenario, parse_scenario
 from planarmp.spaces.dubins import cs_lengths, cs_to_point, shortest_to_disc
-from conftest import assert_path_valid, shapely_state_valid
 
 PLANNERS = ["needle-rrt", "needle-lattice", "ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]
 GOALS = [("seed-needle-1", g) for g in range(3)] + [("seed-needle-2", g) for g in range(3)]
@@ -20,7 +20,7 @@ def integrate(start, controls, durations, r_uphi):
     """Independent exact unicycle integration (closed form, written separately from planarmp)."""
     x, y, th = start
     out = [(x, y, th)]
-    for (uphi, w), T in zip(controls, durations):
+    for (_uphi, w), T in zip(controls, durations):
         v = r_uphi
         if w == 0:
             x, y = x + v * T * math.cos(th), y + v * T * math.sin(th)

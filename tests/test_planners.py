@@ -4,14 +4,13 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import assert_path_valid
 
 from planarmp.errors import PlannerError
 from planarmp.planners import Problem, run
 from planarmp.scene import Goal, Scene, load_scenario
 from planarmp.spaces import Arm
 from planarmp.validity import NumpyChecker
-
-from conftest import assert_path_valid
 
 GEOMETRIC = [("prm", {}), ("rrt", {"max_nodes": 40000, "step_deg": 10}), ("rrt-connect", {}),
              ("ompl:RRTConnect", {}), ("ompl:PRM", {}), ("ompl:RRT", {"step_deg": 20})]

@@ -115,6 +115,7 @@ def test_bad_planner_tables_are_refused_by_the_planner_side(tmp_path, table, mat
     `planarmp.plan`), with the same one-line error naming the file."""
     import subprocess
     import sys
+
     from planarmp.errors import PlannerError
     from planarmp.planners.registry import check_tables
     sc = parse_scenario(CAR + "\n" + table, "bad.toml")
@@ -159,8 +160,9 @@ def test_missing_file_and_unknown_name():
 
 def test_unseen_scenario_plans(tmp_path):
     """A scenario written to the format, never seen before, plans like the shipped ones."""
-    from planarmp.planners import Problem, run
     from conftest import assert_path_valid
+
+    from planarmp.planners import Problem, run
     f = tmp_path / "mine.toml"
     f.write_text(CAR)
     sc = load_scenario(str(f))

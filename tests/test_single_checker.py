@@ -8,6 +8,8 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import assert_path_valid, dense_states, shapely_state_valid
+from test_geometry import ROBOTS
 
 from planarmp.planners import Problem, run
 from planarmp.planners.needle_common import arcs_valid
@@ -15,9 +17,6 @@ from planarmp.planners.registry import get
 from planarmp.scene import load_scenario
 from planarmp.validity import CompiledChecker, NumpyChecker
 from planarmp.validity.fcl_checker import FclChecker
-
-from conftest import assert_path_valid, dense_states, shapely_state_valid
-from test_geometry import ROBOTS
 
 SCENES = {"arm": "seed-arm", "car": "seed-car", "needle": "seed-needle-1"}
 

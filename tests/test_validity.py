@@ -1,13 +1,11 @@
 import numpy as np
-import pytest
+from conftest import dense_states, shapely_state_valid
 
+from planarmp.planners.needle_common import arcs_valid
 from planarmp.scene import Scene
 from planarmp.spaces import Arm, Car, Needle
 from planarmp.validity import CompiledChecker, NumpyChecker
 from planarmp.validity.fcl_checker import FclChecker
-from planarmp.planners.needle_common import arcs_valid
-
-from conftest import dense_states, shapely_state_valid
 
 SQUARE = [[2, 2], [3, 2], [3, 3], [2, 3]]
 

@@ -157,7 +157,8 @@ def _run_local(todo, jobs, on_done):
 
 def _run_dask(todo, address, on_done):
     try:
-        from distributed import Client, as_completed as dask_completed
+        from distributed import Client
+        from distributed import as_completed as dask_completed
     except ImportError:
         raise PlannerError("--scheduler needs dask.distributed: pip install 'planarmp[cluster]'") from None
     try:

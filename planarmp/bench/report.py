@@ -59,6 +59,7 @@ def plots(out_dir: str, records: list[dict]) -> list[str]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from ..viz import save
     os.makedirs(out_dir, exist_ok=True)
     files = []
@@ -71,7 +72,8 @@ def plots(out_dir: str, records: list[dict]) -> list[str]:
         axes[0].bar(range(len(names)), succ, color="tab:blue")
         axes[0].set_ylim(0, 1.05); axes[0].set_ylabel("success rate")
         for ax, key, lab in ((axes[1], "time_s", "time [s]"), (axes[2], "path_length", "path length")):
-            data = [[r[key] for r in rs if planner_label(r) == n and r["success"] and r[key] is not None] for n in names]
+            data = [[r[key] for r in rs if planner_label(r) == n and r["success"] and r[key] is not None]
+                    for n in names]
             ax.boxplot([d if d else [math.nan] for d in data], positions=range(len(names)), widths=0.6)
             ax.set_ylabel(lab)
             if key == "time_s" and any(d for d in data):

@@ -47,6 +47,7 @@ def run_bench(sizes, kind, connectivity, seeds, repeats, algorithms, out_dir, qu
 
 def plot_bench(rows, algorithms, out_dir, label):
     import matplotlib.pyplot as plt
+
     from ..viz import save
     metrics = [("steps", "steps (moves)", False), ("path_length", "path length (cells)", False),
                ("time_s", "search time [s]", True), ("score", "overall score = time x steps x length / N^2", True),

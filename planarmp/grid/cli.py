@@ -84,6 +84,7 @@ def cmd_grid_plan(args):
         _io.write_json(args.json, res.to_json())
     if args.plot:
         import matplotlib.pyplot as plt
+
         from ..viz import save
         fig, ax = plt.subplots(figsize=(6, 6))
         ax.imshow(B, cmap="gray_r", interpolation="nearest")

@@ -17,12 +17,12 @@ import time
 
 import numpy as np
 from ompl import base as ob
-from ompl import geometric as og
 from ompl import control as oc
+from ompl import geometric as og
 from ompl import util as ou
 
 from ..spaces import Arm, Car, Needle
-from ..spaces.base import Robot, wrap
+from ..spaces.base import Robot
 
 ou.setLogLevel(ou.LOG_ERROR)
 
@@ -347,7 +347,6 @@ def solve_then_optimise(ss, planner, time_limit: float, max_time: float):
     doubling time slices (its roadmap persists between calls) until it has a solution."""
     t0 = time.perf_counter()
     deadline = t0 + time_limit
-    pdef = ss.getProblemDefinition()
     best = getattr(planner, "bestCost", None)
     if best is not None:
         status = ss.solve(ptc_fn(lambda: time.perf_counter() > deadline or math.isfinite(best().value())))
@@ -390,5 +389,6 @@ def ptc_fn(fn):
     return ob.PlannerTerminationCondition(fn)
 
 
-__all__ = ["oc", "control_setup", "control_path", "control_planner", "og", "ob", "ou", "math", "seed_ompl", "geometric_setup", "path_array", "exact_solution", "planner_data",
-           "to_ompl", "from_ompl", "ptc_time", "ptc_fn", "geometric_space", "make_checker"]
+__all__ = ["oc", "control_setup", "control_path", "control_planner", "og", "ob", "ou", "math", "seed_ompl",
+           "geometric_setup", "path_array", "exact_solution", "planner_data", "to_ompl", "from_ompl", "ptc_time",
+           "ptc_fn", "geometric_space", "make_checker"]

@@ -220,11 +220,14 @@ def _extend(Q, parent, clear, n, kd, tgt, h, kind, rb, G, K, lo, hi, eps, ang, w
     near = nearest(Q, n, tgt, kd, ang, w, p)
     a = Q[near]
     _steer(a, tgt, h, ang, w, p, q)
+    # every attempted extension is one motion check, as OMPL's validator counts it: also one
+    # whose new end state is invalid, and one certified by an end clearance alone
     cq = clearance(kind, q, rb, G, K, lo, hi, W, cnt)
     if cq <= eps:
+        cnt[1] += 1
         return -1
     if _sweep(kind, a, q, rb) < max(clear[near], cq) - eps:
-        cnt[1] += 1  # certified by an end clearance alone
+        cnt[1] += 1
     elif not motion(kind, a, q, rb, G, K, lo, hi, eps, W, cnt):
         return -1
     Q[n] = q

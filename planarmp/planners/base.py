@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -87,8 +86,9 @@ class Result:
     def plot(self, ax=None):
         """Draw the scene, the robot at the start and the goal and ghosted along the path on `ax`
         (a new figure when None); returns the axes."""
-        from ..viz import draw_result
         import matplotlib.pyplot as plt
+
+        from ..viz import draw_result
         if ax is None:
             _, ax = plt.subplots(figsize=(6, 6))
         draw_result(ax, self._scenario(), self)

@@ -7,7 +7,8 @@ resolution-complete.  Cost is arc length; the heuristic is the straight distance
 disc, or where it exists the obstacle-free forward Dubins (turn, then straight) distance into
 the disc.  From every expanded node the search also tries that Dubins "shot" (Hybrid-A*'s
 analytic expansion): if both of its arcs are free, a goal node with the exact cost is queued,
-which ends paths with one clean turn and a straight run instead of a zig-zag.  Arcs are certified by conservative advancement: one clearance evaluation
+which ends paths with one clean turn and a straight run instead of a zig-zag.  Arcs are certified
+by conservative advancement: one clearance evaluation
 at the parent covers every child arc shorter than that clearance.  The last arc is cut where
 it first enters the goal disc, so the path ends on the goal boundary rather than past it.
 """
@@ -19,10 +20,10 @@ import time
 
 import numpy as np
 
+from ..spaces.dubins import cs_to_point, shortest_to_disc
 from .base import Param, Problem, Result
 from .needle_common import ArcChecker, control_result, goal_disc_blocked
 from .registry import register
-from ..spaces.dubins import cs_to_point, shortest_to_disc
 
 
 @register("needle-lattice", ("needle",), (
@@ -30,7 +31,8 @@ from ..spaces.dubins import cs_to_point, shortest_to_disc
     Param("cell", float, 0.5, "duplicate-pruning cell size (workspace units)"),
     Param("heading_bin_deg", float, 5.0, "duplicate-pruning heading bin (degrees)"),
     Param("weight", float, 1.5, "heuristic weight (1: optimal on the lattice; > 1 faster, bounded suboptimal)"),
-    Param("switch_cost", float, 0.1, "cost added per change of turn rate (workspace units): prefers fewer switches among equal-length paths"),
+    Param("switch_cost", float, 0.1, "cost added per change of turn rate (workspace units): prefers fewer "
+                                     "switches among equal-length paths"),
     Param("max_expansions", int, 2_000_000, "expansions before giving up"),
 ), "A* over a lattice of the discrete turn rates (near-shortest, resolution-complete)")
 def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: float, cell: float,

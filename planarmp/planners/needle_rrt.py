@@ -43,7 +43,7 @@ def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, m
     seen = {_key(Q[0], step * robot.v)}
     deadline = time.perf_counter() + time_limit
     best = math.hypot(Q[0, 0] - gx, Q[0, 1] - gy)
-    for it in range(1, max_iters + 1):
+    for it in range(1, max_iters + 1):  # noqa: B007  (`it` is the iteration count after the loop)
         if best <= tol or time.perf_counter() > deadline:
             break
         if rng.random() < goal_bias:

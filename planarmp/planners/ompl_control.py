@@ -2,7 +2,8 @@
 or PDST from Python).
 
 Discrete turn rates are a rounded 1-D control; propagation and validity are compiled (or, with
-`checker=fcl`, Python propagation and python-fcl), validity with a clearance margin of half a propagation step's body sweep, so nothing is clipped between the checked step
+`checker=fcl`, Python propagation and python-fcl), validity with a clearance margin of half a
+propagation step's body sweep, so nothing is clipped between the checked step
 ends; the returned controls are re-integrated exactly from the start.  Approximate solutions
 are failures.
 """
@@ -57,7 +58,8 @@ def _make(kind: str):
     return solve
 
 
-register("ompl-control:RRT", ("needle",), _PARAMS + (Param("goal_bias", float, 0.05, "probability of sampling the goal"),),
+register("ompl-control:RRT", ("needle",),
+         _PARAMS + (Param("goal_bias", float, 0.05, "probability of sampling the goal"),),
          "OMPL control RRT over the discrete turn rates")(_make("RRT"))
 register("ompl-control:KPIECE1", ("needle",), _PARAMS,
          "OMPL control KPIECE1 (default (x, y) projection)")(_make("KPIECE1"))

@@ -11,6 +11,7 @@ import math
 import time
 
 import numpy as np
+
 from . import _ompl as O
 from .base import CHECKER_PARAM, Param, Problem, Result
 from .prm import shortest_path
@@ -83,7 +84,9 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
     return solve
 
 
-_RANGE = (CHECKER_PARAM, Param("step_deg", float, 0.0, "arm: extension range in degrees of the joint-space L1 metric (0: OMPL default)"),
+_RANGE = (CHECKER_PARAM,
+          Param("step_deg", float, 0.0,
+                "arm: extension range in degrees of the joint-space L1 metric (0: OMPL default)"),
           Param("step", float, 0.0, "extension range in the robot's metric; overrides step_deg (0: unused)"))
 
 register("ompl:RRTConnect", GEOMETRIC, _RANGE, "OMPL RRTConnect (bidirectional RRT)")(
@@ -160,6 +163,7 @@ def _query(problem, graph, k, chk):
             if chk.motion_valid(q, V[j]):
                 I.append(np.array([idx])); J.append(np.array([j])); Wl.append(np.array([d[j]]))
     if chk.motion_valid(problem.start, problem.goal.state):
-        I.append(np.array([s])); J.append(np.array([g])); Wl.append(np.array([robot.distance(problem.start, problem.goal.state)]))
+        I.append(np.array([s])); J.append(np.array([g]))
+        Wl.append(np.array([robot.distance(problem.start, problem.goal.state)]))
     return shortest_path(np.vstack([V, problem.start, problem.goal.state]), np.concatenate(I), np.concatenate(J),
                          np.concatenate(Wl), s, g)

@@ -37,7 +37,8 @@ class _Stuck(Exception):
 
 @register("potential", ("car",), (
     Param("zeta", float, 1.0, "attractive gain"),
-    Param("rho_goal", float, 2.0, "distance where the attraction turns from quadratic to conic (units; d* in the seed)"),
+    Param("rho_goal", float, 2.0, "distance where the attraction turns from quadratic to conic "
+                                  "(units; d* in the seed)"),
     Param("eta", float, 0.05, "repulsive gain"),
     Param("q_star", float, 0.6, "repulsion range of obstacles and walls (units)"),
     Param("alpha", float, 0.05, "initial descent gain"),

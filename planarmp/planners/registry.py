@@ -15,7 +15,7 @@ import numpy as np
 from .. import potential, validity  # noqa: F401  (kernel modules register their warm-ups on import)
 from .._compiled import warm_up
 from ..errors import PlannerError
-from .base import Param, PlannerSpec, Problem, Result
+from .base import PlannerSpec, Problem, Result
 
 _REGISTRY: dict[str, PlannerSpec] = {}
 _MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice")

@@ -103,7 +103,8 @@ _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed
     *_STEP,
     Param("goal_bias", float, 0.05, "probability of sampling the goal"),
     Param("goal_tolerance_deg", float, 3.0, "arm: within this L1 joint distance (deg) join the exact goal"),
-    Param("goal_tolerance", float, 0.0, "within this metric distance join the exact goal; overrides goal_tolerance_deg")),
+    Param("goal_tolerance", float, 0.0, "within this metric distance join the exact goal; "
+                                        "overrides goal_tolerance_deg")),
     "hand-written RRT (the seed's): step extension, goal bias, goal tolerance joined by a checked edge")
 def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float, step: float,
               goal_bias: float, goal_tolerance_deg: float, goal_tolerance: float) -> Result:
@@ -127,7 +128,8 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
         it += 1
         if it % 64 == 0 and time.perf_counter() > deadline:
             return Result.failure("rrt", f"time limit reached with {tree.n} nodes",
-                                  stats={"nodes": tree.n, "iterations": it}, graph={"vertices": tree.Q[:tree.n], "edges": tree.edges()})
+                                  stats={"nodes": tree.n, "iterations": it},
+                                  graph={"vertices": tree.Q[:tree.n], "edges": tree.edges()})
         if rng.random() < goal_bias:
             target = goal
         else:

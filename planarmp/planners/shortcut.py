@@ -6,7 +6,8 @@ import numpy as np
 from .base import Problem
 
 
-def shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rounds: int = 60, batch: int = 32) -> np.ndarray:
+def shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rounds: int = 60,
+             batch: int = 32) -> np.ndarray:
     """Shorten path Q (k, dim) by replacing sub-paths i..j with the straight motion i -> j.
 
     Each round proposes `batch` random pairs at once, checks them in one batched call, and

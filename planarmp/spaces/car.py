@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import TWO_PI, Robot, SE2Metric, wrap
+from .base import Robot, SE2Metric
 
 
 class Car(SE2Metric, Robot):

@@ -37,7 +37,8 @@ def cs_lengths(pose, P: np.ndarray, R: float, sides=(1.0, -1.0)) -> tuple[np.nda
     return best, side, turn
 
 
-def shortest_to_disc(pose, center, tol: float, R: float, samples: int = 720, sides=(1.0, -1.0)) -> tuple[float, float, float, float]:
+def shortest_to_disc(pose, center, tol: float, R: float, samples: int = 720,
+                     sides=(1.0, -1.0)) -> tuple[float, float, float, float]:
     """(length, side, turn, straight) of the shortest forward CS path from pose into the disc
     (center, tol); length 0 if the pose is already inside; inf if no CS path exists."""
     cx, cy = float(center[0]), float(center[1])

@@ -9,8 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._single import (arm_clearance, arm_motion, arm_valid, needle_arc, poly_clearance, poly_motion,
-                      poly_valid)
+from ._single import arm_clearance, arm_motion, arm_valid, needle_arc, poly_clearance, poly_motion, poly_valid
 
 
 @njit(cache=True)

@@ -1,7 +1,8 @@
 """Compiled (numba) kernels for ONE state or ONE motion: what OMPL's callbacks call.
 
 Same geometry and contact rule as `geometry.py` (numpy): a body touching an obstacle collides.
-The batch kernels (`_kernels.py`) loop over these per-state functions.  Each entry point is one compiled call with no allocation:
+The batch kernels (`_kernels.py`) loop over these per-state functions.  Each entry point is one
+compiled call with no allocation:
 the caller owns the work arrays (`P` body points, `parts` per-link clearances, `stack` the
 bisection cover's gaps) and an int64 counter array `cnt` = [state evaluations, motions].
 
@@ -16,7 +17,6 @@ import math
 
 import numpy as np
 from numba import njit
-
 
 TWO_PI = 2.0 * math.pi
 
