@@ -187,3 +187,21 @@ def test_bad_planner_configurations_are_one_line_errors(tmp_path, spec, why):
     p = bench(["seed-arm", "--planners", spec, "--runs", "1", "--out", str(tmp_path / "x")], check=False)
     assert p.returncode == 2 and why in p.stderr and p.stderr.strip().count("\n") == 0
     assert not (tmp_path / "x").exists()
+
+
+def test_a_scenario_file_travels_as_text(tmp_path):
+    """Workers need no shared files: a trial carries its scenario's text and runs after the
+    file is gone (as on a machine that does not have it)."""
+    from planarmp.bench.cli import make_trials
+    from planarmp.bench.trial import execute
+    from planarmp.cli import build_parser
+    from planarmp.scene import resolve_scenario
+    f = tmp_path / "mine.toml"
+    f.write_text(resolve_scenario("seed-car")[1].replace('name = "seed-car"', 'name = "mine"'))
+    args = build_parser().parse_args(["bench", str(f), "--planners", "rrt-connect", "--runs", "1", "--out",
+                                      str(tmp_path / "o")])
+    (t,) = make_trials(args)
+    assert t.scenario == str(f) and "[robot]" in t.scenario_text
+    f.unlink()
+    rec = execute(t)
+    assert rec["success"] and rec["scenario"] == str(f)

@@ -102,7 +102,7 @@ def parse_configs(text: str) -> list[tuple[str, dict[str, str]]]:
 
 def make_trials(args) -> list[Trial]:
     from ..planners.registry import check_tables, get, resolve_params
-    from ..scene import load_scenario
+    from ..scene import load_scenario, resolve_scenario
     if args.runs < 1:
         raise PlannerError("--runs must be at least 1")
     if args.jobs < 1:
@@ -125,7 +125,9 @@ def make_trials(args) -> list[Trial]:
     for ref in args.scenarios:
         sc = load_scenario(ref)  # validates; errors name the file
         check_tables(sc.planner_params, f"{sc.source}: ")
-        src = ref if ref in _shipped() else os.path.abspath(ref)  # workers elsewhere need the same path
+        shipped = ref in _shipped()
+        src = ref if shipped else os.path.abspath(ref)
+        text = "" if shipped else resolve_scenario(ref)[1]  # sent to the workers: no shared files needed
         goals = range(len(sc.goals)) if args.goal is None else [args.goal]
         if args.goal is not None and not 0 <= args.goal < len(sc.goals):
             raise PlannerError(f"--goal {args.goal} out of range ({sc.name} has {len(sc.goals)} goals)")
@@ -137,7 +139,7 @@ def make_trials(args) -> list[Trial]:
             for g in goals:
                 for r in range(args.runs):
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
-                                        dict(params), float(args.hard_timeout)))
+                                        dict(params), float(args.hard_timeout), text))
     # interleave: run 0 of every planner, then run 1, ... so that load drift hits all alike
     order = sorted(range(len(trials)), key=lambda i: (trials[i].run, i))
     return [trials[i] for i in order]

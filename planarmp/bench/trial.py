@@ -28,6 +28,9 @@ class Trial:
     params: dict = field(default_factory=dict)
     #: seconds before the trial's process is killed; 0: the time limit plus slack
     kill_after: float = 0.0
+    #: the scenario file's TOML text, sent along so that a worker needs no shared files ("" for a
+    #: shipped scenario, which every installation has); not part of the key
+    scenario_text: str = ""
 
     @property
     def key(self) -> str:
@@ -61,8 +64,8 @@ def _record(t: Trial, **kw) -> dict:
 def execute(t: Trial) -> dict:
     """Run the trial in this process (the worker side) and return its record."""
     from ..planners import Problem, run
-    from ..scene import load_scenario
-    sc = load_scenario(t.scenario)
+    from ..scene import load_scenario, parse_scenario
+    sc = parse_scenario(t.scenario_text, t.scenario) if t.scenario_text else load_scenario(t.scenario)
     res = run(Problem.from_scenario(sc, t.goal_index), t.planner, seed=t.seed, time_limit=t.time_limit,
               params=t.params, scenario_params=sc.planner_params)
     s = res.stats
