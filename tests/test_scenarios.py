@@ -181,3 +181,11 @@ def test_extreme_magnitudes_print_one_line_and_no_warning(tmp_path):
                         str(tmp_path / "x.png")], capture_output=True, text=True)
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Warning" not in p.stderr
     assert not (tmp_path / "x.png").exists()
+
+
+def test_validity_imports_no_scene_module():
+    """Scenes use validity checkers; validity needs only the Scene type: one way."""
+    import subprocess
+    import sys
+    code = "import sys, planarmp.validity; print('planarmp.scene' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "False"

@@ -1,21 +1,26 @@
-"""numpy validity checker: thousands of states, or edges, per call.
+"""Batch validity checker: thousands of states, edges or needle arcs per call.
 
-Motion checks are certified by conservative advancement over clearance ("bisection cover"):
-a state with clearance c certifies every state of the same edge within (c - eps) / M of it,
-where M (the robot's sweep bound) bounds how far any body point travels over the whole edge.
-Each round evaluates the midpoints of all still-uncovered gaps of all edges in one numpy call.
+States, straight motions and arcs are one compiled call each (`_kernels`, which loops the
+per-state and per-motion kernels of `_single`).  Motion checks are certified by conservative
+advancement over clearance ("bisection cover"): a state with clearance c certifies every state
+of the same edge within (c - eps) / M of it, where M (the robot's sweep bound) bounds how far any
+body point travels over the whole edge.  `certify` is the same cover in numpy for any state
+function, each round evaluating the midpoints of all uncovered gaps of all edges in one call
+(the tests' second implementation, and the fixed-resolution method).
 """
 from __future__ import annotations
 
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from .. import geometry as geo
-from ..scene import Scene
 from ..spaces.base import Robot
 from . import _kernels as _k
 from ._single import pack_obstacles
+
+if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
+    from ..scene import Scene
 
 #: clearance evaluations one motion check may spend before it is rejected (conservative)
 MAX_EVALS = 100_000

@@ -9,13 +9,16 @@ conservative advancement over FCL distances, exactly like the numpy checker.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import fcl
 import numpy as np
 
-from ..scene import Scene
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
+
+if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
+    from ..scene import Scene
 
 
 def _prism(poly: np.ndarray, z0: float, z1: float) -> fcl.Convex:

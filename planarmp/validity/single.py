@@ -9,15 +9,19 @@ motion checks) and `motion_checks` (motions and arcs).  It agrees with the batch
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .. import geometry as geo
 from .._compiled import on_warm_up
-from ..scene import Scene
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
 from . import _single as _s
 from .batch import MAX_EVALS
+
+if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
+    from ..scene import Scene
 
 _STACK = 4096
 
@@ -153,6 +157,7 @@ class CompiledChecker:
 
 @on_warm_up
 def _warm_up() -> None:
+    from ..scene import Scene
     from .batch import NumpyChecker
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     for robot in (Arm([3.0, 3.0], base=(1.0, 1.0)), Car(1.0, 0.5), Needle(1.0, 0.5, 1.0, 1.0, [-0.5, 0.0, 0.5])):
