@@ -132,5 +132,17 @@ def main(argv=None) -> int:
     return int(rc or 0)
 
 
+def entry() -> None:
+    """The `planarmp` command: `main`, then exit without Python's teardown once OMPL is loaded,
+    whose nanobind bindings otherwise print dozens of "leaked ..." lines at every exit (noise:
+    the process is ending; every output file is already complete and closed)."""
+    rc = main()
+    if "ompl" in sys.modules:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
+    sys.exit(rc)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

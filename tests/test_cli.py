@@ -84,3 +84,11 @@ def test_outputs_get_the_users_umask_and_leave_no_temporary_files(tmp_path):
     for f in (out, fig):
         assert stat.S_IMODE(os.stat(f).st_mode) == 0o644
     assert sorted(os.listdir(tmp_path)) == ["r.json", "r.png"]
+
+
+def test_no_binding_noise_on_exit(tmp_path):
+    """nanobind used to print ~27 "leaked ..." lines after every OMPL run (BIT* most)."""
+    out = tmp_path / "b.json"
+    p = cli("plan", "seed-arm", "--planner", "ompl:BITstar", "--param", "max_time=0.1", "--json", str(out))
+    assert p.returncode == 0 and p.stderr == "" and p.stdout.count("\n") == 1
+    assert json.loads(out.read_text())["results"][0]["success"]
