@@ -8,14 +8,12 @@ length per planner, and the target ratios.  Usage:
     python benchmarks/arm.py [--runs 20] [--reference-runs 5] [--jobs 1] [--out out/bench-arm]
 """
 import argparse
-import json
 import math
 import os
 import platform
-import subprocess
-import sys
 
 import numpy as np
+from _bench import sweep as bench_sweep
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 STEP = {"seed-arm": 10, "seed-arm5": 20}  # RRT step (deg) used by both rrt and ompl:RRT
@@ -24,15 +22,7 @@ STEP = {"seed-arm": 10, "seed-arm5": 20}  # RRT step (deg) used by both rrt and 
 def sweep(scenario, planners, params, runs, out, jobs, time_limit):
     env = dict(os.environ, PLANARMP_PLUGINS="arm_reference",
                PYTHONPATH=HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    cmd = [sys.executable, "-m", "planarmp.cli", "bench", scenario, "--planners", ",".join(planners),
-           "--runs", str(runs), "--jobs", str(jobs), "--time-limit", str(time_limit), "--out", out, "--quiet"]
-    if os.path.exists(os.path.join(out, "runs.jsonl")):
-        cmd.append("--resume")
-    for p in params:
-        cmd += ["--param", p]
-    subprocess.run(cmd, check=True, env=env)
-    with open(os.path.join(out, "runs.jsonl")) as f:
-        return [json.loads(line) for line in f if line.strip()]
+    return bench_sweep([scenario], planners, runs, jobs, out, time_limit, params, env)
 
 
 def stats(rs):

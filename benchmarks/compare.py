@@ -9,14 +9,12 @@ Writes benchmarks/results/compare.md.  Usage:
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import platform
-import subprocess
-import sys
 
 import numpy as np
+from _bench import sweep
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FCL = "[checker=fcl]"
@@ -28,18 +26,6 @@ GROUPS = {
                [("needle-rrt", "ompl-control:RRT"), ("needle-lattice", "ompl-control:KPIECE1"),
                 (None, "ompl-control:EST")], []),
 }
-
-
-def sweep(scenes, planners, params, runs, jobs, out, time_limit):
-    cmd = [sys.executable, "-m", "planarmp.cli", "bench", *scenes, "--planners", ",".join(planners),
-           "--runs", str(runs), "--jobs", str(jobs), "--time-limit", str(time_limit), "--out", out, "--quiet"]
-    for p in params:
-        cmd += ["--param", p]
-    if os.path.exists(os.path.join(out, "runs.jsonl")):
-        cmd.append("--resume")
-    subprocess.run(cmd, check=True)
-    with open(os.path.join(out, "runs.jsonl")) as f:
-        return [json.loads(line) for line in f if line.strip()]
 
 
 def cell(rs):
@@ -68,7 +54,7 @@ def main():
              "[fcl] / compiled |", "|---|---|---|---|---|---|---|---|"]
     for kind, (scenes, pairs, params) in GROUPS.items():
         planners = [p for h, o in pairs for p in ([h] if h else []) + [o, o + FCL]]
-        recs = sweep(scenes, planners, params, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit)
+        recs = sweep(scenes, planners, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit, params)
         for sc in sorted({(r["scenario"], r["goal_index"]) for r in recs}):
             for h, o in pairs:
                 pick = lambda name, fcl: [r for r in recs if (r["scenario"], r["goal_index"]) == sc and r["planner"] == name

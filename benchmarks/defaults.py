@@ -12,14 +12,12 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
 import math
 import os
 import platform
-import subprocess
-import sys
 
 import numpy as np
+from _bench import sweep
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SHIPPED = {"arm": ["seed-arm", "seed-arm5"], "car": ["seed-car", "car-trap", "car-slot"]}
@@ -31,15 +29,8 @@ PLANNERS = {"arm": COMMON, "car": ["potential"] + COMMON}
 RATIOS = [("rrt-connect", "ompl:RRTConnect"), ("prm", "ompl:PRM"), ("rrt", "ompl:RRT")]
 
 
-def sweep(kind, runs, jobs, out, time_limit):
-    scenes = SHIPPED[kind] + NEW[kind]
-    cmd = [sys.executable, "-m", "planarmp.cli", "bench", *scenes, "--planners", ",".join(PLANNERS[kind]),
-           "--runs", str(runs), "--jobs", str(jobs), "--time-limit", str(time_limit), "--out", out, "--quiet"]
-    if os.path.exists(os.path.join(out, "runs.jsonl")):
-        cmd.append("--resume")
-    subprocess.run(cmd, check=True)
-    with open(os.path.join(out, "runs.jsonl")) as f:
-        return [json.loads(line) for line in f if line.strip()]
+def sweep_kind(kind, runs, jobs, out, time_limit):
+    return sweep(SHIPPED[kind] + NEW[kind], PLANNERS[kind], runs, jobs, out, time_limit)
 
 
 def label(scenario: str) -> str:
@@ -56,7 +47,7 @@ def main():
     args = ap.parse_args()
     recs = []
     for kind in ("arm", "car"):
-        recs += sweep(kind, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit)
+        recs += sweep_kind(kind, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit)
     lines = ["# Every planner at its defaults", "",
              f"`benchmarks/defaults.py`: {args.runs} seeds per cell, {args.time_limit:g} s limit, one `planarmp bench` "
              f"run per robot (`--jobs {args.jobs}`), machine {platform.machine()} with {os.cpu_count()} cores. "

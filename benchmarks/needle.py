@@ -28,7 +28,7 @@ def bound_free(pb) -> tuple[float, bool]:
     robot = pb.robot
     L, side, turn, straight = shortest_to_disc(pb.start, pb.goal.position, pb.goal.tolerance, robot.min_turn_radius)
     wmax = float(np.abs(robot.turn_rates).max())
-    arcs = ArcChecker(robot, pb.scene)
+    arcs = ArcChecker(pb.single_checker())
     q, ok = pb.start, True
     for w, t in ((side * wmax, turn / wmax), (0.0, straight / robot.v)):
         if t > 0:

@@ -261,46 +261,47 @@ def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, tol, max_node
 
 
 @njit(cache=True)
+def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, max_nodes, kind, rb, G, K, lo, hi, eps,
+                   ang, w, p, W, q, qn, cnt):
+    """One RRT-Connect round: extend tree X one step toward tgt, then extend tree Y greedily
+    toward the new node until it is reached or blocked.  Returns (nX, nY, node of X, node of Y),
+    the two nodes the same configuration when connected, else -1 for the second."""
+    i = _extend(QX, PX, CX, nX, kdX, tgt, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+    if i < 0:
+        return nX, nY, -1, -1
+    nX += 1
+    qn[:] = QX[i]
+    while nX + nY < max_nodes and nX < QX.shape[0] and nY < QY.shape[0]:
+        j = _extend(QY, PY, CY, nY, kdY, qn, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+        if j < 0:
+            break
+        nY += 1
+        if _dist(QY[j], qn, ang, w, p) <= 1e-12:
+            return nX, nY, i, j
+    return nX, nY, i, -1
+
+
+@njit(cache=True)
 def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, max_nodes, kind, rb, G, K, lo, hi,
                   eps, ang, w, p, W, cnt):
-    """RRT-Connect: per target, extend one tree toward it, then greedily extend the other tree
-    toward the new node until it is reached or blocked; the trees swap roles every iteration
+    """RRT-Connect: per target, one `_connect_round`; the trees swap roles every iteration
     (iteration it0 + i extends A when even).  Returns (nA, nB, node of A, node of B, iterations):
     the two nodes are the same configuration when connected, else both -1."""
     q = np.empty(QA.shape[1])
     qn = np.empty(QA.shape[1])
-    capA, capB = QA.shape[0], QB.shape[0]
     for it in range(targets.shape[0]):
-        if nA + nB >= max_nodes or nA >= capA or nB >= capB:  # the budget, or the arrays, are full
+        if nA + nB >= max_nodes or nA >= QA.shape[0] or nB >= QB.shape[0]:  # the budget, or the arrays, are full
             return nA, nB, -1, -1, it
-        a_is_A = (it0 + it) % 2 == 0
-        if a_is_A:
-            i = _extend(QA, PA, CA, nA, kdA, targets[it], h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
-            if i < 0:
-                continue
-            nA += 1
-            qn[:] = QA[i]
+        if (it0 + it) % 2 == 0:
+            nA, nB, i, j = _connect_round(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets[it], h, max_nodes, kind,
+                                          rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
+            if j >= 0:
+                return nA, nB, i, j, it + 1
         else:
-            i = _extend(QB, PB, CB, nB, kdB, targets[it], h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
-            if i < 0:
-                continue
-            nB += 1
-            qn[:] = QB[i]
-        while nA + nB < max_nodes and nA < capA and nB < capB:  # connect the other tree to qn
-            if a_is_A:
-                j = _extend(QB, PB, CB, nB, kdB, qn, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
-                if j < 0:
-                    break
-                nB += 1
-                if _dist(QB[j], qn, ang, w, p) <= 1e-12:
-                    return nA, nB, i, j, it + 1
-            else:
-                j = _extend(QA, PA, CA, nA, kdA, qn, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
-                if j < 0:
-                    break
-                nA += 1
-                if _dist(QA[j], qn, ang, w, p) <= 1e-12:
-                    return nA, nB, j, i, it + 1
+            nB, nA, j, i = _connect_round(QB, PB, CB, nB, kdB, QA, PA, CA, nA, kdA, targets[it], h, max_nodes, kind,
+                                          rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
+            if i >= 0:
+                return nA, nB, i, j, it + 1
     return nA, nB, -1, -1, targets.shape[0]
 
 

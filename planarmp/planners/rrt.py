@@ -159,7 +159,7 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
 
 def _kernel(problem: Problem):
     from .tree_planning import TreeKernel
-    return TreeKernel(problem.robot, problem.scene, problem.checker.eps)
+    return TreeKernel(problem.robot, problem.scene, problem.checker.eps, problem.checker.packed)
 
 
 def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:

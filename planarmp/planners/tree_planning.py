@@ -8,10 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import geometry as geo
 from ..scene import Scene
 from ..spaces.base import Robot
-from ..validity._single import pack_obstacles
+from ..validity._single import PackedScene, pack_scene
 from . import _trees as _t
 
 CHUNK = 256
@@ -36,15 +35,10 @@ class TreeRun:
 class TreeKernel:
     """One robot in one scene, packed for the compiled RRT and RRT-Connect loops."""
 
-    def __init__(self, robot: Robot, scene: Scene, eps: float | None = None):
+    def __init__(self, robot: Robot, scene: Scene, eps: float | None = None, packed: PackedScene | None = None):
         self.robot, self.scene = robot, scene
         self.eps = float(eps if eps is not None else 1e-6 * scene.size)
-        ob = geo.ObstacleSet.from_polygons(scene.obstacles)
-        self.K = np.ascontiguousarray(ob.K, np.int64)
-        self.G = pack_obstacles(ob.V, self.K)
-        self.lo, self.hi = np.ascontiguousarray(ob.lo), np.ascontiguousarray(ob.hi)
-        (x0, x1), (y0, y1) = scene.bounds
-        bounds = np.array([x0, x1, y0, y1], float)
+        bounds, self.G, self.K, self.lo, self.hi = packed if packed is not None else pack_scene(scene)
         n = robot.dim
         if robot.body_kind == "segments":
             self.kind = 0

@@ -14,6 +14,7 @@ is left, and a motion the budget `max_evals` cannot certify is rejected (conserv
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -49,6 +50,27 @@ def pack_obstacles(V: np.ndarray, K: np.ndarray) -> np.ndarray:
         G[o, :n, NC] = E[:, 1] * P[:, 0] - E[:, 0] * P[:, 1]
         G[o, :n, INORM] = 1.0 / np.sqrt(ll)
     return G
+
+
+class PackedScene(NamedTuple):
+    """A scene as the kernels read it: bounds [x0, x1, y0, y1], packed edges G, vertex counts K,
+    obstacle boxes lo / hi."""
+
+    bounds: np.ndarray
+    G: np.ndarray
+    K: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+def pack_scene(scene) -> PackedScene:
+    """Pack a Scene once for every compiled checker and planner that uses it."""
+    from ..geometry import ObstacleSet
+    ob = ObstacleSet.from_polygons(scene.obstacles)
+    K = np.ascontiguousarray(ob.K, np.int64)
+    (x0, x1), (y0, y1) = scene.bounds
+    return PackedScene(np.array([x0, x1, y0, y1], float), pack_obstacles(ob.V, K), K,
+                       np.ascontiguousarray(ob.lo), np.ascontiguousarray(ob.hi))
 
 
 # ---- primitives: contact tests and distances to one convex obstacle (its first k rows of G) -----
@@ -412,8 +434,19 @@ def poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P
         return False
     if M == 0.0:
         return True
+    return _rigid_cover(a[0], a[1], a[2], dx, dy, dth, 0.0, 0.0, 0.0, False, M, ca, cb, local, walls, bounds,
+                        G, K, lo, hi, eps, max_evals, P, stack, cnt)
+
+
+@njit(cache=True)
+def _rigid_cover(x, y, th, dx, dy, dth, omega, T, v, arc, M, c0, c1, local, walls, bounds, G, K, lo, hi, eps,
+                 max_evals, P, stack, cnt):
+    """Bisection cover of a rigid body's motion from (x, y, th): the straight one by
+    (dx, dy, dth), or (arc) the needle's arc at turn rate omega for time T and speed v; M
+    bounds every body point's travel, c0 / c1 are the end clearances (> eps).  Gaps are kept
+    on a stack (depth first)."""
     cap = stack.shape[0]
-    stack[0, 0], stack[0, 1] = (ca - eps) / M, 1.0 - (cb - eps) / M
+    stack[0, 0], stack[0, 1] = (c0 - eps) / M, 1.0 - (c1 - eps) / M
     top = 1
     evals = 0
     while top > 0:
@@ -422,11 +455,14 @@ def poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P
         if l >= h:
             continue
         t = 0.5 * (l + h)
+        if arc:
+            px, py, pth = _arc(x, y, th, omega, t * T, v)
+        else:
+            px, py, pth = x + t * dx, y + t * dy, _wrap(th + t * dth)
         evals += 1
         cnt[0] += 1
         f = 0.5 * (h - l)
-        c = _poly_clear(a[0] + t * dx, a[1] + t * dy, _wrap(a[2] + t * dth), (eps + f * M) * (1.0 + 1e-12), local,
-                        walls, bounds, G, K, lo, hi, P)
+        c = _poly_clear(px, py, pth, (eps + f * M) * (1.0 + 1e-12), local, walls, bounds, G, K, lo, hi, P)
         if c <= eps:
             return False
         r = (c - eps) / M
@@ -506,29 +542,5 @@ def needle_arc(q, omega, T, c0, c1, v, rho, local, bounds, G, K, lo, hi, eps, ma
         c1 = _poly_clear(ex, ey, eth, np.inf, local, False, bounds, G, K, lo, hi, P)
     if c1 <= eps:
         return False
-    cap = stack.shape[0]
-    stack[0, 0], stack[0, 1] = (c0 - eps) / M, 1.0 - (c1 - eps) / M
-    top = 1
-    evals = 0
-    while top > 0:
-        top -= 1
-        l, h = stack[top, 0], stack[top, 1]
-        if l >= h:
-            continue
-        t = 0.5 * (l + h)
-        px, py, pth = _arc(x, y, th, omega, t * T, v)
-        evals += 1
-        cnt[0] += 1
-        f = 0.5 * (h - l)
-        c = _poly_clear(px, py, pth, (eps + f * M) * (1.0 + 1e-12), local, False, bounds, G, K, lo, hi, P)
-        if c <= eps:
-            return False
-        r = (c - eps) / M
-        if r >= f:
-            continue  # the whole gap is certified
-        if evals > max_evals or top + 2 > cap:
-            return False
-        stack[top, 0], stack[top, 1] = l, t - r
-        stack[top + 1, 0], stack[top + 1, 1] = t + r, h
-        top += 2
-    return True
+    return _rigid_cover(x, y, th, 0.0, 0.0, 0.0, omega, T, v, True, M, c0, c1, local, False, bounds, G, K, lo, hi,
+                        eps, max_evals, P, stack, cnt)

@@ -17,7 +17,7 @@ import numpy as np
 from .. import geometry as geo
 from ..spaces.base import Robot
 from . import _kernels as _k
-from ._single import pack_obstacles
+from ._single import pack_scene
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
     from ..scene import Scene
@@ -43,9 +43,9 @@ class NumpyChecker:
             raise ValueError(f"unknown motion-check method {method!r}")
         self.robot, self.scene = robot, scene
         self.obstacles = geo.ObstacleSet.from_polygons(scene.obstacles)
-        self._G = pack_obstacles(self.obstacles.V, self.obstacles.K)
-        (x0, x1), (y0, y1) = scene.bounds
-        self._bounds = np.array([x0, x1, y0, y1], float)
+        #: the scene as the compiled kernels read it (shared with the compiled tree planners)
+        self.packed = pack_scene(scene)
+        self._bounds, self._G = self.packed.bounds, self.packed.G
         self._local = None if robot.body_kind == "segments" else np.ascontiguousarray(robot.local_polygon, float)
         self.method = method
         self.resolution = float(resolution if resolution is not None else 0.005 * scene.size)

@@ -13,7 +13,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import geometry as geo
 from .._compiled import on_warm_up
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
@@ -37,12 +36,7 @@ class CompiledChecker:
         self.robot, self.scene = robot, scene
         self.eps = float(eps if eps is not None else 1e-6 * scene.size)
         self.max_evals = int(max_evals)
-        ob = geo.ObstacleSet.from_polygons(scene.obstacles)
-        self._K = np.ascontiguousarray(ob.K, np.int64)
-        self._V = _s.pack_obstacles(ob.V, self._K)  # packed edges (see _single.pack_obstacles)
-        self._lo, self._hi = np.ascontiguousarray(ob.lo), np.ascontiguousarray(ob.hi)
-        (x0, x1), (y0, y1) = scene.bounds
-        self._bounds = np.array([x0, x1, y0, y1], float)
+        self._bounds, self._V, self._K, self._lo, self._hi = _s.pack_scene(scene)
         self._cnt = np.zeros(2, np.int64)
         self._stack = np.empty((_STACK, 2))
         if isinstance(robot, Arm):
@@ -88,11 +82,6 @@ class CompiledChecker:
                                     self._hi, self._P, self._parts, self._cnt)
         return _s.poly_clearance(q, float(cap), self._local, self._walls, self._bounds, self._V, self._K, self._lo,
                                  self._hi, self._P, self._cnt)
-
-    def clearance_parts(self, q) -> np.ndarray:
-        """Per-part clearance (arm: per link; one part for the car and needle)."""
-        c = self.clearance(q)
-        return self._parts.copy() if self.kind == "arm" else np.array([c])
 
     # ---- motions -------------------------------------------------------------------------------
     def motion_valid(self, a, b) -> bool:
