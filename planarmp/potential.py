@@ -1,8 +1,10 @@
 """Artificial potential for the car in SE(2), on body control points (compiled with numba).
 
 Per control point i (body frame l_i, world p_i(q), goal position g_i = p_i(q_goal)):
-  attractive  U = zeta d^2 / 2 for d = |p_i - g_i| <= rho_goal, else rho_goal zeta d - zeta rho_goal^2 / 2
-              (the seed's quadratic/conic pair, continuous with its gradient at rho_goal);
+  attractive  U = zeta d^2 / 2 for d <= rho_goal, else rho_goal zeta d - zeta rho_goal^2 / 2
+              (the seed's quadratic/conic pair, continuous with its gradient at rho_goal), with
+              d = |p_i - g_i| (the seed's) or d = NF1_i(p_i), the workspace navigation function
+              of g_i (`navigation`: the geodesic distance around obstacles, no local minima);
   repulsive   U = eta (1/rho - 1/q_star)^2 / 2 for rho <= q_star, rho the distance from p_i to
               each obstacle and to each workspace wall, with gradient
               -eta (1/rho - 1/q_star) (1/rho^2) grad rho.
@@ -22,6 +24,7 @@ import numpy as np
 
 from ._compiled import on_warm_up
 from .geometry import ObstacleSet
+from .navigation import NavigationGrid, distance_and_gradient
 from .spaces.car import Car
 
 
@@ -66,8 +69,10 @@ def _rep(rho, eta, qs):
 
 
 @nb.njit(cache=True)
-def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, qs, grad, forces):
-    """U(q); fills grad (3,) with dU/dq and forces (p, 2) with -grad_p U at each control point."""
+def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, qs, NF, nav, grad, forces):
+    """U(q); fills grad (3,) with dU/dq and forces (p, 2) with -grad_p U at each control point.
+    nav = (ox, oy, h, blend, on): with on, control point i's attractive distance is the
+    navigation function NF[i] (a grid over the workspace), else the Euclidean distance."""
     x, y, th = q[0], q[1], q[2]
     c, s = math.cos(th), math.sin(th)
     grad[:] = 0.0
@@ -76,14 +81,19 @@ def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, 
         lx, ly = local[i, 0], local[i, 1]
         px, py = x + c * lx - s * ly, y + s * lx + c * ly
         gx, gy = 0.0, 0.0  # grad_p U_i
-        dx, dy = px - goal_pts[i, 0], py - goal_pts[i, 1]
-        d = math.sqrt(dx * dx + dy * dy)
-        if d <= rho_goal:
+        if nav[4] > 0:
+            d, ux, uy = distance_and_gradient(NF[i], nav[0], nav[1], nav[2], goal_pts[i, 0], goal_pts[i, 1],
+                                              nav[3], px, py)
+        else:
+            dx, dy = px - goal_pts[i, 0], py - goal_pts[i, 1]
+            d = math.sqrt(dx * dx + dy * dy)
+            ux, uy = (dx / d, dy / d) if d > 0 else (0.0, 0.0)
+        if d <= rho_goal:  # U = zeta d^2 / 2, grad = zeta d grad d
             U += 0.5 * zeta * d * d
-            gx += zeta * dx; gy += zeta * dy
+            gx += zeta * d * ux; gy += zeta * d * uy
         else:
             U += rho_goal * zeta * d - 0.5 * zeta * rho_goal * rho_goal
-            gx += rho_goal * zeta * dx / d; gy += rho_goal * zeta * dy / d
+            gx += rho_goal * zeta * ux; gy += rho_goal * zeta * uy
         for o in range(V.shape[0]):  # obstacles: distance from the point to the polygon boundary
             best, bx, by = _closest_on_ring(px, py, V, o, K[o])
             rho = math.sqrt(best)
@@ -134,7 +144,8 @@ def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, 
 class CarPotential:
     """The potential of one car problem: value, gradient and per-point forces at poses."""
 
-    def __init__(self, car: Car, scene, goal_pose, params: FieldParams = FieldParams(), control_points=None):
+    def __init__(self, car: Car, scene, goal_pose, params: FieldParams = FieldParams(), control_points=None,
+                 navigation: "NavigationGrid | None" = None):
         self.car, self.scene, self.params = car, scene, params
         self.local = np.ascontiguousarray(car.local_corners if control_points is None else control_points, float)
         self.goal_pose = np.asarray(goal_pose, float)
@@ -146,11 +157,17 @@ class CarPotential:
         self.bounds = np.array([x0, x1, y0, y1], float)
         self._g = np.zeros(3)
         self._f = np.zeros((len(self.local), 2))
+        self.navigation = navigation
+        if navigation is None:
+            self.NF, self.nav = np.zeros((len(self.local), 2, 2)), np.zeros(5)
+        else:
+            self.NF = np.ascontiguousarray(np.stack([navigation.field(g) for g in self.goal_pts]))
+            self.nav = np.array([navigation.ox, navigation.oy, navigation.h, navigation.blend, 1.0])
 
     def value_and_gradient(self, q) -> tuple[float, np.ndarray]:
         p = self.params
         U = field(np.asarray(q, float), self.local, self.goal_pts, self.car.local_corners, self.V, self.K, self.bounds,
-                  p.zeta, p.rho_goal, p.eta, p.q_star, self._g, self._f)
+                  p.zeta, p.rho_goal, p.eta, p.q_star, self.NF, self.nav, self._g, self._f)
         return U, self._g.copy()
 
     def value(self, q) -> float:
@@ -174,3 +191,5 @@ def _warm_up() -> None:
     from .scene import Scene
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     CarPotential(Car(1.0, 0.5), scene, (8.0, 8.0, 0.0)).value_and_gradient((2.0, 2.0, 0.3))
+    CarPotential(Car(1.0, 0.5), scene, (8.0, 8.0, 0.0),
+                 navigation=NavigationGrid(scene, 1.0, 0.2)).value_and_gradient((2.0, 2.0, 0.3))

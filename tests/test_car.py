@@ -85,11 +85,63 @@ def test_potential_reaches_the_goal_with_valid_paths(scenario):
 
 def test_plain_descent_stalls_in_the_trap_and_the_escape_is_needed():
     pb = Problem.from_scenario(load_scenario("car-trap"))
-    res = run(pb, "potential", seed=0, params={"escape_walks": 0})
+    res = run(pb, "potential", seed=0, params={"escape_walks": 0, "navigation": False})
     assert not res.success and "local minimum" in res.reason
     assert len(res.states) == 0
-    esc = run(pb, "potential", seed=0)
+    esc = run(pb, "potential", seed=0, params={"navigation": False})
     assert esc.success and esc.stats["escapes"] >= 1
+
+
+@pytest.mark.parametrize("scenario", ["car-slot", "benchmarks/scenes/car-slot2.toml"])
+def test_potential_defaults_pass_the_slots(scenario):
+    """NF1 attraction plus walks from the first minimum: the slot scenes that the straight-line
+    field failed on about half the time (11/20 on car-slot2)."""
+    import pathlib
+    if scenario.endswith(".toml"):
+        scenario = str(pathlib.Path(__file__).parent.parent / scenario)
+    pb = Problem.from_scenario(load_scenario(scenario))
+    for seed in (0, 1):
+        assert_path_valid(pb, run(pb, "potential", seed=seed, time_limit=30))
+
+
+def test_navigation_field_is_the_grid_geodesic_and_has_no_local_minima():
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    from planarmp.navigation import NavigationGrid
+    sc = load_scenario("car-slot")
+    nav = NavigationGrid(sc.scene, 0.2, 0.1)
+    goal = (sc.goals[0].state[0], sc.goals[0].state[1])
+    F = nav.field(goal)
+    H, W = nav.shape
+    gi, gj = int(round((goal[1] - nav.oy) / nav.h)), int(round((goal[0] - nav.ox) / nav.h))
+    offset = math.hypot(goal[0] - (nav.ox + gj * nav.h), goal[1] - (nav.oy + gi * nav.h))
+    rows, cols, w = [], [], []
+    for i in range(H):  # the same graph, built independently, solved by scipy
+        for j in range(W):
+            for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+                a, b = i + di, j + dj
+                if 0 <= a < H and 0 <= b < W:
+                    step = nav.h * (math.sqrt(2) if di and dj else 1.0)
+                    c = step * max(nav.cost[i, j], nav.cost[a, b])
+                    rows += [i * W + j, a * W + b]; cols += [a * W + b, i * W + j]; w += [c, c]
+    ref = dijkstra(coo_matrix((w, (rows, cols)), shape=(H * W, H * W)).tocsr(), indices=gi * W + gj)
+    assert np.allclose(F.ravel(), ref + offset, rtol=1e-12, atol=1e-9)
+    for i in range(H):  # every cell but the goal's has a strictly lower neighbour
+        for j in range(W):
+            if (i, j) != (gi, gj):
+                nb = [F[a, b] for a in range(max(i - 1, 0), min(i + 2, H)) for b in range(max(j - 1, 0), min(j + 2, W))]
+                assert min(nb) < F[i, j]
+    # between cells the field's gradient matches finite differences
+    rng = np.random.default_rng(0)
+    (x0, x1), (y0, y1) = sc.scene.bounds
+    for _ in range(200):
+        p = rng.uniform((x0 + 0.3, y0 + 0.3), (x1 - 0.3, y1 - 0.3))
+        d, gx, gy = nav.distance(F, goal, p)
+        e = 1e-6
+        fx = (nav.distance(F, goal, p + (e, 0))[0] - nav.distance(F, goal, p - (e, 0))[0]) / (2 * e)
+        fy = (nav.distance(F, goal, p + (0, e))[0] - nav.distance(F, goal, p - (0, e))[0]) / (2 * e)
+        assert abs(fx - gx) < 1e-4 and abs(fy - gy) < 1e-4
 
 
 ENCLOSED = """

@@ -1,5 +1,10 @@
 """potential: gradient descent on the car's control-point potential, with randomized escapes.
 
+Attraction: each corner is pulled along its workspace navigation function (NF1, the grid
+geodesic distance to its goal position: `navigation`), which has no local minima of its own and
+leads around obstacles and through openings; `navigation=false` gives the seed's straight-line
+attraction.
+
 Descent: q <- q - alpha W grad U (W weights the heading 3x, so heading and position converge
 together), with the step scaled so that no control point moves more than `max_step`
 workspace units; alpha grows 10% after a step that lowers U and halves after one that does
@@ -22,6 +27,7 @@ import time
 
 import numpy as np
 
+from ..navigation import NavigationGrid
 from ..potential import CarPotential, FieldParams
 from .base import Param, Problem, Result
 from .registry import register
@@ -43,7 +49,7 @@ class _Stuck(Exception):
     Param("q_star", float, 0.6, "repulsion range of obstacles and walls (units)"),
     Param("alpha", float, 0.05, "initial descent gain"),
     Param("max_step", float, 0.05, "largest control-point displacement per step (units)"),
-    Param("max_iters", int, 200_000, "descent and walk steps in all before giving up"),
+    Param("max_iters", int, 5_000_000, "descent and walk steps in all before giving up"),
     Param("escape_walks", int, 8, "random walks tried per local minimum (200, 400, ... steps)"),
     Param("walk_steps", int, 200, "length of the first walk at a minimum (doubles per retry)"),
     Param("max_minima", int, 500, "local minima visited (escape attempts, backtracking included) before giving up"),
@@ -53,13 +59,23 @@ class _Stuck(Exception):
     Param("goal_tolerance", float, 0.02, "position tolerance before the exact goal is joined (units)"),
     Param("goal_heading_tol_deg", float, 1.0, "heading tolerance before the exact goal is joined (deg)"),
     Param("smooth", bool, True, "thin and shortcut the raw path (certified motions)"),
-), "randomized potential field on 4 corner control points (Barraquand-Latombe escapes)")
+    Param("navigation", bool, True, "attract each control point by its workspace navigation function (NF1: "
+                                    "the grid geodesic distance to its goal) instead of the straight distance"),
+    Param("nav_cell", float, 0.0, "navigation grid cell (units; 0: a quarter of the car's width)"),
+    Param("nav_margin", float, 0.0, "navigation cells nearer an obstacle than this cost 20x to cross "
+                                    "(units; 0: a quarter of the car's width)"),
+), "randomized potential field on 4 corner control points (NF1 attraction, Barraquand-Latombe escapes)")
 def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rho_goal: float, eta: float,
               q_star: float, alpha: float, max_step: float, max_iters: int, escape_walks: int,
               walk_steps: int, max_minima: int, stall_window: int, stall_drop: float, accept_drop: float,
-              goal_tolerance: float, goal_heading_tol_deg: float, smooth: bool) -> Result:
+              goal_tolerance: float, goal_heading_tol_deg: float, smooth: bool, navigation: bool, nav_cell: float,
+              nav_margin: float) -> Result:
     robot, goal = problem.robot, problem.goal.state
-    field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal, eta, q_star))
+    nav = None
+    if navigation:
+        nav = NavigationGrid(problem.scene, nav_cell if nav_cell > 0 else robot.width / 4,
+                             nav_margin if nav_margin > 0 else robot.width / 4)
+    field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal, eta, q_star), navigation=nav)
     chk = problem.single_checker()
     rng = np.random.default_rng(seed)
     deadline = time.perf_counter() + time_limit
@@ -162,12 +178,13 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
             else:
                 # a dead end: never accept it again, and go back to the previous minimum on the
                 # path (Barraquand-Latombe backtracking over the graph of local minima)
+                if len(stack) == 1 and escape_walks > 0:  # nowhere to go back to: walk on from here
+                    continue
+                if len(stack) == 1:
+                    raise _Stuck(f"stuck in the local minimum at ({q[0]:.2f}, {q[1]:.2f}, "
+                                 f"{math.degrees(q[2]):.0f} deg), U={U:.3f}, with escape_walks=0")
                 dead.append(q)
                 stack.pop()
-                if not stack:
-                    raise _Stuck(f"no escape from the local minimum at ({q[0]:.2f}, {q[1]:.2f}, "
-                                 f"{math.degrees(q[2]):.0f} deg), U={U:.3f}, after {escape_walks} random walks "
-                                 f"and {counts['backtracks']} backtracks")
                 counts["backtracks"] += 1
                 n, q, U = stack[-1]
                 del path[n:]
