@@ -32,6 +32,11 @@ def _raise(problem, *, time_limit, seed):
 @register("test:exit", ("arm",), description="exits with status 3")
 def _exit(problem, *, time_limit, seed):
     os._exit(3)
+
+@register("test:slow", ("arm",), description="sleeps 30 s, then fails")
+def _slow(problem, *, time_limit, seed):
+    time.sleep(30)
+    return Result.failure("test:slow", "slept")
 '''
 
 
@@ -205,3 +210,79 @@ def test_a_scenario_file_travels_as_text(tmp_path):
     f.unlink()
     rec = execute(t)
     assert rec["success"] and rec["scenario"] == str(f)
+
+
+def _plugin_env(tmp_path):
+    (tmp_path / "crashy_planners.py").write_text(PLUGIN)
+    return dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+                PLANARMP_PLUGINS="crashy_planners")
+
+
+def test_ctrl_c_stops_the_sweep_keeps_finished_trials_and_writes_reports(tmp_path):
+    out = tmp_path / "b"
+    args = ["seed-arm", "--planners", "prm,test:slow", "--runs", "3", "--jobs", "1", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen([sys.executable, "-m", "planarmp.cli", "bench", *args], start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_plugin_env(tmp_path))
+    jsonl = out / "runs.jsonl"
+    t0 = time.time()
+    while time.time() - t0 < 120 and not (jsonl.exists() and keys(jsonl)):
+        time.sleep(0.1)
+    time.sleep(1.0)  # test:slow is running now
+    t_int = time.time()
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C sends: the whole process group
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert time.time() - t_int < 10  # the 30 s trial was killed, the four queued ones never started
+    assert "Traceback" not in err and "interrupted: 1 of 6 trials finished" in err
+    recs = [json.loads(x) for x in open(jsonl)]
+    assert [r["planner"] for r in recs] == ["prm"] and recs[0]["success"]
+    assert "| seed-arm#0 | prm | 1 | 100% |" in (out / "summary.md").read_text()
+    assert db_counts(out / "results.db") == {"prm": (1, 1)}
+    # and --resume runs what is left (the slow one with a short hard timeout)
+    p = bench(args[:-3] + ["--planners", "prm", "--quiet", "--out", str(out), "--resume"], env=_plugin_env(tmp_path))
+    assert db_counts(out / "results.db") == {"prm": (3, 3)}, p.stderr
+
+
+def test_resume_with_another_seed_runs_new_trials_and_reports_only_them(tmp_path):
+    out = tmp_path / "b"
+    base = ["seed-arm", "--planners", "rrt-connect", "--runs", "2", "--quiet", "--out", str(out)]
+    bench(base + ["--seed", "0"])
+    bench(base + ["--seed", "100", "--resume"])
+    recs = [json.loads(x) for x in open(out / "runs.jsonl")]
+    assert sorted(r["seed"] for r in recs) == [0, 1, 100, 101]  # nothing passed off as new
+    with open(out / "runs.csv") as f:
+        assert sorted(int(r["seed"]) for r in csv.DictReader(f)) == [100, 101]
+    # a changed time limit or planner parameter is a different run as well
+    bench(base + ["--seed", "100", "--resume", "--time-limit", "7"])
+    bench(base + ["--seed", "100", "--resume", "--param", "max_nodes=90000"])
+    assert len(open(out / "runs.jsonl").readlines()) == 8
+    # the same settings again: nothing runs
+    bench(base + ["--seed", "100", "--resume", "--param", "max_nodes=90000"])
+    assert len(open(out / "runs.jsonl").readlines()) == 8
+
+
+def test_damaged_records_are_reported_and_rerun(tmp_path):
+    out = tmp_path / "b"
+    base = ["seed-arm", "--planners", "rrt-connect", "--runs", "4", "--quiet", "--out", str(out)]
+    bench(base)
+    lines = open(out / "runs.jsonl").readlines()
+    recs = [json.loads(x) for x in lines]
+    missing = dict(recs[0]); del missing["success"]
+    wrong = dict(recs[1]); wrong["goal_index"] = "zero"
+    listy = dict(recs[2]); listy["key"] = [1, 2]
+    with open(out / "runs.jsonl", "wb") as f:
+        f.write((json.dumps(missing) + "\n").encode())
+        f.write((json.dumps(wrong) + "\n").encode())
+        f.write((json.dumps(listy) + "\n").encode())
+        f.write(b"\xff\xfe\x00garbage\x9c\n")
+        f.write(b"[1, 2, 3]\n")
+        f.write(lines[3].encode())
+    p = bench(base + ["--resume"])
+    damaged = [ln for ln in p.stderr.splitlines() if "damaged record" in ln]
+    assert len(damaged) == 5, p.stderr
+    assert "'success' missing" in damaged[0] and "'goal_index'" in damaged[1] and "'key'" in damaged[2]
+    assert "not a JSON line" in damaged[3] and "list" in damaged[4]
+    assert db_counts(out / "results.db") == {"rrt-connect": (4, 4)}
+    recs2 = [json.loads(x) for x in open(out / "runs.jsonl")]  # the file is clean again
+    assert len(recs2) == 4 and recs2[0] == recs[3]
+    assert "damaged" not in bench(base + ["--resume"]).stderr

@@ -9,10 +9,11 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from .. import _io
 from ..errors import PlannerError
+from . import trial
 from .ompl_log import build_db, write_log
 from .report import plots, summary, write_csv
 from .store import RunStore
-from .trial import Trial, run_forked, run_isolated
+from .trial import Trial, fingerprint, run_forked, run_isolated
 
 
 def add_bench_command(sub) -> None:
@@ -127,7 +128,8 @@ def make_trials(args) -> list[Trial]:
         check_tables(sc.planner_params, f"{sc.source}: ")
         shipped = ref in _shipped()
         src = ref if shipped else os.path.abspath(ref)
-        text = "" if shipped else resolve_scenario(ref)[1]  # sent to the workers: no shared files needed
+        content = resolve_scenario(ref)[1]
+        text = "" if shipped else content  # sent to the workers: no shared files needed
         goals = range(len(sc.goals)) if args.goal is None else [args.goal]
         if args.goal is not None and not 0 <= args.goal < len(sc.goals):
             raise PlannerError(f"--goal {args.goal} out of range ({sc.name} has {len(sc.goals)} goals)")
@@ -135,11 +137,12 @@ def make_trials(args) -> list[Trial]:
             if sc.robot.kind not in spec.robots:
                 raise PlannerError(f"planner {spec.name!r} does not plan for the {sc.robot.kind} ({sc.name}); "
                                    f"it plans for: {', '.join(spec.robots)}")
-            resolve_params(spec, sc.planner_params, params)  # validates the values
+            resolved = resolve_params(spec, sc.planner_params, params)  # validates the values
+            fp = fingerprint(content, resolved, args.time_limit)
             for g in goals:
                 for r in range(args.runs):
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
-                                        dict(params), float(args.hard_timeout), text))
+                                        dict(params), float(args.hard_timeout), text, fp))
     # interleave: run 0 of every planner, then run 1, ... so that load drift hits all alike
     order = sorted(range(len(trials)), key=lambda i: (trials[i].run, i))
     return [trials[i] for i in order]
@@ -151,10 +154,18 @@ def _shipped():
 
 
 def _run_local(todo, jobs, on_done):
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
+    """Run the trials `jobs` at a time.  On Ctrl-C: queued trials are cancelled, running ones
+    killed (they poll trial.STOP), and KeyboardInterrupt goes on to the caller."""
+    pool = ThreadPoolExecutor(max_workers=jobs)
+    try:
         futs = [pool.submit(run_forked, t) for t in todo]
         for f in as_completed(futs):
             on_done(f.result())
+    except KeyboardInterrupt:
+        trial.STOP.set()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_dask(todo, address, on_done):
@@ -167,10 +178,14 @@ def _run_dask(todo, address, on_done):
         client = Client(address, timeout="20s")
     except (OSError, TimeoutError) as exc:
         raise PlannerError(f"cannot connect to the Dask scheduler at {address!r}: {exc}") from None
+    futs = []
     try:
         futs = [client.submit(run_isolated, t, key=f"planarmp-{i}-{t.key}", pure=False) for i, t in enumerate(todo)]
         for f in dask_completed(futs):
             on_done(f.result())
+    except KeyboardInterrupt:
+        client.cancel(futs)
+        raise
     finally:
         client.close()
 
@@ -182,7 +197,8 @@ def cmd_bench(args) -> int:
     if store.exists() and not args.resume:
         raise PlannerError(f"{args.out} already holds results (runs.jsonl): pass --resume to complete them, "
                            f"or choose another --out")
-    store.repair()
+    for line, why in store.repair():
+        sys.stderr.write(f"planarmp: {store.path}:{line}: damaged record ({why}); its trial runs again\n")
     done = {r["key"] for r in store.load()}
     todo = [t for t in trials if t.key not in done]
     bar = None
@@ -191,23 +207,32 @@ def cmd_bench(args) -> int:
         bar = tqdm(total=len(trials), initial=len(trials) - len(todo), desc="bench", unit="run", file=sys.stderr)
 
     def on_done(rec):
+        if rec is None:  # interrupted before it finished
+            return
         store.append(rec)
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"{rec['planner']} {'ok' if rec['success'] else rec['status']}", refresh=False)
 
+    interrupted = False
     try:
         if args.scheduler:
             _run_dask(todo, args.scheduler, on_done)
         else:
             _run_local(todo, args.jobs, on_done)
+    except KeyboardInterrupt:
+        interrupted = True
     finally:
         if bar is not None:
             bar.close()
     wanted = {t.key for t in trials}
     records = [r for r in store.load() if r["key"] in wanted]
-    finish(args.out, records, args.time_limit, quiet=args.quiet)
-    return 0
+    if interrupted:
+        sys.stderr.write(f"planarmp: interrupted: {len(records)} of {len(trials)} trials finished; reports "
+                         f"written for them, --resume runs the rest\n")
+    if records:
+        finish(args.out, records, args.time_limit, quiet=args.quiet)
+    return 130 if interrupted else 0
 
 
 def finish(out: str, records: list[dict], time_limit: float, quiet: bool = False) -> None:

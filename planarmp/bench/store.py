@@ -1,8 +1,49 @@
-"""The JSON-lines results file: appended as each trial finishes, read back for --resume."""
+"""The JSON-lines results file: appended as each trial finishes, read back for --resume.
+
+Every line read back is checked field by field (`record_problem`); a damaged line (cut short,
+binary garbage, a field missing or of the wrong type) is never counted as a finished run: the
+caller reports it and its trial runs again.
+"""
 from __future__ import annotations
 
 import json
+import math
+import operator
 import os
+
+from .. import _io
+
+_NUM = (int, float)
+#: field -> accepted types (None: null allowed), for every record a trial writes
+_TYPES: dict[str, tuple] = {
+    "key": (str,), "scenario": (str,), "goal_index": (int,), "planner": (str,), "params": (dict,),
+    "run": (int,), "seed": (int,), "status": (str,), "success": (bool,), "reason": (str,),
+    "time_s": _NUM, "path_length": _NUM, "collision_checks": (int, None), "motion_checks": (int, None),
+    "nodes": (int, None), "switches": (int, None), "load_s": _NUM, "wall_s": _NUM, "host": (str,),
+}
+STATUSES = ("exact", "failed", "error", "timeout", "crash")
+
+
+def record_problem(rec) -> str | None:
+    """Why `rec` is not a usable run record, or None when it is."""
+    if not isinstance(rec, dict):
+        return f"a JSON {type(rec).__name__}, not an object"
+    for name, types in _TYPES.items():
+        if name not in rec:
+            return f"field {name!r} missing"
+        v = rec[name]
+        if v is None and None in types:
+            continue
+        kinds = tuple(t for t in types if t is not None)
+        if isinstance(v, bool) and bool not in kinds or not isinstance(v, kinds):
+            return f"field {name!r} is {type(v).__name__} {str(v)[:40]!r}"
+    if rec["status"] not in STATUSES:
+        return f"status {rec['status']!r} unknown"
+    if rec["success"] != (rec["status"] == "exact"):
+        return "success and status disagree"
+    if rec["success"] and not (math.isfinite(rec["time_s"]) and math.isfinite(rec["path_length"])):
+        return "a success without a finite time and length"
+    return None
 
 
 class RunStore:
@@ -12,42 +53,61 @@ class RunStore:
     def exists(self) -> bool:
         return os.path.exists(self.path) and os.path.getsize(self.path) > 0
 
-    def load(self) -> list[dict]:
-        """Every complete record; a line cut short by an interruption is ignored (it reruns).
-        The first record per key wins, so a key is never counted twice."""
+    def scan(self) -> tuple[list[dict], list[tuple[int, str]]]:
+        """(usable records, first per key; [(line number, why), ...] of the damaged lines)."""
         if not os.path.exists(self.path):
-            return []
-        out, seen = [], set()
-        with open(self.path) as f:
-            for line in f:
-                try:
-                    rec = json.loads(line)
-                except json.JSONDecodeError:
+            return [], []
+        out, bad, seen = [], [], set()
+        with open(self.path, "rb") as f:
+            for no, raw in enumerate(f, 1):
+                if not raw.strip():
                     continue
-                if isinstance(rec, dict) and "key" in rec and rec["key"] not in seen:
+                try:
+                    rec = json.loads(raw.decode("utf-8"))
+                except (UnicodeDecodeError, ValueError):
+                    bad.append((no, "not a JSON line" if raw.endswith(b"\n") else "cut short"))
+                    continue
+                why = record_problem(rec)
+                if why is not None:
+                    bad.append((no, why))
+                elif rec["key"] not in seen:
                     seen.add(rec["key"])
                     out.append(rec)
-        return out
+        return out, bad
 
-    def repair(self) -> None:
-        """Drop a trailing partial line so that new records start on a line of their own."""
+    def load(self) -> list[dict]:
+        """Every usable record (first per key: a key is never counted twice)."""
+        return self.scan()[0]
+
+    def repair(self) -> list[tuple[int, str]]:
+        """Rewrite the file with its usable records only (atomically); returns the damaged lines
+        it dropped, so that their trials run again."""
         if not self.exists():
-            return
-        with open(self.path, "rb+") as f:
-            data = f.read()
-            if not data.endswith(b"\n"):
-                cut = data.rfind(b"\n") + 1
-                f.seek(cut)
-                f.truncate()
+            return []
+        good, bad = self.scan()
+        with open(self.path, "rb") as f:
+            ends_cleanly = f.read().endswith(b"\n")
+        if bad or not ends_cleanly:
+            _io.write_text(self.path, "".join(_line(r) for r in good))
+        return bad
 
     def append(self, rec: dict) -> None:
         with open(self.path, "a") as f:
-            f.write(json.dumps(rec, sort_keys=True, default=_plain) + "\n")
+            f.write(_line(rec))
             f.flush()
             os.fsync(f.fileno())
 
 
+def _line(rec: dict) -> str:
+    return json.dumps(rec, sort_keys=True, default=_plain) + "\n"
+
+
 def _plain(v):
+    """numpy scalars and the like as plain JSON numbers (integers stay integers)."""
+    try:
+        return operator.index(v)
+    except TypeError:
+        pass
     try:
         return float(v)
     except (TypeError, ValueError):

@@ -1,6 +1,7 @@
 """One benchmark trial: what to run, how to run it in its own process, and its record."""
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -8,6 +9,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -31,11 +33,16 @@ class Trial:
     #: the scenario file's TOML text, sent along so that a worker needs no shared files ("" for a
     #: shipped scenario, which every installation has); not part of the key
     scenario_text: str = ""
+    #: digest of everything else that decides the run's result: the scenario's content, the
+    #: planner's resolved parameters (defaults and the scenario's own tables included) and the
+    #: time limit (`fingerprint`); part of the key, so --resume never reuses a run made otherwise
+    fingerprint: str = ""
 
     @property
     def key(self) -> str:
-        p = json.dumps(self.params, sort_keys=True)  # the key excludes timing settings on purpose
-        return f"{self.scenario}|goal{self.goal_index}|{self.planner}|{p}|run{self.run}"
+        p = json.dumps(self.params, sort_keys=True)
+        return (f"{self.scenario}|goal{self.goal_index}|{self.planner}|{p}|run{self.run}|seed{self.seed}"
+                f"|{self.fingerprint}")
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)
@@ -50,6 +57,13 @@ class Trial:
         if self.kill_after > 0:
             return self.kill_after
         return self.time_limit + max(5.0, 0.5 * self.time_limit) + 15.0
+
+
+def fingerprint(scenario_text: str, resolved_params: dict, time_limit: float) -> str:
+    """A short digest of what, beside the seed, decides a run's result."""
+    blob = json.dumps({"scenario": scenario_text, "params": resolved_params, "time_limit": float(time_limit)},
+                      sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
 def _record(t: Trial, **kw) -> dict:
@@ -95,17 +109,26 @@ def _killed_by(code: int) -> str:
 _PRELOAD = ["planarmp.bench.trial", "planarmp.planners._ompl", "planarmp.bench.preload"]
 
 
+#: set by the sweep on Ctrl-C: running trials are killed and return None, queued ones never start
+STOP = threading.Event()
+#: how often a waiting trial looks at STOP [s]
+_POLL = 0.2
+
+
 def _forked_child(t: Trial, conn) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the sweep decides what a Ctrl-C stops
     conn.send(run_one(t))
     conn.close()
 
 
-def run_forked(t: Trial) -> dict:
+def run_forked(t: Trial) -> dict | None:
     """Run the trial in a process forked from a server that has planarmp, OMPL and numba already
     imported (a fresh process per trial, without ~0.7 s of imports each; OMPL's RNG is never
     touched in the server, so every trial still seeds it first).  Same records as
     `run_isolated`; falls back to it where forkserver is unavailable."""
     import multiprocessing as mp
+    if STOP.is_set():
+        return None
     try:
         ctx = mp.get_context("forkserver")
     except ValueError:
@@ -120,11 +143,11 @@ def run_forked(t: Trial) -> dict:
     deadline = t0 + t.hard_timeout()
     from multiprocessing.connection import wait
     try:  # wait for the record or the end of the process, whichever comes first
-        while rec is None and not ended:
+        while rec is None and not ended and not STOP.is_set():
             left = deadline - time.perf_counter()
             if left <= 0:
                 break
-            ready = wait([p.sentinel] if eof else [recv, p.sentinel], timeout=left)
+            ready = wait([p.sentinel] if eof else [recv, p.sentinel], timeout=min(left, _POLL))
             if p.sentinel in ready:
                 ended = True
             if not eof and (recv in ready or (ended and recv.poll(0))):
@@ -138,6 +161,8 @@ def run_forked(t: Trial) -> dict:
     if rec is None and not ended:
         p.kill()
         p.join()
+        if STOP.is_set():
+            return None  # interrupted: not a finished trial
         return _record(t, status="timeout", reason=f"killed after the hard timeout of {t.hard_timeout():.0f} s",
                        wall_s=wall)
     p.join(5.0)
@@ -152,7 +177,7 @@ def run_forked(t: Trial) -> dict:
     return _record(t, status="crash", reason=why, wall_s=wall)
 
 
-def run_isolated(t: Trial) -> dict:
+def run_isolated(t: Trial) -> dict | None:
     """Run the trial in a fresh Python interpreter with a hard timeout (also usable inside Dask
     workers, whose daemonic processes may not fork children).  A crash, a kill or a timeout
     becomes a failed record with its reason; it never raises."""
@@ -163,16 +188,24 @@ def run_isolated(t: Trial) -> dict:
                                 text=True, start_new_session=True)
     except OSError as exc:
         return _record(t, status="crash", reason=f"could not start the worker: {exc}", wall_s=0.0)
-    try:
-        out, err = proc.communicate(t.to_json(), timeout=t.hard_timeout())
-    except subprocess.TimeoutExpired:
+    deadline, data = t0 + t.hard_timeout(), t.to_json()
+    while True:
         try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.communicate()
-        return _record(t, status="timeout", reason=f"killed after the hard timeout of {t.hard_timeout():.0f} s",
-                       wall_s=time.perf_counter() - t0)
+            out, err = proc.communicate(data, timeout=max(0.0, min(_POLL, deadline - time.perf_counter())))
+            break
+        except subprocess.TimeoutExpired:
+            data = None
+            if not STOP.is_set() and time.perf_counter() < deadline:
+                continue
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            proc.communicate()
+            if STOP.is_set():
+                return None
+            return _record(t, status="timeout", reason=f"killed after the hard timeout of {t.hard_timeout():.0f} s",
+                           wall_s=time.perf_counter() - t0)
     wall = time.perf_counter() - t0
     line = next((ln for ln in reversed(out.splitlines()) if ln.startswith("{")), None)
     if proc.returncode == 0 and line is not None:
