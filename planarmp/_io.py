@@ -53,3 +53,71 @@ def write_csv(path: str, fieldnames, rows, **kw) -> None:
         w = csv.DictWriter(f, fieldnames=list(fieldnames), **kw)
         w.writeheader()
         w.writerows(rows)
+
+
+#: output kinds -> the extensions planarmp writes
+OUTPUT_SUFFIXES = {"json": (".json",), "plot": (".png", ".pdf", ".svg", ".jpg", ".jpeg"),
+                   "animation": (".mp4", ".gif")}
+
+
+def output_problem(path: str, kind: str) -> str | None:
+    """Why `path` cannot take an output of `kind` (see OUTPUT_SUFFIXES), or None: a known
+    suffix, not a directory, and a writable directory to hold it (existing, or creatable
+    under an existing writable one with no file in the way)."""
+    suffixes = OUTPUT_SUFFIXES[kind]
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in suffixes:
+        return f"{path}: unknown {kind} format {ext or '(no suffix)'!r} (use {', '.join(suffixes)})"
+    if os.path.isdir(path):
+        return f"{path}: is a directory"
+    if os.path.exists(path) and not os.access(path, os.W_OK):
+        return f"{path}: not writable"
+    d = os.path.dirname(os.path.abspath(path))
+    while not os.path.exists(d):
+        d = os.path.dirname(d)
+    if not os.path.isdir(d):
+        return f"{path}: {d} is a file, not a directory"
+    if not os.access(d, os.W_OK | os.X_OK):
+        return f"{path}: cannot write in {d}"
+    return None
+
+
+class OutputSet:
+    """All of a command's output files, or none: each is written to a temporary file beside its
+    target (`tmp`), and the targets are replaced only when the block ends without an error;
+    on an error (Ctrl-C included) every temporary file is removed."""
+
+    def __init__(self):
+        self._tmps: dict[str, str] = {}  # temporary -> target
+
+    def tmp(self, target: str) -> str:
+        d = os.path.dirname(os.path.abspath(target))
+        os.makedirs(d, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=d, prefix=".planarmp-", suffix=os.path.splitext(target)[1])
+        os.close(fd)
+        self._tmps[tmp] = target
+        return tmp
+
+    def retarget(self, tmp: str, written: str) -> str:
+        """The file written for `tmp` is `written` (e.g. a GIF beside an MP4 that could not be
+        encoded): commit that one under the target's name with written's suffix."""
+        target = self._tmps.pop(tmp)
+        if os.path.exists(tmp) and tmp != written:
+            os.remove(tmp)
+        final = os.path.splitext(target)[0] + os.path.splitext(written)[1]
+        self._tmps[written] = final
+        return final
+
+    def __enter__(self) -> "OutputSet":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                for tmp, target in self._tmps.items():
+                    os.chmod(tmp, 0o666 & ~_umask())
+                    os.replace(tmp, target)
+        finally:
+            for tmp in self._tmps:
+                if os.path.exists(tmp):
+                    os.remove(tmp)

@@ -50,12 +50,18 @@ def cmd_show(args):
 
 def cmd_plan(args):
     from .planners import Problem, get, run
-    from .planners.registry import check_tables
+    from .planners.registry import check_run_settings, check_tables, resolve_params
     from .scene import load_scenario
     sc = load_scenario(args.scenario)
     check_tables(sc.planner_params, f"{sc.source}: ")
     spec = get(args.planner)
     params = parse_params(args.param)
+    check_run_settings(args.seed, args.time_limit, "--seed/--time-limit: ")
+    if sc.robot.kind not in spec.robots:
+        raise PlannerError(f"planner {spec.name!r} does not plan for the {sc.robot.kind} "
+                           f"(it plans for: {', '.join(spec.robots)})")
+    resolve_params(spec, sc.planner_params, params)  # every value checked before anything runs
+    outputs = check_outputs(args)
     goals = range(len(sc.goals)) if args.goal is None else [args.goal]
     if args.goal is not None and not 0 <= args.goal < len(sc.goals):
         raise PlannerError(f"--goal {args.goal} out of range (the scenario has {len(sc.goals)} goals)")
@@ -68,28 +74,43 @@ def cmd_plan(args):
                   else f"FAILED: {res.reason}")
         print(f"{sc.name} goal {gi} {spec.name}: {status} ({res.time_s:.3f} s, "
               f"{res.stats.get('collision_checks', 0)} collision checks)")
-    if args.json:
-        _io.write_json(args.json, {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
-                                      "results": [r.to_json() for r in results]})
-    if args.plot:
-        from .viz import plot_result
-        if len(results) == 1:
-            plot_result(sc, results[0], args.plot)
-        else:
-            base, ext = os.path.splitext(args.plot)
+    with _io.OutputSet() as outs:  # every output file, or none
+        if args.json:
+            _io.write_json(outs.tmp(args.json), {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
+                                                 "results": [r.to_json() for r in results]})
+        if args.plot:
+            from .viz import plot_result
             for r in results:
-                plot_result(sc, r, f"{base}-goal{r.goal_index}{ext}")
-    if args.animate:
-        from .viz import animate_result
-        for r in results:
-            if r.success:
-                out = args.animate
-                if len(results) > 1:
-                    b, e = os.path.splitext(args.animate)
-                    out = f"{b}-goal{r.goal_index}{e}"
-                out = animate_result(sc, r, out)
-                print(f"wrote {out}")
+                plot_result(sc, r, outs.tmp(_per_goal(args.plot, r, len(results))))
+        if args.animate:
+            from .viz import animate_result
+            for r in results:
+                if r.success:
+                    tmp = outs.tmp(_per_goal(args.animate, r, len(results)))
+                    outputs.append(outs.retarget(tmp, animate_result(sc, r, tmp)))
+    for out in outputs:
+        print(f"wrote {out}")
     return 0 if all(r.success for r in results) else 1
+
+
+def _per_goal(path: str, res, n: int) -> str:
+    """`path`, or with several goals path-goalI.ext."""
+    if n == 1:
+        return path
+    base, ext = os.path.splitext(path)
+    return f"{base}-goal{res.goal_index}{ext}"
+
+
+def check_outputs(args) -> list[str]:
+    """Every output path of `plan` checked before planning (format, directory, permissions);
+    one-line PlannerError otherwise.  Returns an empty list for the animations written."""
+    for flag, kind in (("json", "json"), ("plot", "plot"), ("animate", "animation")):
+        path = getattr(args, flag, None)
+        if path is not None:
+            why = _io.output_problem(path, kind)
+            if why:
+                raise PlannerError(f"--{flag} {why}")
+    return []
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -57,9 +57,13 @@ class Goal:
     tolerance: float = 0.0
 
     def reached(self, robot: Robot, q: np.ndarray) -> bool:
+        """Within the tolerance, with a rounding slack relative to the coordinates' magnitude
+        (1e-9 of it: a workspace of 1e5 units gets 1e-4, one of 10 units 1e-8)."""
         if self.position is not None:
-            return float(np.hypot(*(np.asarray(q)[:2] - self.position))) <= self.tolerance + 1e-12
-        return bool(robot.distance(np.asarray(q), self.state) <= max(self.tolerance, 1e-9))
+            slack = 1e-9 * max(1.0, float(np.abs(self.position).max()), self.tolerance)
+            return float(np.hypot(*(np.asarray(q)[:2] - self.position))) <= self.tolerance + slack
+        slack = 1e-9 * max(1.0, float(np.abs(self.state).max()))
+        return bool(robot.distance(np.asarray(q), self.state) <= max(self.tolerance, slack))
 
 
 @dataclass

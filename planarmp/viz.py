@@ -11,6 +11,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
 from . import _io  # noqa: E402
+from .errors import PlanarmpError  # noqa: E402
 from .scene import Scenario, Scene  # noqa: E402
 
 OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
@@ -177,7 +178,10 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
         fig.canvas.draw()
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
-    if out.lower().endswith(".mp4"):
+    ext = os.path.splitext(out)[1].lower()
+    if ext not in _io.OUTPUT_SUFFIXES["animation"]:
+        raise PlanarmpError(f"{out}: unknown animation format {ext or '(no suffix)'!r} (use .mp4 or .gif)")
+    if ext == ".mp4":
         try:
             with _io.atomic_output(out) as tmp:
                 imageio.mimsave(tmp, images, fps=fps, format="FFMPEG", macro_block_size=1)
@@ -191,6 +195,11 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
 
 def save(fig, out: str):
     """Write atomically: a partial figure never appears under `out`."""
+    ext = os.path.splitext(out)[1].lower()
+    if ext not in _io.OUTPUT_SUFFIXES["plot"]:
+        plt.close(fig)
+        raise PlanarmpError(f"{out}: unknown plot format {ext or '(no suffix)'!r} "
+                            f"(use {', '.join(_io.OUTPUT_SUFFIXES['plot'])})")
     try:
         with _io.atomic_output(out) as tmp:
             fig.savefig(tmp, dpi=110, bbox_inches="tight", format=os.path.splitext(out)[1][1:] or "png")

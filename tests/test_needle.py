@@ -195,3 +195,49 @@ def test_ompl_control_space_rounds_to_the_discrete_rates_and_integrates_exactly(
     assert goal.isSatisfied(s)
     O.to_ompl(robot, s, [36.5, 40.3, 2.0])
     assert not goal.isSatisfied(s)
+
+
+def test_lattice_heuristic_is_a_lower_bound_for_asymmetric_turn_rates():
+    """Rates [-30, 0, 20] deg/s: the tightest right turn is tighter than the tightest left one.
+    A bound built from the right turn alone (the tightest rate's side) overestimates when the
+    goal lies to the left; the bound turns both ways at the tightest radius and never does."""
+    from planarmp.planners.needle_lattice import cost_to_go_bound
+    from planarmp.spaces.dubins import cs_to_point
+    v = 1.0
+    w_left, w_right = math.radians(20), math.radians(30)
+    R_left, R_right = v / w_left, v / w_right
+    rng = np.random.default_rng(3)
+    over_old = 0
+    for _ in range(3000):
+        x, y, th = rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-math.pi, math.pi)
+        gx, gy = rng.uniform(-20, 20, 2)
+        # a feasible obstacle-free path: left turn at 20 deg/s or right at 30, then straight
+        feasible = min(cs_to_point(x, y, th, gx, gy, R_left, (1.0,)), cs_to_point(x, y, th, gx, gy, R_right, (-1.0,)))
+        if not math.isfinite(feasible):
+            continue
+        assert cost_to_go_bound((x, y, th), gx, gy, 0.0, R_right) <= feasible + 1e-9
+        if math.hypot(gx - x, gy - y) > 2 * R_right:
+            over_old += cs_to_point(x, y, th, gx, gy, R_right, (-1.0,)) > feasible + 1e-6
+    assert over_old > 100  # the one-sided bound was wrong on many of these
+
+
+def test_lattice_path_on_a_1e5_workspace_passes_verification():
+    """Tolerances scale with the workspace: the seed's needle scene blown up 2000x (bounds 1e5)
+    gives the same search, and its path is verified (an absolute 1e-12 goal slack rejected it)."""
+    k = 2000.0
+    sc0 = load_scenario("seed-needle-1")
+    r = sc0.robot
+    obstacles = "".join(f'[[obstacle]]\nvertices = {(np.asarray(P) * k).tolist()}\n' for P in sc0.scene.obstacles)
+    goals = "".join(f"[[goal]]\nposition = {(np.asarray(g.position) * k).tolist()}\ntolerance = {g.tolerance * k}\n"
+                    for g in sc0.goals)
+    text = (f"format = 1\nname = 'scaled'\n[workspace]\nbounds = {(np.asarray(sc0.scene.bounds) * k).tolist()}\n"
+            f"{obstacles}[robot]\ntype = 'needle'\nlength = {r.length * k}\nwidth = {r.width * k}\n"
+            f"wheel_radius = {r.wheel_radius * k}\nspeed = {r.speed}\n"
+            f"turn_rates_deg = {np.degrees(r.turn_rates).round(9).tolist()}\n"
+            f"[start]\npose = [0, 0, 0]\n{goals}")
+    sc = parse_scenario(text, "<scaled>")
+    assert sc.scene.bounds[0][1] == 1e5 and sc.goals[0].tolerance == 2000.0
+    for gi in range(len(sc.goals)):  # the third path ends 1.9e-11 past the disc: beyond a 1e-12 slack
+        pb = Problem.from_scenario(sc, gi)
+        res = registry.run(pb, "needle-lattice", seed=0, time_limit=60, params={"cell": 0.5 * k})
+        assert_path_valid(pb, res)

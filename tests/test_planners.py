@@ -182,3 +182,27 @@ def test_an_ompl_exception_becomes_a_failed_result(seed_arm):
         raise AssertionError("OMPL did not raise")
     res = solve(Problem.from_scenario(seed_arm))
     assert not res.success and "OMPL raised" in res.reason and "PathLengthDirectInfSampler" in res.reason
+
+
+def test_ompl_car_space_weights_rotation_as_the_robot_does():
+    """OMPL's SE(2) distance gets the robot's rotation weight rho: pure translations and pure
+    rotations measure the same on both sides, and OMPL's default range (0.2 of its extent) is
+    the hand planners' default step."""
+    import math
+
+    import numpy as np
+
+    from planarmp.planners import _ompl as O
+    from planarmp.planners.rrt import space_extent
+    sc = load_scenario("car-slot")
+    robot = sc.robot
+    sp = O.geometric_space(robot, sc.scene.bounds)
+    a, b = sp.allocState(), sp.allocState()
+    for qa, qb in (((1, 1, 0.3), (4, 5, 0.3)), ((2, 2, -2.0), (2, 2, 1.0)), ((1, 1, 3.0), (1, 1, -3.0))):
+        a.setXY(*qa[:2]); a.setYaw(qa[2]); b.setXY(*qb[:2]); b.setYaw(qb[2])
+        assert math.isclose(sp.distance(a, b), float(robot.distance(np.array(qa), np.array(qb))), rel_tol=1e-12)
+    a.setXY(1, 1); a.setYaw(0.0); b.setXY(2, 3); b.setYaw(1.0)  # mixed: L1 vs L2 of the two parts
+    d_ompl, d_robot = sp.distance(a, b), float(robot.distance(np.array([1, 1, 0.0]), np.array([2, 3, 1.0])))
+    assert d_robot < d_ompl <= math.sqrt(2) * d_robot
+    pb = Problem.from_scenario(sc)
+    assert math.isclose(sp.getMaximumExtent(), space_extent(pb), rel_tol=1e-12)

@@ -102,14 +102,20 @@ def parse_configs(text: str) -> list[tuple[str, dict[str, str]]]:
 
 
 def make_trials(args) -> list[Trial]:
-    from ..planners.registry import check_tables, get, resolve_params
+    from ..planners.registry import check_run_settings, check_tables, get, resolve_params
     from ..scene import load_scenario, resolve_scenario
     if args.runs < 1:
         raise PlannerError("--runs must be at least 1")
     if args.jobs < 1:
         raise PlannerError("--jobs must be at least 1")
-    if not args.time_limit > 0:
-        raise PlannerError("--time-limit must be positive")
+    if args.runs > 1_000_000:
+        raise PlannerError(f"--runs must be at most 1000000, got {args.runs}")
+    if args.jobs > 1024:
+        raise PlannerError(f"--jobs must be at most 1024, got {args.jobs}")
+    check_run_settings(args.seed, args.time_limit, "--seed/--time-limit: ")
+    check_run_settings(args.seed + args.runs - 1, args.time_limit, "--seed + --runs - 1: ")
+    if not (0 <= args.hard_timeout <= 1e7):  # also refuses nan
+        raise PlannerError(f"--hard-timeout must be in [0, 1e7] seconds (0: the default), got {args.hard_timeout!r}")
     configs = parse_configs(args.planners)
     names = list(dict.fromkeys(n for n, _ in configs))
     for n, cp in configs:

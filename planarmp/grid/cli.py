@@ -11,6 +11,9 @@ from .. import _io
 from ..errors import GridError
 from .search import ALGORITHMS, GridSearcher
 
+#: the largest maze side `grid bench` builds (8192^2 cells: about 3 GB of search buffers)
+MAX_SIZE = 8192
+
 
 def load_map(path: str):
     """-> (blocked (H, W) bool, start or None, goal or None).  .npy (bool or 0/1, True = blocked)
@@ -63,7 +66,15 @@ def _cell(text: str, what: str):
         raise GridError(f"--{what} expects R,C, got {text!r}") from None
 
 
+def _check_outputs(args) -> None:
+    for flag, kind in (("json", "json"), ("plot", "plot")):
+        path = getattr(args, flag)
+        if path is not None and (why := _io.output_problem(path, kind)):
+            raise GridError(f"--{flag} {why}")
+
+
 def cmd_grid_plan(args):
+    _check_outputs(args)
     B, s, g = load_map(args.map)
     H, W = B.shape
     start = _cell(args.start, "start") if args.start else (s or (H - 1, 0))
@@ -80,27 +91,43 @@ def cmd_grid_plan(args):
               f"{res.expansions} expansions, {res.time_s * 1e3:.2f} ms")
     else:
         print(f"{args.algorithm}: no path from {start} to {goal} ({res.expansions} expansions)")
-    if args.json:
-        _io.write_json(args.json, res.to_json())
-    if args.plot:
-        import matplotlib.pyplot as plt
-
-        from ..viz import save
-        fig, ax = plt.subplots(figsize=(6, 6))
-        ax.imshow(B, cmap="gray_r", interpolation="nearest")
-        if res.success:
-            ax.plot(res.path[:, 1], res.path[:, 0], "-", color="tab:orange", lw=1.5)
-        ax.plot([start[1]], [start[0]], "o", color="tab:green")
-        ax.plot([goal[1]], [goal[0]], "*", color="tab:red", ms=12)
-        ax.set_title(f"{args.algorithm}, {args.connectivity}-connected: "
-                     + (f"cost {res.cost:.1f}, {res.expansions} expanded" if res.success else "no path"))
-        save(fig, args.plot)
+    with _io.OutputSet() as outs:  # both outputs, or none
+        if args.json:
+            _io.write_json(outs.tmp(args.json), res.to_json())
+        if args.plot:
+            _plot(outs.tmp(args.plot), B, res, start, goal, args)
     return 0 if res.success else 1
+
+
+def _plot(out, B, res, start, goal, args) -> None:
+    """The map, the path and the end cells."""
+    import matplotlib.pyplot as plt
+
+    from ..viz import save
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.imshow(B, cmap="gray_r", interpolation="nearest")
+    if res.success:
+        ax.plot(res.path[:, 1], res.path[:, 0], "-", color="tab:orange", lw=1.5)
+    ax.plot([start[1]], [start[0]], "o", color="tab:green")
+    ax.plot([goal[1]], [goal[0]], "*", color="tab:red", ms=12)
+    ax.set_title(f"{args.algorithm}, {args.connectivity}-connected: "
+                 + (f"cost {res.cost:.1f}, {res.expansions} expanded" if res.success else "no path"))
+    save(fig, out)
 
 
 def cmd_grid_bench(args):
     from .bench import run_bench
-    sizes = [int(v) for v in args.sizes.split(",")]
+    try:
+        sizes = [int(v) for v in args.sizes.split(",")]
+    except ValueError:
+        raise GridError(f"--sizes expects comma-separated integers, got {args.sizes!r}") from None
+    for n in sizes:
+        if not 4 <= n <= MAX_SIZE:
+            raise GridError(f"--sizes: every size must be in [4, {MAX_SIZE}], got {n}")
+    if not 1 <= args.seeds <= 100_000:
+        raise GridError(f"--seeds must be in [1, 100000], got {args.seeds}")
+    if not 1 <= args.repeats <= 1000:
+        raise GridError(f"--repeats must be in [1, 1000], got {args.repeats}")
     algs = args.algorithms.split(",")
     for a in algs:
         if a not in ALGORITHMS:

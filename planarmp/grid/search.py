@@ -223,7 +223,9 @@ class GridResult:
         return {"algorithm": self.algorithm, "connectivity": self.connectivity, "success": self.success,
                 "cost": self.cost if self.success else None, "steps": self.steps if self.success else None,
                 "path_length": self.path_length if self.success else None, "expansions": self.expansions,
-                "time_s": self.time_s, "optimal_guaranteed": self.optimal, "path": self.path.tolist()}
+                "time_s": self.time_s, "optimal_guaranteed": self.optimal, "path": self.path.tolist(),
+                **({} if self.success else {"reason": f"no path: the goal is not reachable from the start "
+                                                      f"({self.expansions} cells expanded)"})}
 
 
 class GridSearcher:

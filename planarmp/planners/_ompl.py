@@ -30,13 +30,17 @@ _seed_state = {"seed": None}
 
 
 def seed_ompl(seed: int) -> bool:
-    """Seed OMPL's process-global RNG.  Only the first call in a process takes effect; returns
-    whether `seed` is the seed in force (i.e. whether this run is reproducible)."""
+    """Seed OMPL's process-global RNG: the one place planarmp does.  Only the first call in a
+    process takes effect, and every later OMPL run draws its planners' seeds from the stream
+    the earlier runs moved on, so only the first OMPL run of a process is reproducible from its
+    seed alone (a second goal of one `plan`, or a second `planarmp.plan` call, is not; each
+    `planarmp bench` trial runs in a fresh process and is).  Returns whether this run is."""
+    _seed_state["runs"] = _seed_state.get("runs", 0) + 1
     if _seed_state["seed"] is None:
         # OMPL rejects 0 as "no seed": map the user's seed to a positive value.
         ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
         _seed_state["seed"] = int(seed)
-    return _seed_state["seed"] == int(seed)
+    return _seed_state["runs"] == 1 and _seed_state["seed"] == int(seed)
 
 
 def geometric_space(robot: Robot, bounds) -> ob.StateSpace:
@@ -51,6 +55,12 @@ def geometric_space(robot: Robot, bounds) -> ob.StateSpace:
         (x0, x1), (y0, y1) = bounds
         bd.setLow(0, x0); bd.setHigh(0, x1); bd.setLow(1, y0); bd.setHigh(1, y1)
         sp.setBounds(bd)
+        # the robot's weight on rotation (rho, the body's half-diagonal: a radian of heading
+        # costs what it moves the corners), so that OMPL's range, goal threshold and lengths
+        # mean what planarmp's do: OMPL's distance is then |dxy| + rho |dtheta|, planarmp's
+        # sqrt(|dxy|^2 + (rho dtheta)^2) -- equal for pure translations and pure rotations,
+        # within a factor sqrt(2) for mixed motions
+        sp.setSubspaceWeight(1, float(robot.rho))
         return sp
     raise TypeError(f"no OMPL space for {type(robot).__name__}")
 

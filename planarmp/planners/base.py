@@ -141,6 +141,18 @@ class Param:
     default: Any
     help: str
     choices: tuple | None = None
+    #: valid range: lo (exclusive with lo_open) .. hi; None: unbounded on that side
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+
+    def range_text(self) -> str:
+        """The valid range as an interval, e.g. '(0, inf)' or '[1, 1000000]'; '' when any."""
+        if self.lo is None and self.hi is None:
+            return ""
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        return f"{'(' if self.lo_open or self.lo is None else '['}{lo}, {hi}{')' if self.hi is None else ']'}"
 
     def convert(self, value: Any, where: str = "") -> Any:
         """Coerce a TOML value or a command-line string to the declared type."""
@@ -168,6 +180,10 @@ class Param:
             raise PlannerError(f"{where}parameter {self.name!r} must be finite, got {value!r}")
         if self.choices is not None and value not in self.choices:
             raise PlannerError(f"{where}parameter {self.name!r} must be one of {list(self.choices)}, got {value!r}")
+        if t in (int, float):
+            low_bad = self.lo is not None and (value <= self.lo if self.lo_open else value < self.lo)
+            if low_bad or (self.hi is not None and value > self.hi):
+                raise PlannerError(f"{where}parameter {self.name!r} must be in {self.range_text()}, got {value!r}")
         return value
 
 

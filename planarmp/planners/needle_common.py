@@ -25,7 +25,8 @@ def controls_reproduce(robot: Needle, Q, controls, durations, tol: float = 1e-6)
         return False
     P = robot.propagate(Q[:-1], U[:, 1], D)
     err = np.abs(robot.difference(P, Q[1:]))
-    return bool(np.all(err[:, :2] <= tol * max(1.0, robot.v * D.max(initial=1))) and np.all(err[:, 2] <= 1e-6))
+    scale = max(1.0, robot.v * D.max(initial=1), float(np.abs(Q[:, :2]).max(initial=0)))  # relative to the magnitudes
+    return bool(np.all(err[:, :2] <= tol * scale) and np.all(err[:, 2] <= 1e-6))
 
 
 class ArcChecker:

@@ -26,14 +26,29 @@ from .needle_common import ArcChecker, control_result, goal_disc_blocked
 from .registry import register
 
 
+def cost_to_go_bound(q, gx, gy, tol: float, R: float) -> float:
+    """A lower bound on the length of any forward path from q into the goal disc (centre gx, gy,
+    radius tol) for a needle whose tightest turn has radius R: the straight distance, and
+    beyond 2R + tol the shortest turn-then-straight (CS) length to the centre, minus tol.  The
+    bound turns both ways at R, the tightest turn of either side, so it holds for every turn
+    rate set, symmetric or not (a vehicle that can do more has shorter paths).  Minus tol is
+    sound because the free-heading CS length is 1-Lipschitz in the target outside the turning
+    circles, where all of the disc lies when e > 2R + tol."""
+    e = math.hypot(q[0] - gx, q[1] - gy)
+    if math.isfinite(R) and e > tol + 2 * R:
+        e = max(e, cs_to_point(q[0], q[1], q[2], gx, gy, R, (1.0, -1.0)))
+    return max(0.0, e - tol)
+
+
 @register("needle-lattice", ("needle",), (
-    Param("step", float, 1.0, "duration of one motion primitive (time units)"),
-    Param("cell", float, 0.5, "duplicate-pruning cell size (workspace units)"),
-    Param("heading_bin_deg", float, 5.0, "duplicate-pruning heading bin (degrees)"),
-    Param("weight", float, 1.5, "heuristic weight (1: optimal on the lattice; > 1 faster, bounded suboptimal)"),
+    Param("step", float, 1.0, "duration of one motion primitive (time units)", lo=0, lo_open=True, hi=1e6),
+    Param("cell", float, 0.5, "duplicate-pruning cell size (workspace units)", lo=0, lo_open=True, hi=1e9),
+    Param("heading_bin_deg", float, 5.0, "duplicate-pruning heading bin (degrees)", lo=0, lo_open=True, hi=360),
+    Param("weight", float, 1.5, "heuristic weight (1: optimal on the lattice; > 1 faster, bounded suboptimal)",
+          lo=1, hi=1000),
     Param("switch_cost", float, 0.1, "cost added per change of turn rate (workspace units): prefers fewer "
-                                     "switches among equal-length paths"),
-    Param("max_expansions", int, 2_000_000, "expansions before giving up"),
+                                     "switches among equal-length paths", lo=0, hi=1e9),
+    Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
 ), "A* over a lattice of the discrete turn rates (near-shortest, resolution-complete)")
 def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: float, cell: float,
                    heading_bin_deg: float, weight: float, switch_cost: float, max_expansions: int) -> Result:
@@ -52,9 +67,10 @@ def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: floa
         return int(math.floor(q[0] / cell)), int(math.floor(q[1] / cell)), int(round(q[2] / hbin)) % nbins
 
     wmax = float(np.abs(robot.turn_rates).max())
+    # the Dubins shot drives the turns it has: full lock each way that exists, and straight
     sides = tuple(s for s in (1.0, -1.0) if wmax > 0 and np.any(np.isclose(robot.turn_rates, s * wmax))
                   and np.any(np.isclose(robot.turn_rates, 0.0)))
-    R = v / wmax if wmax > 0 else math.inf
+    R = v / wmax if wmax > 0 else math.inf  # the tightest turn, either side
 
     def shot(q):
         """(length, segments) of the obstacle-free Dubins CS path into the goal disc, or None."""
@@ -66,10 +82,7 @@ def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: floa
         return L, [(side * wmax, turn / wmax), (0.0, straight / v)]
 
     def h(q):
-        e = math.hypot(q[0] - gx, q[1] - gy)
-        if sides and e > tol + 2 * R:
-            e = max(e, cs_to_point(q[0], q[1], q[2], gx, gy, R, sides))
-        return weight * max(0.0, e - tol)
+        return weight * cost_to_go_bound(q, gx, gy, tol, R)
 
     states = [tuple(float(c) for c in problem.start)]
     parent, via, dur, gcost = [-1], [-1], [0.0], [0.0]

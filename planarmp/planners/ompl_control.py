@@ -19,9 +19,10 @@ from .registry import register
 
 _PARAMS = (
     CHECKER_PARAM,
-    Param("step", float, 0.5, "propagation step (time units; the tip moves r*u_phi*step per step)"),
-    Param("min_steps", int, 1, "fewest propagation steps per control"),
-    Param("max_steps", int, 10, "most propagation steps per control"),
+    Param("step", float, 0.5, "propagation step (time units; the tip moves r*u_phi*step per step)",
+          lo=0, lo_open=True, hi=1e6),
+    Param("min_steps", int, 1, "fewest propagation steps per control", lo=1, hi=1_000_000),
+    Param("max_steps", int, 10, "most propagation steps per control", lo=1, hi=1_000_000),
 )
 
 
@@ -59,7 +60,7 @@ def _make(kind: str):
 
 
 register("ompl-control:RRT", ("needle",),
-         _PARAMS + (Param("goal_bias", float, 0.05, "probability of sampling the goal"),),
+         _PARAMS + (Param("goal_bias", float, 0.05, "probability of sampling the goal", lo=0, hi=1),),
          "OMPL control RRT over the discrete turn rates")(_make("RRT"))
 register("ompl-control:KPIECE1", ("needle",), _PARAMS,
          "OMPL control KPIECE1 (default (x, y) projection)")(_make("KPIECE1"))

@@ -86,34 +86,41 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
 
 _RANGE = (CHECKER_PARAM,
           Param("step_deg", float, 0.0,
-                "arm: extension range in degrees of the joint-space L1 metric (0: OMPL default)"),
-          Param("step", float, 0.0, "extension range in the robot's metric; overrides step_deg (0: unused)"))
+                "arm: extension range in degrees of the joint-space L1 metric (0: OMPL default)", lo=0, hi=1e6),
+          Param("step", float, 0.0, "extension range in the robot's metric; overrides step_deg (0: unused)",
+                lo=0, hi=1e9))
 
 register("ompl:RRTConnect", GEOMETRIC, _RANGE, "OMPL RRTConnect (bidirectional RRT)")(
     _simple("ompl:RRTConnect", lambda si: O.og.RRTConnect(si)))
 register("ompl:RRT", GEOMETRIC, _RANGE + (
-    Param("goal_bias", float, 0.05, "probability of sampling the goal"),
-    Param("goal_tolerance_deg", float, 0.0, "arm: stop within this L1 joint distance (deg), then join the exact goal"),
-    Param("goal_tolerance", float, 0.0, "car: stop within this metric distance, then join the exact goal")),
+    Param("goal_bias", float, 0.05, "probability of sampling the goal", lo=0, hi=1),
+    Param("goal_tolerance_deg", float, 0.0, "arm: stop within this L1 joint distance (deg), then join the exact goal",
+          lo=0, hi=1e6),
+    Param("goal_tolerance", float, 0.0, "car: stop within this metric distance, then join the exact goal",
+          lo=0, hi=1e9)),
     "OMPL RRT", families=("rrt",))(_simple("ompl:RRT", lambda si: O.og.RRT(si), tolerance=True))
 register("ompl:RRTstar", GEOMETRIC, _RANGE + (
-    Param("max_time", float, 1.0, "seconds of optimisation after the first solution (found within the time limit)"),),
+    Param("max_time", float, 1.0, "seconds of optimisation after the first solution (found within the time limit)",
+          lo=0, hi=1e6),),
     "OMPL RRT* (asymptotically optimal; path length objective)")(
     _simple("ompl:RRTstar", lambda si: O.og.RRTstar(si), objective=True))
 register("ompl:BITstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0,
-                                                         "seconds of optimisation after the first solution"),),
+                                                         "seconds of optimisation after the first solution",
+                                                             lo=0, hi=1e6),),
          "OMPL BIT* (batch informed trees; path length objective)")(
     _simple("ompl:BITstar", lambda si: O.og.BITstar(si), objective=True, uses_range=False))
 register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0,
-                                                          "seconds of roadmap growth after the first solution"),),
+                                                          "seconds of roadmap growth after the first solution",
+                                                              lo=0, hi=1e6),),
          "OMPL PRM* (k grows with the roadmap; multi-threaded query, not reproducible)")(
     _simple("ompl:PRMstar", lambda si: O.og.PRMstar(si), objective=True, uses_range=False))
 
 
 @register("ompl:PRM", GEOMETRIC, (
     CHECKER_PARAM,
-    Param("samples", int, 1000, "exact number of roadmap milestones; with grow, of the first roadmap"),
-    Param("neighbors", int, 15, "nearest neighbours tried per milestone (k)"),
+    Param("samples", int, 1000, "exact number of roadmap milestones; with grow, of the first roadmap",
+          lo=1, hi=1_000_000),
+    Param("neighbors", int, 15, "nearest neighbours tried per milestone (k)", lo=1, hi=1000),
     Param("grow", bool, True, "when the roadmap does not connect start and goal, grow it to twice the "
                               "milestones and query again, until it does or the time limit is reached")),
     "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "

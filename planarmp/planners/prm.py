@@ -119,8 +119,9 @@ def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
 
 
 @register("prm", ("arm", "car"), (
-    Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's"),
-    Param("neighbors", int, 15, "nearest neighbours linked per milestone (K)"),
+    Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's",
+          lo=1, hi=1_000_000),
+    Param("neighbors", int, 15, "nearest neighbours linked per milestone (K)", lo=1, hi=1000),
     Param("grow", bool, True, "when the roadmap does not connect start and goal, double N and rebuild "
                               "(the same first milestones) until it does or the time limit is reached")),
     "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "

@@ -41,8 +41,9 @@ def _load():
         for mod in filter(None, (m.strip() for m in os.environ.get("PLANARMP_PLUGINS", "").split(","))):
             try:
                 importlib.import_module(mod)
-            except ImportError as exc:
-                raise PlannerError(f"PLANARMP_PLUGINS: cannot import {mod!r}: {exc}") from None
+            except Exception as exc:  # a broken plugin of any kind: one line, not a traceback
+                first = (str(exc).splitlines() or [""])[0]
+                raise PlannerError(f"PLANARMP_PLUGINS: cannot import {mod!r}: {type(exc).__name__}: {first}") from None
 
 
 def planners() -> dict[str, PlannerSpec]:
@@ -108,6 +109,26 @@ def resolve_params(spec: PlannerSpec, scenario_params: dict[str, dict] | None,
     return vals
 
 
+#: seeds are unsigned 32-bit integers (OMPL's and numpy's common range)
+MAX_SEED = 2**32 - 1
+#: the longest time limit accepted [s] (11.6 days; far below where OMPL's clock would overflow)
+MAX_TIME_LIMIT = 1e6
+
+
+def check_run_settings(seed, time_limit, where: str = "") -> tuple[int, float]:
+    """(seed, time limit) checked: an integer seed in [0, 2^32 - 1], a finite time limit in
+    (0, 1e6] seconds; otherwise one-line PlannerError."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) <= MAX_SEED:
+        raise PlannerError(f"{where}seed must be an integer in [0, {MAX_SEED}], got {seed!r}")
+    try:
+        t = float(time_limit)
+    except (TypeError, ValueError):
+        raise PlannerError(f"{where}time limit must be a number of seconds, got {time_limit!r}") from None
+    if not (0 < t <= MAX_TIME_LIMIT):
+        raise PlannerError(f"{where}time limit must be in (0, {MAX_TIME_LIMIT:g}] seconds, got {time_limit!r}")
+    return int(seed), t
+
+
 def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30.0,
         params: dict[str, Any] | None = None, scenario_params: dict[str, dict] | None = None) -> Result:
     """Solve `problem` with the named planner; the result is verified before it is returned."""
@@ -115,6 +136,7 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
     if problem.robot.kind not in spec.robots:
         raise PlannerError(f"planner {planner!r} does not plan for the {problem.robot.kind} "
                            f"(it plans for: {', '.join(spec.robots)})")
+    seed, time_limit = check_run_settings(seed, time_limit)
     vals = resolve_params(spec, check_tables(scenario_params, "scenario "), params)
     simplify = vals.pop("simplify")
     if simplify and problem.robot.kind == "needle":
@@ -156,7 +178,7 @@ def verify(problem: Problem, res: Result) -> tuple[bool, str]:
     robot = problem.robot
     if Q.ndim != 2 or len(Q) < 1 or Q.shape[1] != robot.dim:
         return False, "empty or malformed path"
-    if robot.distance(Q[0], problem.start) > 1e-6:
+    if robot.distance(Q[0], problem.start) > 1e-6 * max(1.0, float(np.abs(problem.start).max())):
         return False, "path does not begin at the start"
     if not problem.goal.reached(robot, Q[-1]):
         return False, "path does not end in the goal"

@@ -94,17 +94,19 @@ class Extender:
 
 
 _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed joint motion (0: the default "
-                                        "step, 0.2 of the space's extent)"),
-         Param("step", float, 0.0, "extension step in the robot's metric; overrides step_deg (0: the default step)"))
+                                        "step, 0.2 of the space's extent)", lo=0, hi=1e6),
+         Param("step", float, 0.0, "extension step in the robot's metric; overrides step_deg (0: the default step)",
+               lo=0, hi=1e9))
 
 
 @register("rrt", ("arm", "car"), (
-    Param("max_nodes", int, 200000, "node budget; failure when exhausted"),
+    Param("max_nodes", int, 200000, "node budget; failure when exhausted", lo=1, hi=5_000_000),
     *_STEP,
-    Param("goal_bias", float, 0.05, "probability of sampling the goal"),
-    Param("goal_tolerance_deg", float, 3.0, "arm: within this L1 joint distance (deg) join the exact goal"),
+    Param("goal_bias", float, 0.05, "probability of sampling the goal", lo=0, hi=1),
+    Param("goal_tolerance_deg", float, 3.0, "arm: within this L1 joint distance (deg) join the exact goal",
+          lo=0, hi=1e6),
     Param("goal_tolerance", float, 0.0, "within this metric distance join the exact goal; "
-                                        "overrides goal_tolerance_deg")),
+                                        "overrides goal_tolerance_deg", lo=0, hi=1e9)),
     "hand-written RRT (the seed's): step extension, goal bias, goal tolerance joined by a checked edge")
 def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float, step: float,
               goal_bias: float, goal_tolerance_deg: float, goal_tolerance: float) -> Result:
@@ -178,7 +180,7 @@ def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:
 
 
 @register("rrt-connect", ("arm", "car"), (
-    Param("max_nodes", int, 200000, "node budget over both trees"),
+    Param("max_nodes", int, 200000, "node budget over both trees", lo=1, hi=5_000_000),
     *_STEP),
     "hand-written RRT-Connect: two trees, extend one, greedily connect the other")
 def solve_rrt_connect(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float,
