@@ -119,6 +119,8 @@ class _Reader:
             self.fail(full, "must be finite (no NaN or inf)")
         if positive and v <= 0:
             self.fail(full, f"must be positive, got {v}")
+        if abs(v) > geo.MAX_COORD:
+            self.fail(full, f"must lie within +-{geo.MAX_COORD:g} (planarmp's magnitude limit), got {v:g}")
         return v
 
     def string(self, data, key, where, required=True, default=None) -> str:
@@ -148,6 +150,8 @@ class _Reader:
         a = np.asarray(v, dtype=float)
         if not np.all(np.isfinite(a)):
             self.fail(full, "must be finite (no NaN or inf)")
+        if len(a) and np.abs(a).max() > geo.MAX_COORD:
+            self.fail(full, f"must lie within +-{geo.MAX_COORD:g} (planarmp's magnitude limit)")
         return a
 
 
@@ -286,6 +290,21 @@ def _first_hit(chk, q):
     return repr(chk.scene.names[idx[0]]) if len(idx) else "an obstacle"
 
 
+#: smallest body dimension accepted, relative to the workspace's size: below it a body is
+#: smaller than the checkers' certification margin (1e-6 of the workspace)
+MIN_RELATIVE_SIZE = 1e-5
+
+
+def _check_sizes(rd, scene, sizes: dict[str, float]) -> None:
+    """Every robot dimension at least MIN_RELATIVE_SIZE of the workspace (the relative half of
+    planarmp's magnitude limit; the absolute half is geometry.MAX_COORD)."""
+    least = MIN_RELATIVE_SIZE * scene.size
+    for where, v in sizes.items():
+        if v < least:
+            rd.fail(where, f"{v:g} is below {MIN_RELATIVE_SIZE:g} of the workspace's size ({least:g}): too small "
+                           f"to check against a workspace this large")
+
+
 def _parse_arm(rd, data, rob, scene):
     rd.keys(rob, {"type", "base", "link_lengths"}, "robot.")
     base = rd.vector(rob, "base", "robot.", n=2, required=False)
@@ -293,6 +312,7 @@ def _parse_arm(rd, data, rob, scene):
     L = rd.vector(rob, "link_lengths", "robot.", min_len=2)
     if np.any(L <= 0):
         rd.fail("robot.link_lengths", "every link length must be positive")
+    _check_sizes(rd, scene, {"robot.link_lengths": float(L.min())})
     (x0, x1), (y0, y1) = scene.bounds
     if not (x0 <= base[0] <= x1 and y0 <= base[1] <= y1):
         rd.fail("robot.base", "is outside the workspace bounds")
@@ -330,6 +350,7 @@ def _pose(rd, tbl, where):
 def _parse_car(rd, data, rob, scene):
     rd.keys(rob, {"type", "length", "width"}, "robot.")
     robot = Car(rd.number(rob, "length", "robot.", positive=True), rd.number(rob, "width", "robot.", positive=True))
+    _check_sizes(rd, scene, {"robot.length": robot.length, "robot.width": robot.width})
     chk = _checker(robot, scene)
     st = rd.table(data, "start")
     rd.keys(st, {"pose"}, "start.")
@@ -351,6 +372,8 @@ def _parse_needle(rd, data, rob, scene):
                    rd.number(rob, "wheel_radius", "robot.", positive=True),
                    rd.number(rob, "speed", "robot.", positive=True),
                    np.radians(rates))
+    _check_sizes(rd, scene, {"robot.length": robot.length, "robot.width": robot.width,
+                             "robot.wheel_radius": robot.wheel_radius})
     chk = _checker(robot, scene)
     st = rd.table(data, "start")
     rd.keys(st, {"pose"}, "start.")

@@ -109,9 +109,31 @@ def test_fcl_numpy_shapely_agree(kind):
     c_np = npk.clearance(Q[idx])
     c_fcl = np.array([fc.clearance(q) for q in Q[idx]])
     assert np.allclose(c_np, c_fcl, atol=1e-9)
-    # near-touching states: clearances tiny but agree in sign with shapely
-    near = idx[c_np < 0.01 * scene.size]
-    assert (shapely_state_valid(robot, scene, Q[near])).all()
+    # states on both sides of contact: bisect between a valid and an invalid state down to 1e-9
+    # of joint or pose motion, then every checker must classify both ends as shapely does
+    bad = np.flatnonzero(~a)
+    pairs = 0
+    for i, j in zip(idx[:200], bad[:200]):
+        lo, hi = 0.0, 1.0  # lo valid, hi invalid along the straight interpolation Q[i] -> Q[j]
+        qa, qb = Q[i], Q[j]
+        for _ in range(60):
+            if hi - lo < 1e-9:
+                break
+            mid = 0.5 * (lo + hi)
+            q = robot.interpolate(qa[None], qb[None], np.array([mid]))[0]
+            if shapely_state_valid(robot, scene, q[None])[0]:
+                lo = mid
+            else:
+                hi = mid
+        ends = robot.interpolate(np.repeat(qa[None], 2, 0), np.repeat(qb[None], 2, 0), np.array([lo, hi]))
+        truth = shapely_state_valid(robot, scene, ends)
+        if not (truth[0] and not truth[1]):
+            continue
+        pairs += 1
+        assert (npk.valid_mask(ends) == truth).all(), (kind, ends)
+        assert [fc.is_valid(q) for q in ends] == list(truth), (kind, ends)
+        assert npk.clearance(ends[:1])[0] < 1e-6 * scene.size  # really at contact
+    assert pairs >= 100
 
 
 def test_numba_clearance_equals_numpy_kernels():
