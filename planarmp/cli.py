@@ -37,7 +37,8 @@ def cmd_planners(args):
     for name, spec in planners().items():
         print(f"{name}  [{', '.join(spec.robots)}]  {spec.description}")
         for p in spec.all_params:
-            print(f"    {p.name} ({p.type.__name__}, default {p.default!r}): {p.help}")
+            rng = f", in {p.range_text()}" if p.range_text() else ""
+            print(f"    {p.name} ({p.type.__name__}, default {p.default!r}{rng}): {p.help}")
 
 
 def cmd_show(args):

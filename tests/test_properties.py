@@ -55,6 +55,8 @@ def test_any_parameter_value_gives_a_result_or_one_clean_error(case, value, seed
     assert "Traceback" not in text
     if rc == 2:
         assert text.count("\n") == 1 and text.startswith("planarmp: error: ")
+    else:
+        assert text == ""  # quiet: no warnings, no binding noise
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,8 @@ import numpy as np
 
 from . import _ompl as O
 from .base import CHECKER_PARAM, Param, Problem, Result
-from .prm import shortest_path
+from ..errors import PlannerError
+from .prm import MAX_CANDIDATE_EDGES, shortest_path
 from .registry import register
 
 GEOMETRIC = ("arm", "car")
@@ -129,6 +130,9 @@ register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0
 @O.failures_as_results("ompl:PRM")
 def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int,
               checker: str, grow: bool) -> Result:
+    if samples * neighbors > MAX_CANDIDATE_EDGES:
+        raise PlannerError(f"ompl:PRM: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "
+                           f"{MAX_CANDIDATE_EDGES:g} (memory); use fewer samples or neighbors")
     reproducible = O.seed_ompl(seed)
     t0 = time.perf_counter()
     ss, si, chk = O.geometric_setup(problem, checker=checker)
@@ -150,7 +154,7 @@ def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, n
         path = _query(problem, graph, neighbors, chk)
         if path is not None:
             return Result(planner="ompl:PRM", success=True, states=path, stats=stats, graph=graph)
-        if not grow or time.perf_counter() > deadline:
+        if not grow or time.perf_counter() > deadline or 2 * target * neighbors > MAX_CANDIDATE_EDGES:
             return Result.failure("ompl:PRM", f"the roadmap does not connect start and goal (N={target})",
                                   stats=stats, graph=graph)
         target *= 2

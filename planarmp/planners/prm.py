@@ -118,6 +118,10 @@ def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
     return np.concatenate(got)[:n], drawn
 
 
+#: the most candidate edges (milestones x neighbours) one roadmap may hold: ~1 GB of edge arrays
+MAX_CANDIDATE_EDGES = 20_000_000
+
+
 @register("prm", ("arm", "car"), (
     Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's",
           lo=1, hi=1_000_000),
@@ -127,9 +131,10 @@ def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
     "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "
     "certified batched edge checks, Dijkstra query")
 def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int, grow: bool) -> Result:
-    if samples < 1 or neighbors < 1:
+    if samples * neighbors > MAX_CANDIDATE_EDGES:
         from ..errors import PlannerError
-        raise PlannerError("prm needs samples >= 1 and neighbors >= 1")
+        raise PlannerError(f"prm: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "
+                           f"{MAX_CANDIDATE_EDGES:g} (memory); use fewer samples or neighbors")
     deadline = time.perf_counter() + time_limit
     n, rounds = samples, 0
     while True:
@@ -144,7 +149,7 @@ def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, n
                  "components": int(rm.components.max() + 1) if len(rm.V) else 0, "rounds": rounds}
         if path is not None:
             return Result(planner="prm", success=True, states=path, stats=stats, graph=rm.graph())
-        if not grow or time.perf_counter() > deadline:
+        if not grow or time.perf_counter() > deadline or 2 * n * neighbors > MAX_CANDIDATE_EDGES:
             return Result.failure("prm", "the roadmap does not connect start and goal "
                                   f"({stats['components']} components, N={n}); try more samples or neighbors",
                                   stats=stats, graph=rm.graph())
