@@ -12,9 +12,9 @@ import time
 
 import numpy as np
 
+from ..errors import PlannerError
 from . import _ompl as O
 from .base import CHECKER_PARAM, Param, Problem, Result
-from ..errors import PlannerError
 from .prm import MAX_CANDIDATE_EDGES, shortest_path
 from .registry import register
 
