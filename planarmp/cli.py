@@ -51,16 +51,14 @@ def cmd_show(args):
 
 def cmd_plan(args):
     from .planners import Problem, get, run
-    from .planners.registry import check_run_settings, check_tables, resolve_params
+    from .planners.registry import check_robot, check_run_settings, check_tables, resolve_params
     from .scene import load_scenario
     sc = load_scenario(args.scenario)
     check_tables(sc.planner_params, f"{sc.source}: ")
     spec = get(args.planner)
     params = parse_params(args.param)
     check_run_settings(args.seed, args.time_limit, "--seed/--time-limit: ")
-    if sc.robot.kind not in spec.robots:
-        raise PlannerError(f"planner {spec.name!r} does not plan for the {sc.robot.kind} "
-                           f"(it plans for: {', '.join(spec.robots)})")
+    check_robot(spec, sc.robot)
     resolve_params(spec, sc.planner_params, params)  # every value checked before anything runs
     outputs = check_outputs(args)
     goals = range(len(sc.goals)) if args.goal is None else [args.goal]

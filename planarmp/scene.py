@@ -16,7 +16,8 @@ import numpy as np
 
 from . import geometry as geo
 from .errors import IKError, InvalidStartError, ScenarioError
-from .spaces import Arm, Car, Needle, Robot, wrap
+from .spaces import Arm, Car, CarLike, Needle, Robot, wrap
+from .spaces.car import STEERING
 
 FORMAT_VERSION = 1
 IK_SEED = 20240601  # IK is seeded independently of planners: every planner gets the same problem
@@ -348,8 +349,23 @@ def _pose(rd, tbl, where):
 
 
 def _parse_car(rd, data, rob, scene):
-    rd.keys(rob, {"type", "length", "width"}, "robot.")
-    robot = Car(rd.number(rob, "length", "robot.", positive=True), rd.number(rob, "width", "robot.", positive=True))
+    rd.keys(rob, {"type", "length", "width", "steering", "turning_radius"}, "robot.")
+    steering = rd.string(rob, "steering", "robot.", required=False, default="holonomic")
+    if steering not in STEERING:
+        rd.fail("robot.steering", f"must be one of {', '.join(repr(x) for x in STEERING)}, got {steering!r}")
+    length = rd.number(rob, "length", "robot.", positive=True)
+    width = rd.number(rob, "width", "robot.", positive=True)
+    if steering == "holonomic":
+        if "turning_radius" in rob:
+            rd.fail("robot.turning_radius", "only for steering = \"dubins\" or \"reeds-shepp\" (a holonomic car "
+                                            "turns in place)")
+        robot = Car(length, width)
+    else:
+        if "turning_radius" not in rob:
+            rd.fail("robot.turning_radius", f"missing required key (steering = {steering!r} needs it)")
+        R = rd.number(rob, "turning_radius", "robot.", positive=True)
+        _check_sizes(rd, scene, {"robot.turning_radius": R})
+        robot = CarLike(length, width, steering, R)
     _check_sizes(rd, scene, {"robot.length": robot.length, "robot.width": robot.width})
     chk = _checker(robot, scene)
     st = rd.table(data, "start")

@@ -59,7 +59,7 @@ def test_listing_commands(tmp_path):
     p = cli("scenarios")
     assert p.returncode == 0 and "seed-arm" in p.stdout and "seed-needle-2" in p.stdout
     p = cli("planners")
-    assert p.returncode == 0 and "samples (int, default 1000)" in p.stdout
+    assert p.returncode == 0 and "samples (int, default 1000, in [1, 1e+06])" in p.stdout
     p = cli("show", "seed-car", "--out", str(tmp_path / "s.png"))
     assert p.returncode == 0 and (tmp_path / "s.png").exists()
 

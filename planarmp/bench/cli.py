@@ -102,7 +102,7 @@ def parse_configs(text: str) -> list[tuple[str, dict[str, str]]]:
 
 
 def make_trials(args) -> list[Trial]:
-    from ..planners.registry import check_run_settings, check_tables, get, resolve_params
+    from ..planners.registry import check_robot, check_run_settings, check_tables, get, resolve_params
     from ..scene import load_scenario, resolve_scenario
     if args.runs < 1:
         raise PlannerError("--runs must be at least 1")
@@ -140,9 +140,10 @@ def make_trials(args) -> list[Trial]:
         if args.goal is not None and not 0 <= args.goal < len(sc.goals):
             raise PlannerError(f"--goal {args.goal} out of range ({sc.name} has {len(sc.goals)} goals)")
         for spec, params in configs:
-            if sc.robot.kind not in spec.robots:
-                raise PlannerError(f"planner {spec.name!r} does not plan for the {sc.robot.kind} ({sc.name}); "
-                                   f"it plans for: {', '.join(spec.robots)}")
+            try:
+                check_robot(spec, sc.robot)
+            except PlannerError as exc:
+                raise PlannerError(f"{sc.name}: {exc}") from None
             resolved = resolve_params(spec, sc.planner_params, params)  # validates the values
             fp = fingerprint(content, resolved, args.time_limit)
             for g in goals:

@@ -21,7 +21,7 @@ from ompl import control as oc
 from ompl import geometric as og
 from ompl import util as ou
 
-from ..spaces import Arm, Car, Needle
+from ..spaces import Arm, Car, CarLike, Needle
 from ..spaces.base import Robot
 
 ou.setLogLevel(ou.LOG_ERROR)
@@ -48,6 +48,14 @@ def geometric_space(robot: Robot, bounds) -> ob.StateSpace:
         sp = ob.CompoundStateSpace()
         for _ in range(robot.dim):
             sp.addSubspace(ob.SO2StateSpace(), 1.0)
+        return sp
+    if isinstance(robot, CarLike):  # OMPL's own curve spaces (their distance is the curve length)
+        sp = ob.DubinsStateSpace(robot.turning_radius) if robot.steering == "dubins" else \
+            ob.ReedsSheppStateSpace(robot.turning_radius)
+        bd = ob.RealVectorBounds(2)
+        (x0, x1), (y0, y1) = bounds
+        bd.setLow(0, x0); bd.setHigh(0, x1); bd.setLow(1, y0); bd.setHigh(1, y1)
+        sp.setBounds(bd)
         return sp
     if isinstance(robot, (Car, Needle)):
         sp = ob.SE2StateSpace()

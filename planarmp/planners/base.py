@@ -76,6 +76,8 @@ class Result:
     graph: dict[str, np.ndarray] | None = None
     #: the scenario planned in (set by `planarmp.plan`; needed by `plot` and `animate`)
     scenario: Scenario | None = None
+    #: car-like cars: poses along the true motion (the curves between `states`), cusps included
+    dense_states: np.ndarray | None = None
 
     def _scenario(self) -> Scenario:
         if self.scenario is None:
@@ -117,6 +119,8 @@ class Result:
             "durations": None if self.durations is None or not self.success else np.asarray(self.durations).tolist(),
             "stats": {k: _plain(v) for k, v in self.stats.items()},
         }
+        if self.dense_states is not None and self.success:
+            out["dense_states"] = np.asarray(self.dense_states).tolist()
         if not self.success:
             out["reason"] = self.reason or "failed"
         return out
@@ -209,6 +213,8 @@ class PlannerSpec:
     description: str
     #: scenario tables whose shared keys this planner also reads (e.g. ompl:PRM reads [planner.prm])
     families: tuple[str, ...] = ()
+    #: car-like steerings this planner refuses, with the reason
+    refuses: dict = field(default_factory=dict)
 
     @property
     def all_params(self) -> tuple[Param, ...]:

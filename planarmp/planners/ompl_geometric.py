@@ -15,10 +15,10 @@ import numpy as np
 from ..errors import PlannerError
 from . import _ompl as O
 from .base import CHECKER_PARAM, Param, Problem, Result
-from .prm import MAX_CANDIDATE_EDGES, shortest_path
+from .prm import MAX_CANDIDATE_EDGES, default_neighbors, shortest_path
 from .registry import register
 
-GEOMETRIC = ("arm", "car")
+GEOMETRIC = ("arm", "car", "carlike")
 
 
 def _step(problem: Problem, step: float, step_deg: float) -> float:
@@ -91,7 +91,9 @@ _RANGE = (CHECKER_PARAM,
           Param("step", float, 0.0, "extension range in the robot's metric; overrides step_deg (0: unused)",
                 lo=0, hi=1e9))
 
-register("ompl:RRTConnect", GEOMETRIC, _RANGE, "OMPL RRTConnect (bidirectional RRT)")(
+register("ompl:RRTConnect", GEOMETRIC, _RANGE, "OMPL RRTConnect (bidirectional RRT)",
+         refuses={"dubins": "its goal tree grows backward along curves that a forward-only car cannot drive "
+                            "in reverse (Dubins curves are not symmetric); use ompl:RRT, ompl:PRM or hybrid-astar"})(
     _simple("ompl:RRTConnect", lambda si: O.og.RRTConnect(si)))
 register("ompl:RRT", GEOMETRIC, _RANGE + (
     Param("goal_bias", float, 0.05, "probability of sampling the goal", lo=0, hi=1),
@@ -121,7 +123,9 @@ register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0
     CHECKER_PARAM,
     Param("samples", int, 1000, "exact number of roadmap milestones; with grow, of the first roadmap",
           lo=1, hi=1_000_000),
-    Param("neighbors", int, 15, "nearest neighbours tried per milestone (k)", lo=1, hi=1000),
+    Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
+                               "configuration space dimension): the seed's 15 up to 3 joints, more for more",
+          lo=0, hi=1000),
     Param("grow", bool, True, "when the roadmap does not connect start and goal, grow it to twice the "
                               "milestones and query again, until it does or the time limit is reached")),
     "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "
@@ -130,6 +134,7 @@ register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0
 @O.failures_as_results("ompl:PRM")
 def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int,
               checker: str, grow: bool) -> Result:
+    neighbors = neighbors or default_neighbors(problem.robot)
     if samples * neighbors > MAX_CANDIDATE_EDGES:
         raise PlannerError(f"ompl:PRM: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "
                            f"{MAX_CANDIDATE_EDGES:g} (memory); use fewer samples or neighbors")

@@ -118,6 +118,13 @@ def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
     return np.concatenate(got)[:n], drawn
 
 
+def default_neighbors(robot) -> int:
+    """K when the user gives none: max(15, 4 x dim).  15 is the seed's K for its 4-link arm; in
+    higher dimensions a roadmap of fixed K falls apart into components (measured on an 8-link
+    arm among pillars: 18/20 runs connect with K = 15, 20/20 with K = 30)."""
+    return max(15, 4 * int(robot.dim))
+
+
 #: the most candidate edges (milestones x neighbours) one roadmap may hold: ~1 GB of edge arrays
 MAX_CANDIDATE_EDGES = 20_000_000
 
@@ -125,12 +132,15 @@ MAX_CANDIDATE_EDGES = 20_000_000
 @register("prm", ("arm", "car"), (
     Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's",
           lo=1, hi=1_000_000),
-    Param("neighbors", int, 15, "nearest neighbours linked per milestone (K)", lo=1, hi=1000),
+    Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
+                               "configuration space dimension): the seed's 15 up to 3 joints, more for more",
+          lo=0, hi=1000),
     Param("grow", bool, True, "when the roadmap does not connect start and goal, double N and rebuild "
                               "(the same first milestones) until it does or the time limit is reached")),
     "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "
     "certified batched edge checks, Dijkstra query")
 def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int, grow: bool) -> Result:
+    neighbors = neighbors or default_neighbors(problem.robot)
     if samples * neighbors > MAX_CANDIDATE_EDGES:
         from ..errors import PlannerError
         raise PlannerError(f"prm: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "

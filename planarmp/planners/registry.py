@@ -22,10 +22,12 @@ _MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "
 _loaded = False
 
 
-def register(name: str, robots, params=(), description: str = "", families=()):
-    """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`."""
+def register(name: str, robots, params=(), description: str = "", families=(), refuses=None):
+    """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`.
+    `refuses`: {steering: reason} for car-like steerings the planner cannot serve."""
     def deco(fn):
-        _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families))
+        _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families),
+                                      dict(refuses or {}))
         return fn
     return deco
 
@@ -129,13 +131,32 @@ def check_run_settings(seed, time_limit, where: str = "") -> tuple[int, float]:
     return int(seed), t
 
 
+def robot_label(robot) -> str:
+    """How an error names a robot: 'arm', 'car', 'needle', or 'car-like car (steering = ...)'."""
+    if robot.kind == "carlike":
+        return f"car-like car (steering = {robot.steering!r})"
+    return robot.kind
+
+
+def check_robot(spec: PlannerSpec, robot) -> None:
+    """One-line PlannerError unless `spec` plans for `robot` (car-like cars: for its steering)."""
+    if robot.kind not in spec.robots:
+        why = ""
+        if robot.kind == "carlike" and "car" in spec.robots:
+            why = "; it moves the car's body freely, which a car-like car cannot (it never slides sideways)"
+        kinds = ", ".join("car-like car" if k == "carlike" else k for k in spec.robots)
+        raise PlannerError(f"planner {spec.name!r} does not plan for the {robot_label(robot)}{why} "
+                           f"(it plans for: {kinds})")
+    if robot.kind == "carlike" and robot.steering in spec.refuses:
+        raise PlannerError(f"planner {spec.name!r} refuses steering = {robot.steering!r}: "
+                           f"{spec.refuses[robot.steering]}")
+
+
 def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30.0,
         params: dict[str, Any] | None = None, scenario_params: dict[str, dict] | None = None) -> Result:
     """Solve `problem` with the named planner; the result is verified before it is returned."""
     spec = get(planner)
-    if problem.robot.kind not in spec.robots:
-        raise PlannerError(f"planner {planner!r} does not plan for the {problem.robot.kind} "
-                           f"(it plans for: {', '.join(spec.robots)})")
+    check_robot(spec, problem.robot)
     seed, time_limit = check_run_settings(seed, time_limit)
     vals = resolve_params(spec, check_tables(scenario_params, "scenario "), params)
     simplify = vals.pop("simplify")
@@ -161,6 +182,8 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
             res.states = np.zeros((0, problem.robot.dim))
         else:
             res.path_length = path_length(problem.robot, res)
+            if problem.robot.kind == "carlike":  # the true motion, for anyone to re-check
+                res.dense_states = problem.robot.dense(res.states, 0.01 * problem.scene.size, np.radians(3.0))
     return res
 
 

@@ -66,3 +66,70 @@ class Car(SE2Metric, Robot):
 
     def describe(self):
         return {"type": "car", "length": self.length, "width": self.width}
+
+
+#: steering models of a car and their curve kinds (the compiled curves' `kind` argument)
+STEERING = ("holonomic", "dubins", "reeds-shepp")
+CURVE_KIND = {"dubins": 0, "reeds-shepp": 1}
+
+
+class CarLike(Car):
+    """A car that drives along its heading, never sideways: Dubins (forward only) or
+    Reeds-Shepp (forward and reverse) steering with a smallest turning radius of the pose
+    point (the centre).  Between two poses it follows the shortest curve (`spaces.curves`); the
+    metric is that curve's length, the sweep bound its length times (1 + rho / R)."""
+
+    kind = "carlike"
+
+    def __init__(self, length: float, width: float, steering: str, turning_radius: float):
+        super().__init__(length, width)
+        if steering not in CURVE_KIND:
+            raise ValueError(f"steering must be one of {', '.join(CURVE_KIND)}, got {steering!r}")
+        if not (np.isfinite(turning_radius) and turning_radius > 0):
+            raise ValueError("turning_radius must be positive and finite")
+        self.steering, self.turning_radius = steering, float(turning_radius)
+        self.curve_kind = CURVE_KIND[steering]
+        self.reverses = steering == "reeds-shepp"
+
+    def _pairs(self, A, B):
+        A = np.asarray(A, float)
+        B = np.asarray(B, float)
+        shape = np.broadcast_shapes(A.shape, B.shape)
+        return (np.ascontiguousarray(np.broadcast_to(A, shape).reshape(-1, 3)),
+                np.ascontiguousarray(np.broadcast_to(B, shape).reshape(-1, 3)), shape[:-1])
+
+    def distance(self, A, B):
+        """Length of the shortest curve (broadcasting; A -> B, which differs from B -> A for Dubins)."""
+        from .curves import distances
+        a, b, shape = self._pairs(A, B)
+        d = distances(self.curve_kind, a, b, self.turning_radius)
+        return d.reshape(shape) if shape else float(d[0])
+
+    def interpolate(self, A, B, t):
+        """Poses at fraction t along the shortest curves A -> B."""
+        from .curves import interpolate
+        a, b, shape = self._pairs(A, B)
+        T = np.ascontiguousarray(np.broadcast_to(np.asarray(t, float), shape).reshape(-1))
+        out = np.empty((len(a), 3))
+        interpolate(self.curve_kind, a, b, self.turning_radius, T, out)
+        return out.reshape(shape + (3,))
+
+    def sweep_bound(self, A, B):
+        return self.distance(A, B) * (1.0 + self.rho / self.turning_radius)
+
+    def curve(self, a, b):
+        from .curves import Curve
+        return Curve(self.steering, a, b, self.turning_radius)
+
+    def dense(self, Q, step: float, dtheta: float = np.radians(3.0)) -> np.ndarray:
+        """Poses along the path through the states Q, following the curves: at most `step` of
+        arc and `dtheta` of heading apart, every segment end (cusps included) sampled."""
+        Q = np.asarray(Q, float)
+        out = [Q[:1]]
+        for a, b in zip(Q[:-1], Q[1:]):
+            out.append(self.curve(a, b).sample(step, dtheta)[1:])
+        return np.vstack(out)
+
+    def describe(self):
+        return {"type": "car", "length": self.length, "width": self.width, "steering": self.steering,
+                "turning_radius": self.turning_radius}

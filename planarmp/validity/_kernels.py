@@ -9,7 +9,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._single import arm_clearance, arm_motion, arm_valid, needle_arc, poly_clearance, poly_motion, poly_valid
+from ._single import (
+    arm_clearance,
+    arm_motion,
+    arm_valid,
+    curve_motion,
+    needle_arc,
+    poly_clearance,
+    poly_motion,
+    poly_valid,
+)
 
 
 @njit(cache=True)
@@ -74,3 +83,11 @@ def poly_valid_mask(Q, local, walls, bounds, G, K, lo, hi, out):
     cnt = np.zeros(2, np.int64)
     for s in range(Q.shape[0]):
         out[s] = poly_valid(Q[s], local, walls, bounds, G, K, lo, hi, P, cnt)
+
+
+@njit(cache=True)
+def curve_motions(A, B, ckind, R, rho, local, bounds, G, K, lo, hi, eps, max_evals, out, cnt):
+    """Certified car-like motions along the shortest curves A[e] -> B[e] (see `_single.curve_motion`)."""
+    P = np.empty_like(local); stack = np.empty((4096, 2))
+    for e in range(A.shape[0]):
+        out[e] = curve_motion(ckind, A[e], B[e], R, rho, local, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt)

@@ -19,6 +19,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..spaces.curves import pose_along_segment, word
+
 TWO_PI = 2.0 * math.pi
 
 
@@ -544,3 +546,45 @@ def needle_arc(q, omega, T, c0, c1, v, rho, local, bounds, G, K, lo, hi, eps, ma
         return False
     return _rigid_cover(x, y, th, 0.0, 0.0, 0.0, omega, T, v, True, M, c0, c1, local, False, bounds, G, K, lo, hi,
                         eps, max_evals, P, stack, cnt)
+
+
+# ---- car-like cars: Dubins / Reeds-Shepp curves ---------------------------------------------------
+@njit(cache=True)
+def curve_motion(ckind, a, b, R, rho, local, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt):
+    """Certified motion of a car-like car along the shortest curve a -> b (ckind 0: Dubins,
+    1: Reeds-Shepp, turning radius R).  Each segment of the curve is an exact arc (or straight)
+    driven forward or in reverse; a body point moves at most |ds| (1 + rho / R) along a turn
+    and |ds| along a straight, the bound of the same bisection cover as every other motion."""
+    cnt[1] += 1
+    kinds = np.empty(5, np.int64)
+    lens = np.empty(5)
+    word(ckind, a, b, R, kinds, lens)
+    x, y, th = a[0], a[1], a[2]
+    cnt[0] += 1
+    c0 = _poly_clear(x, y, th, np.inf, local, True, bounds, G, K, lo, hi, P)
+    if c0 <= eps:
+        return False
+    out = np.empty(3)
+    for i in range(5):
+        k = kinds[i]
+        if k == 3:
+            break
+        seg = lens[i]
+        if seg == 0.0:
+            continue
+        T = abs(seg) * R  # arc length, driven at unit speed
+        v = 1.0 if seg > 0 else -1.0
+        omega = 0.0 if k == 1 else (v / R if k == 0 else -v / R)
+        pose_along_segment(x, y, th, k, seg, R, out)
+        ex, ey, eth = out[0], out[1], out[2]
+        cnt[0] += 1
+        c1 = _poly_clear(ex, ey, eth, np.inf, local, True, bounds, G, K, lo, hi, P)
+        if c1 <= eps:
+            return False
+        M = T * (1.0 + (rho / R if k != 1 else 0.0))
+        if c0 - eps < M and c1 - eps < M:
+            if not _rigid_cover(x, y, th, 0.0, 0.0, 0.0, omega, T, v, True, M, c0, c1, local, True, bounds, G, K, lo,
+                                hi, eps, max_evals, P, stack, cnt):
+                return False
+        x, y, th, c0 = ex, ey, eth, c1
+    return True

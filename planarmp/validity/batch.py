@@ -125,7 +125,8 @@ class NumpyChecker:
 
     # ---- motions ---------------------------------------------------------------------------
     def motions_valid(self, A, B) -> np.ndarray:
-        """(E,) certified validity of the straight (shortest-arc) motions A[i] -> B[i]."""
+        """(E,) certified validity of the motions A[i] -> B[i]: straight (shortest-arc), or for a
+        car-like car along its shortest Dubins / Reeds-Shepp curve."""
         A = np.ascontiguousarray(np.atleast_2d(np.asarray(A, float)))
         B = np.ascontiguousarray(np.atleast_2d(np.asarray(B, float)))
         if self.method == "resolution":
@@ -137,6 +138,9 @@ class NumpyChecker:
         if r.body_kind == "segments":
             _k.arm_motions(A, B, r.base, r.lengths, self._bounds, self._G, ob.K, ob.lo, ob.hi,
                            np.ascontiguousarray(r.lever_parts, float), self.eps, MAX_EVALS, out, cnt)
+        elif getattr(r, "curve_kind", None) is not None:  # a car-like car follows its curves
+            _k.curve_motions(A, B, int(r.curve_kind), float(r.turning_radius), float(r.rho), self._local,
+                             self._bounds, self._G, ob.K, ob.lo, ob.hi, self.eps, MAX_EVALS, out, cnt)
         else:
             _k.poly_motions(A, B, float(r.rho), self._local, bool(r.walls_in_clearance), self._bounds, self._G, ob.K,
                             ob.lo, ob.hi, self.eps, MAX_EVALS, out, cnt)

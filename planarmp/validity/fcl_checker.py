@@ -128,6 +128,8 @@ class FclChecker:
         r = self.robot
         a, b = np.asarray(a, float), np.asarray(b, float)
         M = float(r.sweep_bound(a[None], b[None])[0])
+        if getattr(r, "curve_kind", None) is not None:  # a car-like car: along its curve
+            return self.cover(lambda t: r.interpolate(a, b, t), M, self.clearance(a), self.clearance(b))
         D = r.difference(a, b)
         return self.cover(lambda t: r.normalize(a + t * D), M, self.clearance(a), self.clearance(b))
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._compiled import on_warm_up
-from ..spaces import Arm, Car, Needle
+from ..spaces import Arm, Car, CarLike, Needle
 from ..spaces.base import Robot
 from . import _single as _s
 from .batch import MAX_EVALS
@@ -53,6 +53,9 @@ class CompiledChecker:
         else:
             raise TypeError(f"no compiled checker for {type(robot).__name__}")
         self.kind = robot.kind
+        #: car-like cars: motions follow their curves (0 Dubins, 1 Reeds-Shepp; -1: straight)
+        self._curve = int(getattr(robot, "curve_kind", -1))
+        self._R = float(getattr(robot, "turning_radius", 0.0))
 
     # ---- counters ------------------------------------------------------------------------------
     @property
@@ -91,6 +94,9 @@ class CompiledChecker:
             return _s.arm_motion(a, b, self._base, self._L, self._bounds, self._V, self._K, self._lo, self._hi,
                                  self._lever, self.eps, self.max_evals, self._P, self._parts, self._W, self._stack,
                                  self._cnt)
+        if self._curve >= 0:
+            return _s.curve_motion(self._curve, a, b, self._R, self._rho, self._local, self._bounds, self._V, self._K,
+                                   self._lo, self._hi, self.eps, self.max_evals, self._P, self._stack, self._cnt)
         return _s.poly_motion(a, b, self._rho, self._local, self._walls, self._bounds, self._V, self._K, self._lo,
                               self._hi, self.eps, self.max_evals, self._P, self._stack, self._cnt)
 
@@ -121,6 +127,10 @@ class CompiledChecker:
             f, args = ((_s.arm_clearance, (q, float(cap), self._base, self._L, *geo_args, self._P, self._parts,
                                            self._cnt)) if arm else
                        (_s.poly_clearance, (q, float(cap), self._local, self._walls, *geo_args, self._P, self._cnt)))
+        elif op == "motion_valid" and self._curve >= 0:
+            a, b = inputs
+            f, args = _s.curve_motion, (self._curve, a, b, self._R, self._rho, self._local, *geo_args, self.eps,
+                                        self.max_evals, self._P, self._stack, self._cnt)
         elif op == "motion_valid":
             a, b = inputs
             f, args = ((_s.arm_motion, (a, b, self._base, self._L, *geo_args, self._lever, self.eps, self.max_evals,
@@ -149,7 +159,8 @@ def _warm_up() -> None:
     from ..scene import Scene
     from .batch import NumpyChecker
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
-    for robot in (Arm([3.0, 3.0], base=(1.0, 1.0)), Car(1.0, 0.5), Needle(1.0, 0.5, 1.0, 1.0, [-0.5, 0.0, 0.5])):
+    for robot in (Arm([3.0, 3.0], base=(1.0, 1.0)), Car(1.0, 0.5), Needle(1.0, 0.5, 1.0, 1.0, [-0.5, 0.0, 0.5]),
+                  CarLike(1.0, 0.5, "dubins", 1.0), CarLike(1.0, 0.5, "reeds-shepp", 1.0)):
         chk = CompiledChecker(robot, scene)
         q = np.array([0.1, 0.2]) if robot.kind == "arm" else np.array([2.0, 2.0, 0.3])
         b = q + 0.05
