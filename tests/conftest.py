@@ -23,7 +23,7 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
         geoms = shapely.linestrings(pts)
     else:
         c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
-        if robot.kind == "car":
+        if robot.kind in ("car", "carlike"):
             hl, hw = robot.length / 2, robot.width / 2
             local = np.array([[hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
         else:
@@ -31,7 +31,7 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
         X = Q[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
         Y = Q[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
         pts = np.stack([X, Y], -1)
-        inside = pts if robot.kind == "car" else Q[:, None, :2]
+        inside = pts if robot.kind in ("car", "carlike") else Q[:, None, :2]
         geoms = shapely.polygons(pts)
     ok &= ((inside[..., 0] >= x0) & (inside[..., 0] <= x1) & (inside[..., 1] >= y0) & (inside[..., 1] <= y1)).all(1)
     for P in obstacles:

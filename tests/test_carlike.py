@@ -1,0 +1,195 @@
+"""Car-like cars: the curves against OMPL's, kinematic feasibility checked from dense_states
+alone, certified curve motions against a dense shapely check, the scenario keys and refusals."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import shapely_state_valid
+
+from planarmp.errors import PlannerError, ScenarioError
+from planarmp.planners import Problem, run
+from planarmp.scene import Scene, parse_scenario
+from planarmp.spaces import CarLike
+from planarmp.spaces import curves as C
+from planarmp.validity import NumpyChecker
+from planarmp.validity.single import CompiledChecker
+
+N = 10_000
+
+
+def _pairs(rng, n):
+    A = np.c_[rng.uniform(-10, 10, (n, 2)), rng.uniform(-math.pi, math.pi, n)]
+    B = np.c_[rng.uniform(-10, 10, (n, 2)), rng.uniform(-math.pi, math.pi, n)]
+    k = n // 5  # a fifth of the pairs close together (short curves, cusps, tiny turns)
+    B[:k] = A[:k] + rng.normal(0, 0.4, (k, 3))
+    B[:, 2] = (B[:, 2] + math.pi) % (2 * math.pi) - math.pi
+    return A, B
+
+
+def _ompl_space(kind, R):
+    from ompl import base as ob
+    sp = (ob.DubinsStateSpace if kind == "dubins" else ob.ReedsSheppStateSpace)(R)
+    b = ob.RealVectorBounds(2)
+    b.setLow(-100); b.setHigh(100)
+    sp.setBounds(b)
+    return sp
+
+
+@pytest.mark.parametrize("kind", ["dubins", "reeds-shepp"])
+def test_curves_equal_omplS_distance_and_interpolation(kind):
+    """10,000 random pairs: lengths equal OMPL's to 1e-9 relative.  Interpolation equals OMPL's
+    to 1e-9 for Dubins; for Reeds-Shepp too except where two different words have the same
+    shortest length (both reach the goal; OMPL and planarmp keep a different one of the tie):
+    there the planarmp curve must still end on the goal, with OMPL's length."""
+    R = 1.7
+    rng = np.random.default_rng(0)
+    A, B = _pairs(rng, N)
+    ck = 0 if kind == "dubins" else 1
+    mine = C.distances(ck, A, B, R)
+    T = rng.uniform(0, 1, N)
+    P = np.empty((N, 3))
+    C.interpolate(ck, A, B, R, T, P)
+    ends = np.empty((N, 3))
+    C.interpolate(ck, A, B, R, np.ones(N), ends)
+    sp = _ompl_space(kind, R)
+    s1, s2, s3 = sp.allocState(), sp.allocState(), sp.allocState()
+    ref = np.empty(N)
+    differs = []
+    for i in range(N):
+        s1.setXY(*A[i, :2]); s1.setYaw(A[i, 2]); s2.setXY(*B[i, :2]); s2.setYaw(B[i, 2])
+        ref[i] = sp.distance(s1, s2)
+        sp.interpolate(s1, s2, T[i], s3)
+        e = max(abs(s3.getX() - P[i, 0]), abs(s3.getY() - P[i, 1]),
+                abs((s3.getYaw() - P[i, 2] + math.pi) % (2 * math.pi) - math.pi))
+        if e > 1e-9 * max(1.0, ref[i]):
+            differs.append(i)
+    assert np.all(np.abs(mine - ref) <= 1e-9 * np.maximum(ref, 1.0))
+    err = ends - B
+    err[:, 2] = (err[:, 2] + math.pi) % (2 * math.pi) - math.pi
+    assert np.abs(err).max() < 1e-9  # every planarmp curve ends on its goal
+    if kind == "dubins":
+        assert differs == []
+    else:
+        assert len(differs) < 0.02 * N  # ties only (about 0.9% of these pairs)
+
+
+def _feasible(robot, D, R, forward_only):
+    """From dense poses alone: the pose point moves along its heading (no sideways slip), turns
+    no tighter than R, and (Dubins) never backs up."""
+    d = D[1:, :2] - D[:-1, :2]
+    step = np.hypot(d[:, 0], d[:, 1])
+    dth = (D[1:, 2] - D[:-1, 2] + math.pi) % (2 * math.pi) - math.pi
+    mid = D[:-1, 2] + 0.5 * dth
+    along = d[:, 0] * np.cos(mid) + d[:, 1] * np.sin(mid)
+    side = -d[:, 0] * np.sin(mid) + d[:, 1] * np.cos(mid)
+    moving = step > 1e-9
+    assert np.all(np.abs(side[moving]) <= 1e-6 * R + 0.02 * step[moving] ** 2 / R)  # chord of an arc: O(ds^2)
+    # a chord of length c on a circle of radius r turns the heading by 2 asin(c / 2r): at most
+    # that for r = R (the tightest turn allowed)
+    assert np.all(np.abs(dth[moving]) <= 2 * np.arcsin(np.minimum(1.0, step[moving] / (2 * R))) * (1 + 1e-6) + 1e-9)
+    assert np.all(np.abs(dth[~moving]) < 1e-9)  # no turning on the spot
+    if forward_only:
+        assert np.all(along[moving] > 0)
+
+
+@pytest.mark.parametrize("kind", ["dubins", "reeds-shepp"])
+def test_sampled_curves_are_kinematically_feasible_and_include_the_cusps(kind):
+    R = 2.0
+    robot = CarLike(1.0, 0.5, kind, R)
+    rng = np.random.default_rng(1)
+    A, B = _pairs(rng, 300)
+    cusps = 0
+    for a, b in zip(A, B):
+        c = robot.curve(a, b)
+        D = c.sample(0.05, math.radians(3))
+        assert np.allclose(D[0], a) and np.allclose(D[-1, :2], b[:2], atol=1e-9)
+        _feasible(robot, D, R, kind == "dubins")
+        assert math.isclose(sum(abs(v) for _, v in c.segments), c.length, rel_tol=1e-12)
+        for s in c.cusps():  # each cusp is a sample, and the direction flips there
+            assert np.min(np.abs(np.cumsum(np.r_[0, np.hypot(*np.diff(D[:, :2], axis=0).T)]) - s)) < 1e-3 * max(1, s)
+            cusps += 1
+    if kind == "dubins":
+        assert cusps == 0
+    else:
+        assert cusps > 50
+
+
+@pytest.mark.parametrize("kind", ["dubins", "reeds-shepp"])
+def test_certified_curve_motions_agree_with_a_dense_shapely_check(kind):
+    rng = np.random.default_rng(2)
+    obstacles = []
+    for _ in range(6):
+        c = rng.uniform(3, 17, 2)
+        ang = np.sort(rng.uniform(0, 2 * math.pi, 5))
+        obstacles.append(c + np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.8, 2.0))
+    scene = Scene.build(((0, 20), (0, 20)), obstacles)
+    robot = CarLike(1.6, 0.8, kind, 1.5)
+    batch, single = NumpyChecker(robot, scene), CompiledChecker(robot, scene)
+    A, B = _pairs(rng, 3000)
+    A[:, :2] = rng.uniform(1, 19, (3000, 2))
+    B[:, :2] = np.clip(A[:, :2] + rng.normal(0, 3, (3000, 2)), 1, 19)
+    ok = batch.valid_mask(A) & batch.valid_mask(B)
+    A, B = A[ok][:600], B[ok][:600]
+    cert = batch.motions_valid(A, B)
+    assert [single.motion_valid(a, b) for a, b in zip(A, B)] == cert.tolist()
+    dense_ok = np.array([shapely_state_valid(robot, scene, robot.curve(a, b).sample(0.01, math.radians(1))).all()
+                         for a, b in zip(A, B)])
+    assert 0.2 < cert.mean() < 0.9
+    assert not np.any(cert & ~dense_ok)  # sound: a certified motion never collides
+    assert (cert == dense_ok).mean() > 0.97  # and it rarely rejects a free one
+
+
+CARLIKE = """
+format = 1
+name = "carlike"
+[workspace]
+bounds = [[0, 30], [0, 20]]
+[[obstacle]]
+vertices = [[12, 0], [16, 0], [16, 12], [12, 12]]
+[robot]
+type = "car"
+length = 4.0
+width = 1.8
+{robot}
+[start]
+pose = [5, 5, 90]
+[[goal]]
+pose = [24, 5, -90]
+"""
+
+
+def test_scenario_keys_and_their_errors():
+    sc = parse_scenario(CARLIKE.format(robot='steering = "reeds-shepp"\nturning_radius = 4.0'))
+    assert isinstance(sc.robot, CarLike) and sc.robot.reverses and sc.robot.turning_radius == 4.0
+    assert type(parse_scenario(CARLIKE.format(robot="")).robot).__name__ == "Car"  # holonomic stays the default
+    for robot, msg in (('steering = "tank"', "robot.steering"), ('steering = "dubins"', "turning_radius: missing"),
+                       ('turning_radius = 3.0', "only for steering"),
+                       ('steering = "dubins"\nturning_radius = -1', "must be positive"),
+                       ('steering = 3\nturning_radius = 1', "expected a string")):
+        with pytest.raises(ScenarioError, match=msg):
+            parse_scenario(CARLIKE.format(robot=robot))
+
+
+@pytest.mark.parametrize("planner", ["ompl:RRT", "ompl:RRTConnect", "ompl:RRTstar"])
+def test_ompl_planners_follow_the_curves(planner):
+    sc = parse_scenario(CARLIKE.format(robot='steering = "reeds-shepp"\nturning_radius = 4.0'))
+    pb = Problem.from_scenario(sc)
+    res = run(pb, planner, seed=1, time_limit=20)
+    assert res.success, res.reason
+    D = res.dense_states
+    assert np.allclose(D[0], pb.start) and np.allclose(D[-1], res.states[-1])
+    _feasible(sc.robot, D, 4.0, False)
+    assert shapely_state_valid(sc.robot, sc.scene, D).all()
+    assert math.isclose(res.path_length, sum(sc.robot.curve(a, b).length for a, b in zip(res.states[:-1],
+                                                                                          res.states[1:])))
+
+
+def test_refusals_are_one_clear_error():
+    sc = parse_scenario(CARLIKE.format(robot='steering = "dubins"\nturning_radius = 4.0'))
+    pb = Problem.from_scenario(sc)
+    with pytest.raises(PlannerError, match="moves the car's body freely"):
+        run(pb, "potential", seed=0)
+    with pytest.raises(PlannerError, match="not symmetric"):
+        run(pb, "ompl:RRTConnect", seed=0)
