@@ -18,7 +18,8 @@ from ..errors import PlannerError
 from .base import PlannerSpec, Problem, Result
 
 _REGISTRY: dict[str, PlannerSpec] = {}
-_MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice")
+_MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
+            "hybrid_astar")
 _loaded = False
 
 
@@ -184,6 +185,7 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
             res.path_length = path_length(problem.robot, res)
             if problem.robot.kind == "carlike":  # the true motion, for anyone to re-check
                 res.dense_states = problem.robot.dense(res.states, 0.01 * problem.scene.size, np.radians(3.0))
+                res.stats["cusps"] = problem.robot.cusps(res.states)
     return res
 
 

@@ -130,6 +130,17 @@ class CarLike(Car):
             out.append(self.curve(a, b).sample(step, dtheta)[1:])
         return np.vstack(out)
 
+    def directions(self, Q) -> list[tuple[float, float]]:
+        """[(signed length, ...)] of every curve segment along the path through Q, in order
+        (negative: reverse)."""
+        Q = np.asarray(Q, float)
+        return [v for a, b in zip(Q[:-1], Q[1:]) for _, v in self.curve(a, b).segments if v != 0.0]
+
+    def cusps(self, Q) -> int:
+        """Changes of driving direction along the path through the states Q."""
+        s = np.sign(self.directions(Q))
+        return int(np.count_nonzero(s[1:] != s[:-1])) if len(s) else 0
+
     def describe(self):
         return {"type": "car", "length": self.length, "width": self.width, "steering": self.steering,
                 "turning_radius": self.turning_radius}

@@ -36,9 +36,14 @@ _EPS = 1e-10
 
 @njit(cache=True, inline="always")
 def _mod2pi(a):
-    """a in [0, 2 pi)."""
+    """a in [0, 2 pi), with rounding noise read as no turn: a value just below 0 or just
+    below 2 pi (within 1e-7 rad) is 0, not a full circle (OMPL reads them the same way)."""
+    if -1e-7 < a < 0.0:
+        return 0.0
     v = a % TWO_PI
-    return 0.0 if v >= TWO_PI else v
+    if TWO_PI - v < 1e-7:
+        return 0.0
+    return v
 
 
 @njit(cache=True, inline="always")

@@ -588,3 +588,30 @@ def curve_motion(ckind, a, b, R, rho, local, bounds, G, K, lo, hi, eps, max_eval
                 return False
         x, y, th, c0 = ex, ey, eth, c1
     return True
+
+
+@njit(cache=True)
+def car_arc(q, omega, T, v, c0, R, rho, local, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt, out):
+    """Certified motion of a car-like car from q along one arc: turn rate omega (rad per unit
+    length; 0 straight), arc length T, driving direction v (+1 forward, -1 reverse); the end
+    pose goes to out.  c0: q's clearance if known (else negative).  Returns the end clearance,
+    or -1 when the motion touches something (body points move at most T (1 + rho |omega|))."""
+    cnt[1] += 1
+    x, y, th = q[0], q[1], q[2]
+    if c0 < 0.0:
+        cnt[0] += 1
+        c0 = _poly_clear(x, y, th, np.inf, local, True, bounds, G, K, lo, hi, P)
+    if c0 <= eps:
+        return -1.0
+    ex, ey, eth = _arc(x, y, th, v * omega, T, v)
+    out[0], out[1], out[2] = ex, ey, eth
+    cnt[0] += 1
+    c1 = _poly_clear(ex, ey, eth, np.inf, local, True, bounds, G, K, lo, hi, P)
+    if c1 <= eps:
+        return -1.0
+    M = T * (1.0 + rho * abs(omega))
+    if c0 - eps < M and c1 - eps < M:
+        if not _rigid_cover(x, y, th, 0.0, 0.0, 0.0, v * omega, T, v, True, M, c0, c1, local, True, bounds, G, K, lo,
+                            hi, eps, max_evals, P, stack, cnt):
+            return -1.0
+    return c1

@@ -108,6 +108,16 @@ class CompiledChecker:
                              -1.0 if c1 is None else float(c1), r.v, self._rho, self._local, self._bounds, self._V,
                              self._K, self._lo, self._hi, self.eps, self.max_evals, self._P, self._stack, self._cnt)
 
+    def car_arc(self, q, curvature: float, length: float, direction: float, c0: float = -1.0,
+                out: np.ndarray | None = None) -> float:
+        """Car-like car: certified motion along one arc from pose q (curvature in 1/units, 0
+        straight; arc length; direction +1 forward, -1 reverse).  Writes the end pose to `out`
+        and returns its clearance, or -1 when the motion touches something."""
+        out = np.empty(3) if out is None else out
+        return _s.car_arc(np.asarray(q, float), float(curvature), float(length), float(direction), float(c0),
+                          self._R, self._rho, self._local, self._bounds, self._V, self._K, self._lo, self._hi,
+                          self.eps, self.max_evals, self._P, self._stack, self._cnt, out)
+
     def bind(self, op: str, *inputs: np.ndarray, cap: float = np.inf):
         """A no-argument callable computing `op` on the given input arrays, read when it is
         called: the cheapest call from Python (no argument conversion), for OMPL's callbacks
@@ -171,6 +181,8 @@ def _warm_up() -> None:
         batch.motions_valid(q[None], b[None])
         batch.clearance(np.vstack([q, b]))
         batch.valid_mask(np.vstack([q, b]))
+        if robot.kind == "carlike":
+            chk.car_arc(q, 1.0, 0.3, -1.0)
         if robot.kind == "needle":
             batch.arcs_valid(q[None], 0.5, 0.5)
             chk.arc_valid(q, 0.5, 0.5)

@@ -1,0 +1,150 @@
+"""hybrid-astar: A* over (x, y, heading) for car-like cars (Dolgov et al.'s Hybrid A*).
+
+Motion primitives: arcs of length `step` at full lock left, straight and full lock right,
+forward, and for a Reeds-Shepp car also in reverse.  Nodes are exact poses (never snapped);
+two poses in the same cell (`cell` units of position, `heading_bins` of heading) are duplicates
+and only the first is expanded, which makes the search resolution-complete.  Cost: arc length,
+times `reverse_cost` in reverse, plus `switch_cost` per change of driving direction (a cusp) and
+`steer_cost` per change of steering.  Heuristic: the larger of the obstacle-free curve length to
+the goal (Dubins or Reeds-Shepp, kinematics without obstacles) and the pose point's 2D distance
+to the goal around obstacles on a grid (obstacles without kinematics: cells nearer an obstacle
+than half the car's width are walls), each a lower bound of the path length.  Analytic
+expansion: from an expanded node the shortest curve to the exact goal pose is tried (certified
+like every motion); when it is free it ends the path.  Every primitive is certified by the
+compiled cover (clearance over the body's travel bound), so nothing is clipped.
+"""
+from __future__ import annotations
+
+import heapq
+import math
+import time
+
+import numpy as np
+
+from ..navigation import NavigationGrid
+from .base import Param, Problem, Result
+from .registry import register
+
+_OCTILE_TO_EUCLID = 1.0 / 1.0824  # an 8-connected grid distance exceeds the straight one by at most 8.24%
+
+
+def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
+    return (int(math.floor(q[0] / cell)), int(math.floor(q[1] / cell)),
+            int(math.floor((q[2] + math.pi) / (2 * math.pi) * nbins)) % nbins)
+
+
+@register("hybrid-astar", ("carlike",), (
+    Param("cell", float, 0.0, "duplicate-pruning cell (units; 0: a third of the car's width)", lo=0, hi=1e9),
+    Param("heading_bins", int, 72, "duplicate-pruning heading bins over 360 degrees", lo=4, hi=3600),
+    Param("step", float, 0.0, "arc length of one motion primitive (units; 0: 1.5 cells x sqrt 2)", lo=0, hi=1e9),
+    Param("reverse_cost", float, 2.0, "cost per unit driven in reverse, relative to forward", lo=1, hi=1e6),
+    Param("switch_cost", float, 1.0, "cost of a change of driving direction (a cusp; units of length)",
+          lo=0, hi=1e9),
+    Param("steer_cost", float, 0.1, "cost of a change of steering (units of length)", lo=0, hi=1e9),
+    Param("weight", float, 1.0, "heuristic weight (1: the heuristic is a lower bound; > 1 faster)", lo=1, hi=100),
+    Param("shot_every", int, 1, "try the analytic curve to the goal every this many expansions", lo=1, hi=1_000_000),
+    Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
+), "hand-written Hybrid A*: full-lock and straight arcs (reverse too for Reeds-Shepp), cusp and steering costs, "
+   "max(curve, 2D grid) heuristic, analytic curve shots to the goal",
+   families=())
+def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float, heading_bins: int, step: float,
+                 reverse_cost: float, switch_cost: float, steer_cost: float, weight: float, shot_every: int,
+                 max_expansions: int) -> Result:
+    robot, scene = problem.robot, problem.scene
+    chk = problem.single_checker()
+    R = robot.turning_radius
+    cell = cell if cell > 0 else robot.width / 3
+    step = step if step > 0 else 1.5 * math.sqrt(2) * cell
+    goal = np.asarray(problem.goal.state, float)
+    deadline = time.perf_counter() + time_limit
+
+    nav = NavigationGrid(scene, cell, 0.45 * robot.width, penalty=1e6)
+    F = nav.field(goal[:2])
+
+    def h(q) -> float:
+        curve = float(robot.distance(np.asarray(q), goal))
+        grid = nav.distance(F, goal, q)[0] * _OCTILE_TO_EUCLID
+        return weight * max(curve, grid if grid < 1e5 else curve)
+
+    directions = (1.0, -1.0) if robot.reverses else (1.0,)
+    prims = [(k / R, d) for d in directions for k in (-1.0, 0.0, 1.0)]  # (curvature, direction)
+
+    states = [tuple(float(v) for v in problem.start)]
+    parent, prim, gcost, clear = [-1], [-1], [0.0], [chk.clearance(problem.start)]
+    closed: set = set()
+    heap = [(h(problem.start), 0.0, 0)]
+    out = np.empty(3)
+    expansions, found, shot_len = 0, -1, 0.0
+    while heap:
+        _, g, i = heapq.heappop(heap)
+        q = states[i]
+        k = _key(q, cell, heading_bins)
+        if k in closed:
+            continue
+        closed.add(k)
+        expansions += 1
+        if expansions > max_expansions or (expansions & 63 == 0 and time.perf_counter() > deadline):
+            break
+        if expansions % shot_every == 0 or expansions == 1:
+            if chk.motion_valid(q, goal):
+                found, shot_len = i, float(robot.distance(np.asarray(q), goal))
+                break
+        for j, (kappa, d) in enumerate(prims):
+            c1 = chk.car_arc(q, kappa, step, d, clear[i], out)
+            if c1 < 0:
+                continue
+            child = (float(out[0]), float(out[1]), float(out[2]))
+            if _key(child, cell, heading_bins) in closed:
+                continue
+            cost = step * (reverse_cost if d < 0 else 1.0)
+            if prim[i] >= 0:
+                pk, pd = prims[prim[i]]
+                cost += (switch_cost if pd != d else 0.0) + (steer_cost if pk != kappa else 0.0)
+            gc = g + cost
+            states.append(child); parent.append(i); prim.append(j); gcost.append(gc); clear.append(c1)
+            heapq.heappush(heap, (gc + h(child), gc, len(states) - 1))
+    stats = {"expansions": expansions, "nodes": len(states), "cell": cell, "step": step}
+    V = np.array(states)
+    graph = {"vertices": V, "edges": np.c_[parent[1:], np.arange(1, len(states))].astype(int)}
+    if found < 0:
+        if not heap and expansions <= max_expansions and time.perf_counter() <= deadline:
+            why = "the lattice search exhausted every reachable cell: the goal is unreachable at this resolution"
+        else:
+            why = f"search budget exhausted after {expansions} expansions"
+        return Result.failure("hybrid-astar", why, stats=stats, graph=graph)
+    chain = [found]
+    while parent[chain[-1]] >= 0:
+        chain.append(parent[chain[-1]])
+    chain.reverse()
+    path = [np.array(states[chain[0]])]
+    for a, b in zip(chain[:-1], chain[1:]):
+        path.extend(_as_shortest_curves(robot, np.array(states[a]), np.array(states[b]), prims[prim[b]], step))
+    if robot.distance(path[-1], goal) > 0:
+        path.append(goal)
+    Q = np.array(path)
+    stats["shot_length"] = shot_len
+    return Result(planner="hybrid-astar", success=True, states=Q, stats=stats, graph=graph)
+
+
+def _as_shortest_curves(robot, a, b, primitive, step) -> list[np.ndarray]:
+    """The states after a (exclusive) through b such that the shortest curve between each
+    consecutive pair is the primitive arc itself (a result's states are joined by shortest
+    curves): the arc is halved until its pieces are their own shortest curves."""
+    kappa, d = primitive
+    n = 1
+    while n <= 64:
+        pts = [a] + [_arc_pose(a, kappa, d, step * m / n) for m in range(1, n)] + [b]
+        if all(abs(robot.distance(p, r) - step / n) <= 1e-6 * step for p, r in zip(pts[:-1], pts[1:])):
+            return pts[1:]
+        n *= 2
+    return pts[1:]  # the certified verification decides; a mismatch would show there
+
+
+def _arc_pose(q, kappa, d, s) -> np.ndarray:
+    x, y, th = q
+    w = d * kappa
+    if abs(w) < 1e-15:
+        return np.array([x + d * s * math.cos(th), y + d * s * math.sin(th), th])
+    th1 = th + w * s
+    return np.array([x + d / w * (math.sin(th1) - math.sin(th)), y - d / w * (math.cos(th1) - math.cos(th)),
+                     (th1 + math.pi) % (2 * math.pi) - math.pi])
