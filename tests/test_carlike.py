@@ -193,3 +193,36 @@ def test_refusals_are_one_clear_error():
         run(pb, "potential", seed=0)
     with pytest.raises(PlannerError, match="not symmetric"):
         run(pb, "ompl:RRTConnect", seed=0)
+
+
+SCENES = ["parking-parallel", "parking-garage", "three-point-turn", "dubins-slalom"]
+
+
+@pytest.mark.parametrize("scene", SCENES)
+@pytest.mark.parametrize("planner", ["hybrid-astar", "rrt", "prm"])
+def test_hand_planners_solve_the_shipped_car_like_scenes_feasibly(scene, planner):
+    """Every returned path, checked from its dense_states alone: kinematically feasible (no
+    sideways motion, radius respected, no reversing for Dubins) and collision-free (shapely)."""
+    from planarmp.scene import load_scenario
+    if planner == "prm" and scene == "parking-parallel":
+        pytest.skip("prm needs ~12 s here (a dense roadmap for the parking manoeuvre); covered by the benchmark")
+    sc = load_scenario(scene)
+    pb = Problem.from_scenario(sc)
+    res = run(pb, planner, seed=0, time_limit=30)
+    assert res.success, res.reason
+    D = res.dense_states
+    assert np.allclose(D[0], pb.start) and np.allclose(D[-1], pb.goal.state)
+    _feasible(sc.robot, D, sc.robot.turning_radius, sc.robot.steering == "dubins")
+    assert shapely_state_valid(sc.robot, sc.scene, D).all()
+    steps = np.hypot(*np.diff(D[:, :2], axis=0).T)
+    assert steps.max() <= 0.01 * sc.scene.size * (1 + 1e-9)  # the format's density
+    if sc.robot.steering == "dubins":
+        assert res.stats["cusps"] == 0
+
+
+def test_hybrid_astar_reverses_into_the_parking_spot():
+    from planarmp.scene import load_scenario
+    pb = Problem.from_scenario(load_scenario("parking-parallel"))
+    res = run(pb, "hybrid-astar", seed=0, time_limit=30)
+    assert res.success and res.stats["cusps"] >= 1
+    assert any(v < 0 for v in pb.robot.directions(res.states))

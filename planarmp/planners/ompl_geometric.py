@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import PlannerError
 from . import _ompl as O
 from .base import CHECKER_PARAM, Param, Problem, Result
-from .prm import MAX_CANDIDATE_EDGES, default_neighbors, shortest_path
+from .prm import MAX_CANDIDATE_EDGES, default_neighbors, directed, shortest_path
 from .registry import register
 
 GEOMETRIC = ("arm", "car", "carlike")
@@ -166,20 +166,55 @@ def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, n
 
 
 def _query(problem, graph, k, chk):
-    """Join start and goal to their k nearest milestones with certified motions; Dijkstra."""
+    """Join start and goal to their k nearest milestones with certified motions; Dijkstra.
+    For a car-like car each direction of a roadmap edge is its own curve: the search runs on
+    the directed graph, path edges are certified in the direction driven, a failed one is
+    dropped and the search repeats (lazily, as Lazy PRM does)."""
     robot = problem.robot
     V, E = graph["vertices"], graph["edges"]
     n = len(V)
     s, g = n, n + 1
-    W = robot.distance(V[E[:, 0]], V[E[:, 1]]) if len(E) else np.zeros(0)
-    I, J, Wl = [E[:, 0]], [E[:, 1]], [W]
-    for idx, q in ((s, problem.start), (g, problem.goal.state)):
-        d = robot.distance(V, q)
+    start, goal = problem.start, problem.goal.state
+    if not directed(robot):
+        W = robot.distance(V[E[:, 0]], V[E[:, 1]]) if len(E) else np.zeros(0)
+        I, J, Wl = [E[:, 0]], [E[:, 1]], [W]
+    else:
+        E2 = np.vstack([E, E[:, ::-1]]) if len(E) else np.zeros((0, 2), int)
+        W = robot.distance(V[E2[:, 0]], V[E2[:, 1]]) if len(E2) else np.zeros(0)
+        I, J, Wl = [E2[:, 0]], [E2[:, 1]], [W]
+    for idx, q in ((s, start), (g, goal)):
+        Q = np.repeat(q[None], len(V), 0)
+        d = robot.distance(Q, V) if idx == s else robot.distance(V, Q)
         for j in np.argsort(d, kind="stable")[:k]:
-            if chk.motion_valid(q, V[j]):
-                I.append(np.array([idx])); J.append(np.array([j])); Wl.append(np.array([d[j]]))
-    if chk.motion_valid(problem.start, problem.goal.state):
+            if (chk.motion_valid(q, V[j]) if idx == s else chk.motion_valid(V[j], q)):
+                I.append(np.array([idx if idx == s else j])); J.append(np.array([j if idx == s else idx]))
+                Wl.append(np.array([d[j]]))
+    if chk.motion_valid(start, goal):
         I.append(np.array([s])); J.append(np.array([g]))
-        Wl.append(np.array([robot.distance(problem.start, problem.goal.state)]))
-    return shortest_path(np.vstack([V, problem.start, problem.goal.state]), np.concatenate(I), np.concatenate(J),
-                         np.concatenate(Wl), s, g)
+        Wl.append(np.array([robot.distance(start, goal)]))
+    VV = np.vstack([V, start, goal])
+    I, J, W = np.concatenate(I), np.concatenate(J), np.concatenate(Wl)
+    if not directed(robot):
+        return shortest_path(VV, I, J, W, s, g)
+    alive = np.ones(len(I), bool)
+    index = {(int(a), int(b)): e for e, (a, b) in enumerate(zip(I, J))}
+    checked: set = set()
+    for _ in range(10_000):
+        path_idx = shortest_path(np.arange(len(VV))[:, None].astype(float), I[alive], J[alive], W[alive], s, g,
+                                 directed=True)
+        if path_idx is None:
+            return None
+        chain = path_idx[:, 0].astype(int)
+        bad = None
+        for a, b in zip(chain[:-1], chain[1:]):
+            if (a, b) in checked or a >= n or b >= n:
+                continue  # start and goal edges were certified in their direction above
+            if chk.motion_valid(VV[a], VV[b]):
+                checked.add((a, b))
+            else:
+                bad = (a, b)
+                break
+        if bad is None:
+            return VV[chain]
+        alive[index[bad]] = False
+    return None

@@ -40,13 +40,16 @@ class Roadmap:
         V, drawn = sample_free(robot, checker, bounds, samples, rng, deadline)
         X, box, p = robot.kdtree_coords(V, bounds)
         tree = cKDTree(X, boxsize=box)
-        k = min(neighbors + 1, len(V))
-        _, nb = tree.query(X, k=k, p=p)
-        nb = nb.reshape(len(V), -1)
-        I = np.repeat(np.arange(len(V)), nb.shape[1])
-        J = nb.ravel()
-        keep = (I != J) & (J < len(V))
-        pairs = np.unique(np.sort(np.stack([I[keep], J[keep]], 1), axis=1), axis=0)
+        if directed(robot):
+            pairs = _curve_neighbours(robot, V, tree, X, p, neighbors)
+        else:
+            k = min(neighbors + 1, len(V))
+            _, nb = tree.query(X, k=k, p=p)
+            nb = nb.reshape(len(V), -1)
+            I = np.repeat(np.arange(len(V)), nb.shape[1])
+            J = nb.ravel()
+            keep = (I != J) & (J < len(V))
+            pairs = np.unique(np.sort(np.stack([I[keep], J[keep]], 1), axis=1), axis=0)
         ok = np.zeros(len(pairs), bool)
         for i in range(0, len(pairs), edge_batch):
             if time.perf_counter() > deadline:
@@ -62,11 +65,14 @@ class Roadmap:
         G = coo_matrix((np.ones(len(self.E)), (self.E[:, 0], self.E[:, 1])), shape=(n, n))
         return connected_components(G, directed=False)[1]
 
-    def _connect(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Certified edges from q to its k nearest milestones: (milestone indices, lengths)."""
-        d = self.robot.distance(self.V, q)
+    def _connect(self, q: np.ndarray, into: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Certified edges from q to its k nearest milestones (into: from them to q):
+        (milestone indices, lengths)."""
+        Q = np.repeat(q[None], len(self.V), 0)
+        d = self.robot.distance(self.V, Q) if into else self.robot.distance(Q, self.V)
         idx = np.argsort(d, kind="stable")[:self.k]
-        ok = self.checker.motions_valid(np.repeat(q[None], len(idx), 0), self.V[idx])
+        Qk = np.repeat(q[None], len(idx), 0)
+        ok = self.checker.motions_valid(self.V[idx], Qk) if into else self.checker.motions_valid(Qk, self.V[idx])
         return idx[ok], d[idx][ok]
 
     def query(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
@@ -74,23 +80,58 @@ class Roadmap:
         n = len(self.V)
         s, g = n, n + 1
         si, sd = self._connect(start)
-        gi, gd = self._connect(goal)
-        I = [self.E[:, 0], np.full(len(si), s), np.full(len(gi), g)]
-        J = [self.E[:, 1], si, gi]
+        gi, gd = self._connect(goal, into=True)
+        I = [self.E[:, 0], np.full(len(si), s), gi]
+        J = [self.E[:, 1], si, np.full(len(gi), g)]
         W = [self.W, sd, gd]
         if self.checker.motion_valid(start, goal):
             I.append(np.array([s])); J.append(np.array([g])); W.append(np.array([self.robot.distance(start, goal)]))
         return shortest_path(np.vstack([self.V, start, goal]), np.concatenate(I), np.concatenate(J),
-                             np.concatenate(W), s, g)
+                             np.concatenate(W), s, g, directed=directed(self.robot))
 
     def graph(self) -> dict[str, np.ndarray]:
         return {"vertices": self.V, "edges": self.E}
 
 
-def shortest_path(V: np.ndarray, I, J, W, s: int, g: int) -> np.ndarray | None:
-    """Dijkstra over the undirected graph (I[k], J[k], W[k]) on vertices V: states s -> g, or None."""
+#: candidates per milestone, as a multiple of K, among which a car-like car's K nearest by
+#: curve length are chosen (the k-d tree's metric ignores the curves)
+CURVE_CANDIDATES = 5
+
+
+def _curve_neighbours(robot, V, tree, X, p, K) -> np.ndarray:
+    """Directed pairs (i, j) for a car-like car: for each milestone its K nearest successors
+    and K nearest predecessors by curve length, chosen among its CURVE_CANDIDATES x K nearest
+    by the k-d tree's (x, y, rho heading) distance."""
+    n = len(V)
+    k = min(CURVE_CANDIDATES * K + 1, n)
+    _, nb = tree.query(X, k=k, p=p)
+    nb = nb.reshape(n, -1)
+    I = np.repeat(np.arange(n), nb.shape[1])
+    J = nb.ravel()
+    keep = (I != J) & (J < n)
+    I, J = I[keep], J[keep]
+    out_d = robot.distance(V[I], V[J])  # i -> j
+    in_d = robot.distance(V[J], V[I])   # j -> i
+    chosen = []
+    for d, a, b in ((out_d, I, J), (in_d, J, I)):
+        order = np.lexsort((d, I))  # by milestone i, then by length
+        rank = np.arange(len(order)) - np.searchsorted(I[order], I[order])
+        pick = order[rank < K]
+        chosen.append(np.stack([a[pick], b[pick]], 1))
+    return np.unique(np.vstack(chosen), axis=0)
+
+
+def directed(robot) -> bool:
+    """Whether a motion a -> b says nothing about b -> a: a car-like car's curves (Dubins cannot
+    reverse them at all; a Reeds-Shepp tie may pick another word) make the roadmap directed."""
+    return getattr(robot, "curve_kind", None) is not None
+
+
+def shortest_path(V: np.ndarray, I, J, W, s: int, g: int, directed: bool = False) -> np.ndarray | None:
+    """Dijkstra over the graph (I[k] -> J[k], W[k]; both ways unless directed) on vertices V:
+    states s -> g, or None."""
     G = coo_matrix((np.maximum(W, 1e-12), (I, J)), shape=(len(V), len(V))).tocsr()
-    dist, pred = dijkstra(G, directed=False, indices=s, return_predecessors=True)
+    dist, pred = dijkstra(G, directed=directed, indices=s, return_predecessors=True)
     if not np.isfinite(dist[g]):
         return None
     chain = [g]
@@ -129,7 +170,7 @@ def default_neighbors(robot) -> int:
 MAX_CANDIDATE_EDGES = 20_000_000
 
 
-@register("prm", ("arm", "car"), (
+@register("prm", ("arm", "car", "carlike"), (
     Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's",
           lo=1, hi=1_000_000),
     Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "

@@ -30,6 +30,8 @@ def space_extent(problem: Problem) -> float:
     if r.kind == "arm":
         return r.dim * math.pi
     (x0, x1), (y0, y1) = problem.scene.bounds
+    if r.kind == "carlike":  # curve length: the diagonal plus a full turn, roughly the longest curve
+        return math.hypot(x1 - x0, y1 - y0) + 2 * math.pi * r.turning_radius
     return math.hypot(x1 - x0, y1 - y0) + r.rho * math.pi
 
 
@@ -99,7 +101,7 @@ _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed
                lo=0, hi=1e9))
 
 
-@register("rrt", ("arm", "car"), (
+@register("rrt", ("arm", "car", "carlike"), (
     Param("max_nodes", int, 200000, "node budget; failure when exhausted", lo=1, hi=5_000_000),
     *_STEP,
     Param("goal_bias", float, 0.05, "probability of sampling the goal", lo=0, hi=1),
@@ -115,6 +117,10 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
     h = metric_step(problem, step, step_deg)
     tol = goal_tolerance if goal_tolerance > 0 else (math.radians(goal_tolerance_deg) if robot.kind == "arm" else h)
     goal = problem.goal.state
+    if robot.kind == "carlike":  # the curves steer
+        from .curve_rrt import curve_rrt
+        return curve_rrt(problem, rng, step=h, tol=tol, goal_bias=goal_bias, max_nodes=max_nodes,
+                         deadline=time.perf_counter() + time_limit)
     if chk.method == "advance":
         run = _kernel(problem).rrt(problem.start, goal, rng, step=h, tol=tol, max_nodes=max_nodes,
                                    goal_bias=goal_bias, deadline=time.perf_counter() + time_limit)
