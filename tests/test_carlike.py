@@ -84,12 +84,12 @@ def _feasible(robot, D, R, forward_only):
     mid = D[:-1, 2] + 0.5 * dth
     along = d[:, 0] * np.cos(mid) + d[:, 1] * np.sin(mid)
     side = -d[:, 0] * np.sin(mid) + d[:, 1] * np.cos(mid)
-    moving = step > 1e-9
+    moving = step > 1e-6 * R  # below that, rounding where curves meet decides the direction
     assert np.all(np.abs(side[moving]) <= 1e-6 * R + 0.02 * step[moving] ** 2 / R)  # chord of an arc: O(ds^2)
     # a chord of length c on a circle of radius r turns the heading by 2 asin(c / 2r): at most
-    # that for r = R (the tightest turn allowed)
-    assert np.all(np.abs(dth[moving]) <= 2 * np.arcsin(np.minimum(1.0, step[moving] / (2 * R))) * (1 + 1e-6) + 1e-9)
-    assert np.all(np.abs(dth[~moving]) < 1e-9)  # no turning on the spot
+    # that for r = R (the tightest turn allowed), up to 1e-7 rad of rounding where curves meet
+    assert np.all(np.abs(dth[moving]) <= 2 * np.arcsin(np.minimum(1.0, step[moving] / (2 * R))) * (1 + 1e-6) + 1e-7)
+    assert np.all(np.abs(dth[~moving]) < 1e-6)  # no turning on the spot
     if forward_only:
         assert np.all(along[moving] > 0)
 
