@@ -104,6 +104,40 @@ def plot_problem(sc: Scenario, out: str, title: str | None = None):
     save(fig, out)
 
 
+FORWARD, REVERSE = "tab:blue", "tab:red"
+
+
+def draw_driving_directions(ax, robot, Q, step: float | None = None):
+    """A car-like path through the states Q: forward stretches in one colour, reverse ones in
+    another, each cusp (change of direction) marked with a black cross."""
+    step = step or 0.02 * robot.turning_radius
+    labelled = set()
+    for a, b in zip(Q[:-1], Q[1:]):
+        c = robot.curve(a, b)
+        s = 0.0
+        for _, v in c.segments:
+            n = max(2, int(np.ceil(abs(v) / step)) + 1)
+            P = np.array([c.pose_at(t) for t in np.linspace(s, s + abs(v), n)])
+            colour = FORWARD if v > 0 else REVERSE
+            label = None if colour in labelled else ("forward" if v > 0 else "reverse")
+            labelled.add(colour)
+            ax.plot(P[:, 0], P[:, 1], "-", color=colour, lw=1.8, zorder=4, label=label)
+            s += abs(v)
+    prev, cusps = 0.0, []
+    for a, b in zip(Q[:-1], Q[1:]):
+        c = robot.curve(a, b)
+        s = 0.0
+        for _, v in c.segments:
+            if prev and np.sign(v) != np.sign(prev):
+                cusps.append(c.pose_at(s)[:2])
+            s += abs(v)
+            prev = v
+    if cusps:
+        C = np.array(cusps)
+        ax.plot(C[:, 0], C[:, 1], "x", color="k", ms=9, mew=2, zorder=6, label=f"cusps ({len(C)})")
+    ax.legend(loc="upper right", fontsize=7)
+
+
 def draw_result(ax, sc: Scenario, result, states_dense=None, ghosts: int = 12):
     """The workspace with the robot at the start, the goal and ghosted along the path on `ax`;
     returns the dense path drawn."""
@@ -114,8 +148,11 @@ def draw_result(ax, sc: Scenario, result, states_dense=None, ghosts: int = 12):
     if len(Q):
         for q in D[np.linspace(0, len(D) - 1, min(ghosts, len(D))).astype(int)]:
             draw_robot(ax, robot, q, color="0.4", alpha=0.35, lw=1.2, zorder=2)
-        tr = robot_trace(robot, D)
-        ax.plot(tr[:, 0], tr[:, 1], "-", color="tab:orange", lw=1.5, zorder=4)
+        if robot.kind == "carlike":
+            draw_driving_directions(ax, robot, Q)
+        else:
+            tr = robot_trace(robot, D)
+            ax.plot(tr[:, 0], tr[:, 1], "-", color="tab:orange", lw=1.5, zorder=4)
     draw_robot(ax, robot, sc.start, color="tab:green")
     g = sc.goals[result.goal_index]
     if g.state is not None:
