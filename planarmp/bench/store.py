@@ -24,10 +24,18 @@ _TYPES: dict[str, tuple] = {
 STATUSES = ("exact", "failed", "error", "timeout", "crash")
 
 
+#: fields added after the first records were written: optional, but typed when present
+_OPTIONAL: dict[str, tuple] = {"cusps": (int, None)}
+
+
 def record_problem(rec) -> str | None:
     """Why `rec` is not a usable run record, or None when it is."""
     if not isinstance(rec, dict):
         return f"a JSON {type(rec).__name__}, not an object"
+    for name, types in _OPTIONAL.items():
+        v = rec.get(name)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, tuple(t for t in types if t is not None))):
+            return f"field {name!r} is {type(v).__name__} {str(v)[:40]!r}"
     for name, types in _TYPES.items():
         if name not in rec:
             return f"field {name!r} missing"

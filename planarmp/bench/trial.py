@@ -15,8 +15,8 @@ from dataclasses import asdict, dataclass, field
 
 #: record fields every trial has (the JSON line, the CSV row)
 FIELDS = ("key", "scenario", "goal_index", "planner", "params", "run", "seed", "status", "success", "reason",
-          "time_s", "path_length", "collision_checks", "motion_checks", "nodes", "switches", "load_s", "wall_s",
-          "host")
+          "time_s", "path_length", "collision_checks", "motion_checks", "nodes", "switches", "cusps", "load_s",
+          "wall_s", "host")
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,8 @@ def _record(t: Trial, **kw) -> dict:
     rec = {"key": t.key, "scenario": t.scenario, "goal_index": t.goal_index, "planner": t.planner,
            "params": t.params, "run": t.run, "seed": t.seed, "status": "failed", "success": False, "reason": "",
            "time_s": math.nan, "path_length": math.nan, "collision_checks": None, "motion_checks": None,
-           "nodes": None, "switches": None, "load_s": math.nan, "wall_s": math.nan, "host": socket.gethostname()}
+           "nodes": None, "switches": None, "cusps": None, "load_s": math.nan, "wall_s": math.nan,
+           "host": socket.gethostname()}
     rec.update(kw)
     return rec
 
@@ -87,7 +88,8 @@ def execute(t: Trial) -> dict:
                    reason=res.reason or "", time_s=float(res.time_s),
                    path_length=float(res.path_length) if res.success else math.nan,
                    collision_checks=s.get("collision_checks"), motion_checks=s.get("motion_checks"),
-                   nodes=s.get("nodes"), switches=s.get("switches"), load_s=s.get("load_s", math.nan))
+                   nodes=s.get("nodes"), switches=s.get("switches"), cusps=s.get("cusps"),
+                   load_s=s.get("load_s", math.nan))
 
 
 def run_one(t: Trial) -> dict:

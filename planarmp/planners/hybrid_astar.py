@@ -8,9 +8,13 @@ times `reverse_cost` in reverse, plus `switch_cost` per change of driving direct
 `steer_cost` per change of steering.  Heuristic: the larger of the obstacle-free curve length to
 the goal (Dubins or Reeds-Shepp, kinematics without obstacles) and the pose point's 2D distance
 to the goal around obstacles on a grid (obstacles without kinematics: cells nearer an obstacle
-than half the car's width are walls), each a lower bound of the path length.  Analytic
-expansion: from an expanded node the shortest curve to the exact goal pose is tried (certified
-like every motion); when it is free it ends the path.  Every primitive is certified by the
+than half the car's width are walls).  The curve length is a lower bound; the grid distance is
+one up to its 8-connected grid's excess over straight lines (at most 8.2%): scaling it down by
+that much to make it strictly admissible made the slalom search 4.7x slower for the same path,
+so it is used as it is (Hybrid A* is near-optimal at its resolution either way).  Analytic
+expansion: from an expanded node in rough view of the goal (its grid distance within 10% of the
+straight one) the shortest curve to the exact goal pose is tried (certified like every motion);
+when it is free it ends the path.  Every primitive is certified by the
 compiled cover (clearance over the body's travel bound), so nothing is clipped.
 """
 from __future__ import annotations
@@ -21,11 +25,9 @@ import time
 
 import numpy as np
 
-from ..navigation import NavigationGrid
+from ..navigation import NavigationGrid, distance_and_gradient
 from .base import Param, Problem, Result
 from .registry import register
-
-_OCTILE_TO_EUCLID = 1.0 / 1.0824  # an 8-connected grid distance exceeds the straight one by at most 8.24%
 
 
 def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
@@ -60,11 +62,16 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
 
     nav = NavigationGrid(scene, cell, 0.45 * robot.width, penalty=1e6)
     F = nav.field(goal[:2])
+    gx, gy = float(goal[0]), float(goal[1])
 
-    def h(q) -> float:
-        curve = float(robot.distance(np.asarray(q), goal))
-        grid = nav.distance(F, goal, q)[0] * _OCTILE_TO_EUCLID
-        return weight * max(curve, grid if grid < 1e5 else curve)
+    def h(q) -> tuple[float, bool]:
+        """(heuristic, is the goal roughly in plain view?): the shot is only tried when the
+        grid distance around obstacles is close to the straight one."""
+        curve = robot.distance1(q, goal)
+        grid = distance_and_gradient(F, nav.ox, nav.oy, nav.h, gx, gy, nav.blend, q[0], q[1])[0]
+        straight = math.hypot(q[0] - gx, q[1] - gy)
+        in_view = grid <= 1.1 * straight + 2 * cell
+        return weight * max(curve, grid if grid < 1e5 else curve), in_view
 
     directions = (1.0, -1.0) if robot.reverses else (1.0,)
     prims = [(k / R, d) for d in directions for k in (-1.0, 0.0, 1.0)]  # (curvature, direction)
@@ -72,7 +79,9 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
     states = [tuple(float(v) for v in problem.start)]
     parent, prim, gcost, clear = [-1], [-1], [0.0], [chk.clearance(problem.start)]
     closed: set = set()
-    heap = [(h(problem.start), 0.0, 0)]
+    h0, v0 = h(problem.start)
+    view = [v0]
+    heap = [(h0, 0.0, 0)]
     out = np.empty(3)
     expansions, found, shot_len = 0, -1, 0.0
     while heap:
@@ -85,9 +94,9 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
         expansions += 1
         if expansions > max_expansions or (expansions & 63 == 0 and time.perf_counter() > deadline):
             break
-        if expansions % shot_every == 0 or expansions == 1:
+        if view[i] and (expansions % shot_every == 0 or expansions == 1):
             if chk.motion_valid(q, goal):
-                found, shot_len = i, float(robot.distance(np.asarray(q), goal))
+                found, shot_len = i, robot.distance1(q, goal)
                 break
         for j, (kappa, d) in enumerate(prims):
             c1 = chk.car_arc(q, kappa, step, d, clear[i], out)
@@ -101,8 +110,9 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
                 pk, pd = prims[prim[i]]
                 cost += (switch_cost if pd != d else 0.0) + (steer_cost if pk != kappa else 0.0)
             gc = g + cost
-            states.append(child); parent.append(i); prim.append(j); gcost.append(gc); clear.append(c1)
-            heapq.heappush(heap, (gc + h(child), gc, len(states) - 1))
+            hc, vc = h(child)
+            states.append(child); parent.append(i); prim.append(j); gcost.append(gc); clear.append(c1); view.append(vc)
+            heapq.heappush(heap, (gc + hc, gc, len(states) - 1))
     stats = {"expansions": expansions, "nodes": len(states), "cell": cell, "step": step}
     V = np.array(states)
     graph = {"vertices": V, "edges": np.c_[parent[1:], np.arange(1, len(states))].astype(int)}

@@ -98,6 +98,14 @@ class CarLike(Car):
         return (np.ascontiguousarray(np.broadcast_to(A, shape).reshape(-1, 3)),
                 np.ascontiguousarray(np.broadcast_to(B, shape).reshape(-1, 3)), shape[:-1])
 
+    def distance1(self, a, b) -> float:
+        """`distance` of one pair of poses, without broadcasting (the searches' hot path)."""
+        from .curves import word
+        if not hasattr(self, "_buf"):
+            self._buf = (np.empty(5, np.int64), np.empty(5))
+        return float(word(self.curve_kind, np.asarray(a, float), np.asarray(b, float), self.turning_radius,
+                          *self._buf))
+
     def distance(self, A, B):
         """Length of the shortest curve (broadcasting; A -> B, which differs from B -> A for Dubins)."""
         from .curves import distances
