@@ -55,6 +55,10 @@ def test_costs_match_scipy_oracle(kind, conn):
         assert np.isfinite(ref), "a maze must have a start-goal path"
         gs = GridSearcher(B.shape)
         for alg in ALGORITHMS:
+            if alg == "jps" and conn == 4:
+                with pytest.raises(GridError, match="8-connected"):
+                    gs.search(B, s, g, alg, conn)
+                continue
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 r = gs.search(B, s, g, alg, conn)
@@ -76,6 +80,8 @@ def test_random_grids_with_unreachable_goals():
         B[14, 0] = B[0, 14] = False
         ref = oracle_cost(B, (14, 0), (0, 14), 4)
         for alg in ALGORITHMS:
+            if alg == "jps":  # 8-connected only: its own test below
+                continue
             r = gs.search(B, (14, 0), (0, 14), alg, 4)
             assert r.success == np.isfinite(ref)
             if r.success:
@@ -138,3 +144,65 @@ def test_grid_bench_cli(tmp_path):
     assert len(lines) == 1 + 2 * 2 * 3
     for f in ("steps", "path_length", "time_s", "score", "expansions"):
         assert (tmp_path / f"{f}.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("kind", ["seed", "density:0.1", "density:0.3", "perfect", "braided"])
+@pytest.mark.parametrize("n", [10, 33, 64, 127])
+def test_jps_returns_the_oracle_cost_with_legal_moves_and_fewer_expansions(kind, n):
+    rng = np.random.default_rng(n)
+    gs = GridSearcher((n, n))
+    totals = [0, 0]  # expansions: jps, astar-octile
+    for seed in range(3):
+        B = make_maze(n, kind, seed=seed)
+        free = np.argwhere(~B)
+        pairs = [((n - 1, 0), (0, n - 1))] + [tuple(map(tuple, free[rng.choice(len(free), 2, replace=False)]))
+                                              for _ in range(3)]
+        for s, g in pairs:
+            ref = oracle_cost(B, s, g, 8)
+            r = gs.search(B, s, g, "jps", 8)
+            a = gs.search(B, s, g, "astar-octile", 8)
+            assert r.success == np.isfinite(ref)
+            if not r.success:
+                continue
+            check_moves(B, r.path, 8, s, g)  # the full cell sequence, every move legal
+            steps = np.abs(np.diff(r.path, axis=0)).sum(1)
+            assert r.cost == pytest.approx(ref, abs=1e-9)
+            assert r.cost == pytest.approx(np.where(steps == 2, np.sqrt(2), 1.0).sum())
+            assert r.steps == len(r.path) - 1 and r.path_length == pytest.approx(r.cost)
+            totals[0] += r.expansions
+            totals[1] += a.expansions
+    if n >= 64 and kind in ("seed", "density:0.1"):  # open grids: far fewer nodes enter the open list
+        assert totals[0] < 0.5 * totals[1]
+
+
+def test_jps_on_random_grids_with_unreachable_goals():
+    rng = np.random.default_rng(7)
+    gs = GridSearcher((20, 20))
+    for _ in range(80):
+        B = rng.random((20, 20)) < rng.uniform(0.2, 0.5)
+        free = np.argwhere(~B)
+        s, g = map(tuple, free[rng.choice(len(free), 2, replace=False)])
+        ref = oracle_cost(B, s, g, 8)
+        r = gs.search(B, s, g, "jps", 8)
+        assert r.success == np.isfinite(ref)
+        if r.success:
+            check_moves(B, r.path, 8, s, g)
+            assert r.cost == pytest.approx(ref)
+
+
+def test_classic_jps_forced_neighbour_would_cut_a_corner_here():
+    """Moving right along row 1 past a blocked cell above (0, 2): classic JPS (corner cutting
+    allowed) makes the cell diagonally ahead, (0, 3), a forced neighbour and steps there from
+    (1, 2) -- a diagonal move past the blocked (0, 2), illegal under planarmp's rule.  Under the
+    rule used here the forced neighbour is (0, 3) only by way of (1, 3); the path goes round."""
+    B = np.zeros((3, 6), bool)
+    B[0, 2] = True
+    s, g = (1, 0), (0, 3)
+    r = GridSearcher(B.shape).search(B, s, g, "jps", 8)
+    check_moves(B, r.path, 8, s, g)
+    assert r.cost == pytest.approx(oracle_cost(B, s, g, 8))
+    classic_step = ((1, 2), (0, 3))
+    (r1, c1), (r2, c2) = classic_step
+    assert B[r2, c1]  # the move the classic rule would take cuts the blocked corner
+    assert tuple(map(tuple, r.path)).count((1, 2)) == 1 and ((1, 2), (0, 3)) not in set(zip(map(tuple, r.path[:-1]),
+                                                                                              map(tuple, r.path[1:])))

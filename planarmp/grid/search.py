@@ -23,8 +23,9 @@ import numpy as np
 from numba import njit
 
 from ..errors import GridError
+from . import jps as _jps
 
-ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra")
+ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra", "jps")
 _HEUR = {"dijkstra": 0, "astar-manhattan": 1, "astar-euclidean": 2, "astar-octile": 3}
 SQRT2 = math.sqrt(2.0)
 
@@ -218,12 +219,15 @@ class GridResult:
     time_s: float
     path: np.ndarray = field(repr=False)  # (k, 2) [row, col] from start to goal
     optimal: bool = True
+    #: jps: cells its jumps visited (its `expansions` count jump points only); else None
+    scanned: int | None = None
 
     def to_json(self) -> dict:
         return {"algorithm": self.algorithm, "connectivity": self.connectivity, "success": self.success,
                 "cost": self.cost if self.success else None, "steps": self.steps if self.success else None,
                 "path_length": self.path_length if self.success else None, "expansions": self.expansions,
                 "time_s": self.time_s, "optimal_guaranteed": self.optimal, "path": self.path.tolist(),
+                **({} if self.scanned is None else {"cells_scanned": self.scanned}),
                 **({} if self.success else {"reason": f"no path: the goal is not reachable from the start "
                                                       f"({self.expansions} cells expanded)"})}
 
@@ -253,6 +257,9 @@ class GridSearcher:
             raise GridError(f"unknown algorithm {algorithm!r} (known: {', '.join(ALGORITHMS)})")
         if connectivity not in (4, 8):
             raise GridError(f"connectivity must be 4 or 8, got {connectivity}")
+        if algorithm == "jps" and connectivity != 8:
+            raise GridError("jps searches 8-connected grids only (its jumps and pruning rules are those of "
+                            "diagonal moves); use --connectivity 8, or another algorithm on a 4-connected grid")
         B = np.ascontiguousarray(blocked, dtype=np.bool_)
         if B.shape != self.shape:
             raise GridError(f"grid shape {B.shape} differs from the searcher's {self.shape}")
@@ -270,24 +277,33 @@ class GridSearcher:
         s, g = start[0] * W + start[1], goal[0] * W + goal[1]
         self.cur += 1
         t0 = time.perf_counter()
-        if algorithm == "dijkstra" and connectivity == 4:
+        scanned = None
+        if algorithm == "jps":
+            cnt = np.zeros(1, np.int64)
+            found, exp = _jps.jps(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.closed,
+                                  self.heap, self.heap_f, self.heap_h, cnt)
+            scanned = int(cnt[0])
+        elif algorithm == "dijkstra" and connectivity == 4:
             found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
         else:
             found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.stamp, self.cur,
                                 self.gcost, self.h, self.parent, self.closed, self.heap, self.heap_f, self.heap_h,
                                 self.pos)
-        if found:
+        if found and algorithm == "jps":  # jump points expanded to every cell between them
+            idx = self.trace[:_jps.expand(self.parent, g, W, self.trace)].copy()
+        elif found:
             n = _trace(self.parent, g, self.trace)
             idx = self.trace[:n][::-1]
         t = time.perf_counter() - t0
         if not found:
             return GridResult(algorithm, connectivity, False, math.inf, 0, math.inf, int(exp), t,
-                              np.zeros((0, 2), int), optimal)
+                              np.zeros((0, 2), int), optimal, scanned)
         P = np.stack([idx // W, idx % W], 1)
         d = np.abs(np.diff(P, axis=0))
         steps = len(P) - 1
         length = float(np.hypot(d[:, 0], d[:, 1]).sum())
-        return GridResult(algorithm, connectivity, True, float(self.gcost[g]), steps, length, int(exp), t, P, optimal)
+        return GridResult(algorithm, connectivity, True, float(self.gcost[g]), steps, length, int(exp), t, P, optimal,
+                          scanned)
 
 
 def warmup() -> None:
@@ -295,7 +311,7 @@ def warmup() -> None:
     B = np.zeros((2, 2), bool)
     gs = GridSearcher((2, 2))
     for alg in ALGORITHMS:
-        for conn in (4, 8):
+        for conn in ((8,) if alg == "jps" else (4, 8)):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 gs.search(B, (1, 0), (0, 1), alg, conn)
