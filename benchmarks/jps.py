@@ -1,0 +1,110 @@
+"""Jump Point Search against A* (octile) and Dijkstra on 8-connected grids without corner
+cutting: the seed's kind of maze (2N random obstacles beside a random-walk path), density 0.1
+and 0.3, perfect and braided mazes, at 640^2 and 2560^2; start (n-1, 0), goal (0, n-1); median
+of 7 interleaved repeats (every algorithm once per round), after a warm-up search.  Every cost
+is checked equal across the three.
+
+Writes benchmarks/results/jps.md and docs/figures/jps.png.  Targets: JPS >= 5x faster than
+A*-octile on the seed's kind and on density 0.1 at 2560^2, faster on density 0.3, and never
+more than 1.2x slower on perfect mazes.
+Usage: python benchmarks/jps.py [--sizes 640,2560] [--repeats 7]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+
+import numpy as np
+
+from planarmp.grid.mazes import make_maze
+from planarmp.grid.search import GridSearcher, warmup
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+KINDS = ["seed", "density:0.1", "density:0.3", "perfect", "braided"]
+ALGS = ["jps", "astar-octile", "dijkstra"]
+TARGET = {"seed": ("faster by", 5.0), "density:0.1": ("faster by", 5.0), "density:0.3": ("faster by", 1.0),
+          "perfect": ("at most slower by", 1.2)}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", default="640,2560")
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--results", default=os.path.join(HERE, "results", "jps.md"))
+    ap.add_argument("--figure", default=os.path.join(HERE, "..", "docs", "figures", "jps.png"))
+    args = ap.parse_args()
+    warmup()
+    rows = []
+    for n in (int(v) for v in args.sizes.split(",")):
+        gs = GridSearcher((n, n))
+        for kind in KINDS:
+            B = make_maze(n, kind, seed=0)
+            s, g = (n - 1, 0), (0, n - 1)
+            times = {a: [] for a in ALGS}
+            res = {}
+            gs.search(B, s, g, "jps", 8)
+            for _ in range(args.repeats):
+                for a in ALGS:
+                    r = gs.search(B, s, g, a, 8)
+                    times[a].append(r.time_s)
+                    res[a] = r
+            costs = {a: res[a].cost for a in ALGS}
+            assert max(costs.values()) - min(costs.values()) < 1e-6 * max(1.0, costs["dijkstra"]), costs
+            for a in ALGS:
+                rows.append({"n": n, "kind": kind, "alg": a, "time": float(np.median(times[a])),
+                             "expansions": res[a].expansions, "scanned": res[a].scanned, "cost": res[a].cost})
+            print(n, kind, {a: f"{np.median(times[a]) * 1e3:.2f} ms" for a in ALGS}, flush=True)
+    lines = ["# Jump Point Search vs A* (octile) vs Dijkstra", "",
+             f"`benchmarks/jps.py`: 8-connected, no corner cutting, start (n-1, 0), goal (0, n-1), maze seed 0, "
+             f"median of {args.repeats} interleaved repeats, machine {platform.machine()}. Every cost equal across "
+             "the three (checked). `expansions` for JPS are jump points; `cells scanned` are the cells its jumps "
+             "visited.", "",
+             "| size | maze | algorithm | time [ms] | expansions | cells scanned | cost | A*-octile / this |",
+             "|---|---|---|---|---|---|---|---|"]
+    by = {(r["n"], r["kind"], r["alg"]): r for r in rows}
+    verdicts = []
+    for r in rows:
+        ref = by[(r["n"], r["kind"], "astar-octile")]["time"]
+        lines.append(f"| {r['n']} | {r['kind']} | `{r['alg']}` | {r['time'] * 1e3:.2f} | {r['expansions']} | "
+                     f"{r['scanned'] if r['scanned'] is not None else '-'} | {r['cost']:.1f} | {ref / r['time']:.2f} |")
+        if r["alg"] == "jps" and r["kind"] in TARGET:
+            how, x = TARGET[r["kind"]]
+            speed = ref / r["time"]
+            big = r["n"] == max(int(v) for v in args.sizes.split(","))
+            if how == "faster by" and (big or r["kind"] == "density:0.3"):
+                ok = speed >= x if x > 1 else speed > 1
+                verdicts.append(f"| {r['n']} | {r['kind']} | {'>= %gx faster' % x if x > 1 else 'faster'} | "
+                                f"{speed:.2f}x | {'met' if ok else 'NOT met'} |")
+            elif how == "at most slower by":
+                verdicts.append(f"| {r['n']} | {r['kind']} | at most {x}x slower | {speed:.2f}x | "
+                                f"{'met' if speed >= 1 / x else 'NOT met'} |")
+    lines += ["", "## Targets", "", "| size | maze | target | JPS speed-up over A*-octile | verdict |",
+              "|---|---|---|---|---|", *verdicts]
+    text = "\n".join(lines) + "\n"
+    os.makedirs(os.path.dirname(args.results), exist_ok=True)
+    with open(args.results, "w") as f:
+        f.write(text)
+    print(text)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    sizes = sorted({r["n"] for r in rows})
+    fig, axes = plt.subplots(1, len(sizes), figsize=(6 * len(sizes), 4.5), squeeze=False)
+    for ax, n in zip(axes[0], sizes):
+        x = np.arange(len(KINDS))
+        for k, a in enumerate(ALGS):
+            ax.bar(x + (k - 1) * 0.27, [by[(n, kd, a)]["time"] * 1e3 for kd in KINDS], 0.27, label=a)
+        ax.set_xticks(x)
+        ax.set_xticklabels(KINDS, fontsize=8)
+        ax.set_yscale("log")
+        ax.set_ylabel("time [ms] (log)")
+        ax.set_title(f"{n} x {n}, 8-connected")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(args.figure), exist_ok=True)
+    fig.savefig(args.figure, dpi=110)
+
+
+if __name__ == "__main__":
+    main()
