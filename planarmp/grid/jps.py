@@ -40,6 +40,99 @@ def _octile(r, c, gr, gc):
     return hi + (SQRT2 - 1.0) * lo
 
 
+# ---- bit-parallel straight scans: 64 cells per step ------------------------------------------------
+# A line (a row, or a column of the transposed grid) is a bit set of its free cells; a scan along
+# it looks for its first stop ahead: a blocked cell, or a cell with a forced neighbour (a free
+# cell on a neighbouring line whose predecessor on that line, behind the scan, is blocked).
+@njit(cache=True, inline="always")
+def _lsb(x):
+    """Index of the lowest set bit of a nonzero uint64."""
+    n = 0
+    for sh in (32, 16, 8, 4, 2, 1):
+        m = (np.uint64(1) << np.uint64(sh)) - np.uint64(1)
+        if x & m == 0:
+            x >>= np.uint64(sh)
+            n += sh
+    return n
+
+
+@njit(cache=True, inline="always")
+def _msb(x):
+    """Index of the highest set bit of a nonzero uint64."""
+    n = 0
+    for sh in (32, 16, 8, 4, 2, 1):
+        if x >> np.uint64(sh) != 0:
+            x >>= np.uint64(sh)
+            n += sh
+    return n
+
+
+@njit(cache=True, inline="always")
+def _word(bits, line, k, nlines):
+    if line < 0 or line >= nlines or k < 0 or k >= bits.shape[1]:
+        return np.uint64(0)
+    return bits[line, k]
+
+
+@njit(cache=True)
+def _scan_line(bits, nlines, line, pos, d, goal_pos):
+    """First stop after `pos` along `line` in direction d (+1 / -1): (position, is a jump point)
+    -- the goal (goal_pos >= 0 when the goal is on this line) or a forced cell -- or
+    (blocked position, False)."""
+    one = np.uint64(1)
+    k = (pos + d) >> 6
+    while True:
+        F = _word(bits, line, k, nlines)
+        U = _word(bits, line - 1, k, nlines)
+        D = _word(bits, line + 1, k, nlines)
+        if d > 0:
+            Up = (U << one) | (_word(bits, line - 1, k - 1, nlines) >> np.uint64(63))
+            Dp = (D << one) | (_word(bits, line + 1, k - 1, nlines) >> np.uint64(63))
+        else:
+            Up = (U >> one) | (_word(bits, line - 1, k + 1, nlines) << np.uint64(63))
+            Dp = (D >> one) | (_word(bits, line + 1, k + 1, nlines) << np.uint64(63))
+        stop = ~F | (U & ~Up) | (D & ~Dp)
+        base = k << 6
+        if d > 0:
+            lo = pos + 1 - base  # keep bits >= lo
+            if lo > 0:
+                stop &= ~((one << np.uint64(lo)) - one)
+        else:
+            hi = pos - 1 - base  # keep bits <= hi
+            if hi < 63:
+                stop &= (one << np.uint64(hi + 1)) - one
+        if stop != 0:
+            q = base + (_lsb(stop) if d > 0 else _msb(stop))
+            if goal_pos >= 0 and (goal_pos - pos) * d > 0 and (q - goal_pos) * d >= 0:
+                free_goal = (_word(bits, line, goal_pos >> 6, nlines) >> np.uint64(goal_pos & 63)) & one
+                if free_goal != 0:
+                    return goal_pos, True
+            if (F >> np.uint64(q - base)) & one == 0:
+                return q, False
+            return q, True
+        k += d
+        if k < 0 or k >= bits.shape[1]:  # off the line's end with no stop: every cell ahead was free
+            if goal_pos >= 0 and (goal_pos - pos) * d > 0:
+                return goal_pos, True
+            return -1, False
+
+
+@njit(cache=True)
+def _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
+    """Bit-parallel `_straight`: the same stops, 64 cells per word."""
+    if dc != 0:
+        q, jump = _scan_line(rows, H, r, c, dc, gc if r == gr else -1)
+        if q < 0:
+            return -1, -1
+        scanned[0] += abs(q - c)
+        return (r, q) if jump else (-1, -1)
+    q, jump = _scan_line(cols, W, c, r, dr, gr if c == gc else -1)
+    if q < 0:
+        return -1, -1
+    scanned[0] += abs(q - r)
+    return (q, c) if jump else (-1, -1)
+
+
 @njit(cache=True)
 def _straight(B, H, W, r, c, dr, dc, gr, gc, scanned):
     """Scan from (r, c) along (dr, 0) or (0, dc); returns (row, col) of the jump point or goal
@@ -63,7 +156,7 @@ def _straight(B, H, W, r, c, dr, dc, gr, gc, scanned):
 
 
 @njit(cache=True)
-def _diagonal(B, H, W, r, c, dr, dc, gr, gc, scanned):
+def _diagonal(B, rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
     """Scan from (r, c) along (dr, dc); returns the jump point or goal found, or (-1, -1)."""
     while True:
         if not (_free(B, H, W, r + dr, c + dc) and _free(B, H, W, r + dr, c) and _free(B, H, W, r, c + dc)):
@@ -73,16 +166,16 @@ def _diagonal(B, H, W, r, c, dr, dc, gr, gc, scanned):
         scanned[0] += 1
         if r == gr and c == gc:
             return r, c
-        if _straight(B, H, W, r, c, 0, dc, gr, gc, scanned)[0] >= 0 or \
-                _straight(B, H, W, r, c, dr, 0, gr, gc, scanned)[0] >= 0:
+        if _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned)[0] >= 0 or \
+                _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned)[0] >= 0:
             return r, c
 
 
 @njit(cache=True)
-def _jump(B, H, W, r, c, dr, dc, gr, gc, scanned):
+def _jump(B, rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
     if dr != 0 and dc != 0:
-        return _diagonal(B, H, W, r, c, dr, dc, gr, gc, scanned)
-    return _straight(B, H, W, r, c, dr, dc, gr, gc, scanned)
+        return _diagonal(B, rows, cols, H, W, r, c, dr, dc, gr, gc, scanned)
+    return _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned)
 
 
 @njit(cache=True)
@@ -156,7 +249,7 @@ def _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc):
 
 
 @njit(cache=True)
-def jps(B, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
+def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
     """A* over jump points from cell s to g on the flat blocked mask B (H x W).  Returns
     (found, expansions); gcost / parent (the previous jump point) valid where stamp == cur.
     The heap is lazy (a cell may be in it more than once; stale entries are skipped)."""
@@ -200,7 +293,7 @@ def jps(B, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h
         p = parent[u]
         k = _directions(B, H, W, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
         for d in range(k):
-            jr, jc = _jump(B, H, W, ur, uc, dirs[d, 0], dirs[d, 1], gr, gc, scanned)
+            jr, jc = _jump(B, rows, cols, H, W, ur, uc, dirs[d, 0], dirs[d, 1], gr, gc, scanned)
             if jr < 0:
                 continue
             v = jr * W + jc
@@ -253,3 +346,12 @@ def expand(parent, g, W, out):
             c += dc
     out[n] = tmp[m - 1]
     return n + 1
+
+
+def line_bits(free: np.ndarray) -> np.ndarray:
+    """(lines, words) uint64: bit j of word k of line i is free[i, 64 k + j] (padding blocked)."""
+    H, W = free.shape
+    nw = (W + 63) // 64 + 1  # one spare word of padding: a scan always meets a blocked bit
+    P = np.zeros((H, nw * 64), bool)
+    P[:, :W] = free
+    return np.packbits(P, axis=1, bitorder="little").view("<u8").reshape(H, nw).astype(np.uint64)

@@ -280,8 +280,9 @@ class GridSearcher:
         scanned = None
         if algorithm == "jps":
             cnt = np.zeros(1, np.int64)
-            found, exp = _jps.jps(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.closed,
-                                  self.heap, self.heap_f, self.heap_h, cnt)
+            rows, cols = _jps.line_bits(~B), _jps.line_bits(np.ascontiguousarray(~B.T))  # inside the timing
+            found, exp = _jps.jps(flat, rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
+                                  self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
             found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
