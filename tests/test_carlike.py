@@ -226,3 +226,33 @@ def test_hybrid_astar_reverses_into_the_parking_spot():
     res = run(pb, "hybrid-astar", seed=0, time_limit=30)
     assert res.success and res.stats["cusps"] >= 1
     assert any(v < 0 for v in pb.robot.directions(res.states))
+
+
+DEAD_END = """
+format = 1
+name = "dead-end"
+[workspace]
+bounds = [[0, 30], [0, 5]]
+[robot]
+type = "car"
+length = 4.0
+width = 1.8
+steering = "dubins"
+turning_radius = 4.5
+[start]
+pose = [10, 2.5, 0]
+[[goal]]
+pose = [5, 2.5, 0]
+"""
+
+
+@pytest.mark.parametrize("planner", ["hybrid-astar", "ompl:RRT", "rrt"])
+def test_a_goal_behind_a_forward_only_car_in_a_narrow_street_fails_cleanly(planner):
+    """A street 5 m wide, turning radius 4.5: a Dubins car cannot turn round, so the goal behind
+    it is unreachable.  The lattice search says so when it has exhausted what it can reach; the
+    sampling planners run out of time; none returns a path."""
+    pb = Problem.from_scenario(parse_scenario(DEAD_END))
+    res = run(pb, planner, seed=0, time_limit=3)
+    assert not res.success and res.reason and len(res.states) == 0
+    if planner == "hybrid-astar":
+        assert "unreachable" in res.reason
