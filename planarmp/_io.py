@@ -82,6 +82,20 @@ def output_problem(path: str, kind: str) -> str | None:
     return None
 
 
+def output_dir_problem(path: str) -> str | None:
+    """Why `path` cannot be an output directory (a file in the way, or not writable), or None."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        return f"{path}: is a file, not a directory"
+    d = os.path.abspath(path)
+    while not os.path.exists(d):
+        d = os.path.dirname(d)
+    if not os.path.isdir(d):
+        return f"{path}: {d} is a file, not a directory"
+    if not os.access(d, os.W_OK | os.X_OK):
+        return f"{path}: cannot write in {d}"
+    return None
+
+
 class OutputSet:
     """All of a command's output files, or none: each is written to a temporary file beside its
     target (`tmp`), and the targets are replaced only when the block ends without an error;

@@ -92,3 +92,37 @@ def test_no_binding_noise_on_exit(tmp_path):
     p = cli("plan", "seed-arm", "--planner", "ompl:BITstar", "--param", "max_time=0.1", "--json", str(out))
     assert p.returncode == 0 and p.stderr == "" and p.stdout.count("\n") == 1
     assert json.loads(out.read_text())["results"][0]["success"]
+
+
+def test_every_output_is_checked_before_planning_and_written_all_or_none(tmp_path):
+    """Bad output paths and formats: one line, status 2, nothing written (not even the outputs
+    that were fine); a failed grid plan's JSON has a reason."""
+    blocker = tmp_path / "afile"
+    blocker.write_text("x")
+    good = tmp_path / "r.json"
+    cases = [
+        (("plan", "seed-arm", "--planner", "prm", "--json", str(good), "--plot", str(tmp_path / "x.xyz")), "plot format"),
+        (("plan", "seed-arm", "--planner", "prm", "--json", str(good), "--animate", str(tmp_path / "a.xyz")),
+         "animation format"),
+        (("plan", "seed-arm", "--planner", "prm", "--json", str(tmp_path)), "json format"),
+        (("plan", "seed-arm", "--planner", "prm", "--json", str(good), "--plot", str(blocker / "p.png")),
+         "is a file, not a directory"),
+        (("bench", "seed-arm", "--planners", "prm", "--out", str(blocker)), "is a file, not a directory"),
+        (("grid", "bench", "--sizes", "10", "--out", str(blocker)), "is a file, not a directory"),
+        (("plan", "seed-arm", "--planner", "prm", "--time-limit", "1e10"), "time limit"),
+        (("plan", "seed-arm", "--planner", "prm", "--seed", "-1"), "seed must be"),
+        (("plan", "seed-arm", "--planner", "prm", "--param", "samples=10000000000"), "must be in"),
+    ]
+    for args, match in cases:
+        p = cli(*args)
+        assert p.returncode == 2, (args, p.stderr)
+        assert p.stderr.count("\n") == 1 and match in p.stderr and "Traceback" not in p.stderr, (args, p.stderr)
+        assert not good.exists(), args
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["afile"]  # no temporary file left either
+    maze = tmp_path / "walled.txt"
+    maze.write_text("S.#..\n..#..\n..#.G\n")
+    out = tmp_path / "g.json"
+    p = cli("grid", "plan", "--map", str(maze), "--algorithm", "jps", "--connectivity", "8", "--json", str(out))
+    assert p.returncode == 1
+    d = json.loads(out.read_text())
+    assert d["success"] is False and "not reachable" in d["reason"]

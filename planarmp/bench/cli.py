@@ -198,6 +198,8 @@ def _run_dask(todo, address, on_done):
 
 
 def cmd_bench(args) -> int:
+    if (why := _io.output_dir_problem(args.out)) is not None:
+        raise PlannerError(f"--out {why}")
     trials = make_trials(args)
     os.makedirs(args.out, exist_ok=True)
     store = RunStore(os.path.join(args.out, "runs.jsonl"))

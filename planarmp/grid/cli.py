@@ -117,6 +117,8 @@ def _plot(out, B, res, start, goal, args) -> None:
 
 def cmd_grid_bench(args):
     from .bench import run_bench
+    if (why := _io.output_dir_problem(args.out)) is not None:
+        raise GridError(f"--out {why}")
     try:
         sizes = [int(v) for v in args.sizes.split(",")]
     except ValueError:
