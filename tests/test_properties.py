@@ -17,7 +17,7 @@ from planarmp.planners import planners
 from planarmp.scene import load_scenario
 from planarmp.validity import NumpyChecker
 
-SCENARIO = {"arm": "seed-arm", "car": "car-slot", "needle": "seed-needle-1"}
+SCENARIO = {"arm": "seed-arm", "car": "car-slot", "needle": "seed-needle-1", "carlike": "three-point-turn"}
 
 _VALUES = st.one_of(
     st.integers(-10**12, 10**12).map(str),
