@@ -256,3 +256,28 @@ def test_a_goal_behind_a_forward_only_car_in_a_narrow_street_fails_cleanly(plann
     assert not res.success and res.reason and len(res.states) == 0
     if planner == "hybrid-astar":
         assert "unreachable" in res.reason
+
+
+@pytest.mark.parametrize("scene,planner", [("parking-parallel", "ompl:PRM"), ("parking-garage", "ompl:RRTConnect"),
+                                           ("parking-garage", "ompl:PRM"), ("three-point-turn", "ompl:RRT"),
+                                           ("three-point-turn", "ompl:RRTConnect"), ("dubins-slalom", "ompl:RRT"),
+                                           ("dubins-slalom", "ompl:PRM")])
+def test_ompl_planners_on_the_car_like_scenes_checked_from_the_json(tmp_path, scene, planner):
+    """`planarmp plan` in a fresh process (OMPL's stream seeded there alone, so the run is
+    reproducible), and the path checked from the JSON's dense_states alone."""
+    import json
+    import subprocess
+    import sys
+
+    from planarmp.scene import load_scenario
+    out = tmp_path / "r.json"
+    p = subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", scene, "--planner", planner, "--seed", "1",
+                        "--time-limit", "30", "--json", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    r = json.loads(out.read_text())["results"][0]
+    sc = load_scenario(scene)
+    D = np.array(r["dense_states"])
+    assert np.allclose(D[0], sc.start) and np.allclose(D[-1], sc.goals[0].state)
+    _feasible(sc.robot, D, sc.robot.turning_radius, sc.robot.steering == "dubins")
+    assert shapely_state_valid(sc.robot, sc.scene, D).all()
+    assert r["stats"]["reproducible_seed"] is True

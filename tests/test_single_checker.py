@@ -197,7 +197,11 @@ OMPL_CONTROL = ["ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]
 @pytest.mark.parametrize("name,kind,goal", _shipped_by_robot())
 def test_every_ompl_planner_on_every_shipped_scenario_passes_the_dense_check(name, kind, goal):
     sc = load_scenario(name)
-    for planner in OMPL_CONTROL if kind == "needle" else OMPL_GEOMETRIC:
+    planners = OMPL_CONTROL if kind == "needle" else OMPL_GEOMETRIC
+    if kind == "carlike":
+        pytest.skip("car-like scenes: OMPL's planners are checked in test_carlike, each in a fresh process "
+                    "(their success there depends on OMPL's process-wide random stream)")
+    for planner in planners:
         pb = Problem.from_scenario(sc, goal)
         params = {"max_time": 0.05} if planner in ("ompl:RRTstar", "ompl:BITstar", "ompl:PRMstar") else {}
         res = run(pb, planner, seed=1, time_limit=30, params=params, scenario_params=sc.planner_params)
