@@ -1,5 +1,5 @@
 """Car-like cars: hybrid-astar against OMPL's planners (on OMPL's Dubins / Reeds-Shepp spaces)
-and the hand-written prm and rrt, on every shipped car-like scene: 20 seeds, 30 s, one
+and the hand-written prm and rrt, on every shipped car-like scene: 20 seeds, 10 s, one
 `planarmp bench` run (a fresh process per trial, every planner on the compiled checker, every
 motion certified along its curve).
 
@@ -34,7 +34,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--time-limit", type=float, default=30.0)
+    ap.add_argument("--time-limit", type=float, default=10.0)
     ap.add_argument("--out", default="out/bench-carlike")
     ap.add_argument("--results", default=os.path.join(HERE, "results", "carlike.md"))
     args = ap.parse_args()
