@@ -51,11 +51,18 @@ class Roadmap:
             keep = (I != J) & (J < len(V))
             pairs = np.unique(np.sort(np.stack([I[keep], J[keep]], 1), axis=1), axis=0)
         ok = np.zeros(len(pairs), bool)
-        for i in range(0, len(pairs), edge_batch):
+        i, batch = 0, min(edge_batch, 256)
+        while i < len(pairs):
             if time.perf_counter() > deadline:
                 raise BudgetExceeded(f"time limit reached while checking roadmap edges ({i} of {len(pairs)})")
-            P = pairs[i:i + edge_batch]
-            ok[i:i + edge_batch] = checker.motions_valid(V[P[:, 0]], V[P[:, 1]])
+            P = pairs[i:i + batch]
+            t0 = time.perf_counter()
+            ok[i:i + batch] = checker.motions_valid(V[P[:, 0]], V[P[:, 1]])
+            i += len(P)
+            # batches of about a tenth of a second: large enough to amortise the call, small
+            # enough that the time limit is looked at often (a hard edge may cost milliseconds)
+            per_edge = (time.perf_counter() - t0) / max(len(P), 1)
+            batch = int(min(edge_batch, max(16, 0.1 / max(per_edge, 1e-9))))
         E = pairs[ok]
         return cls(robot, checker, bounds, V, E, robot.distance(V[E[:, 0]], V[E[:, 1]]), neighbors, drawn)
 
