@@ -60,7 +60,8 @@ def main():
         cells.setdefault((label(r["scenario"]), r["planner"]), []).append(r)
     below = []
     for (sc, pl), rs in sorted(cells.items(), key=lambda kv: (kv[0][0], kv[0][1])):
-        t = np.array([r["time_s"] for r in rs], float)
+        # a run killed at the hard timeout has no planner time: count it at its wall time
+        t = np.array([r["time_s"] if np.isfinite(r["time_s"]) else r["wall_s"] for r in rs], float)
         ok = [r for r in rs if r["success"]]
         med = lambda k: float(np.median([r[k] for r in ok])) if ok else math.nan
         rate = len(ok) / len(rs)
@@ -78,7 +79,7 @@ def main():
             if not a or not b:
                 row.append("-")
                 continue
-            ta, tb = np.median([r["time_s"] for r in a]), np.median([r["time_s"] for r in b])
+            ta, tb = (np.median([r["time_s"] if np.isfinite(r["time_s"]) else r["wall_s"] for r in x]) for x in (a, b))
             row.append(f"{ta / tb:.2f}")
         lines.append(f"| {sc} | " + " | ".join(row) + " |")
     lines += ["", "Cells below 95% success: " + ("; ".join(below) if below else "none") + "."]
