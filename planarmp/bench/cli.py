@@ -163,6 +163,8 @@ def _shipped():
 def _run_local(todo, jobs, on_done):
     """Run the trials `jobs` at a time.  On Ctrl-C: queued trials are cancelled, running ones
     killed (they poll trial.STOP), and KeyboardInterrupt goes on to the caller."""
+    if todo:
+        trial.start_server()
     pool = ThreadPoolExecutor(max_workers=jobs)
     try:
         futs = [pool.submit(run_forked, t) for t in todo]

@@ -123,6 +123,25 @@ def _forked_child(t: Trial, conn) -> None:
     conn.close()
 
 
+def _noop() -> None:
+    pass
+
+
+def start_server() -> None:
+    """Start the fork server and wait for its preload (planarmp, OMPL, the compiled kernels:
+    tens of seconds when numba's cache is cold, as on a fresh clone) before any trial's clock
+    starts, so that no trial's hard timeout pays for it."""
+    import multiprocessing as mp
+    try:
+        ctx = mp.get_context("forkserver")
+    except ValueError:
+        return
+    ctx.set_forkserver_preload(_PRELOAD)
+    p = ctx.Process(target=_noop, daemon=True)
+    p.start()
+    p.join()
+
+
 def run_forked(t: Trial) -> dict | None:
     """Run the trial in a process forked from a server that has planarmp, OMPL and numba already
     imported (a fresh process per trial, without ~0.7 s of imports each; OMPL's RNG is never
