@@ -95,8 +95,10 @@ class CarLike(Car):
         A = np.asarray(A, float)
         B = np.asarray(B, float)
         shape = np.broadcast_shapes(A.shape, B.shape)
-        return (np.ascontiguousarray(np.broadcast_to(A, shape).reshape(-1, 3)),
-                np.ascontiguousarray(np.broadcast_to(B, shape).reshape(-1, 3)), shape[:-1])
+        # writeable C-ordered copies: a broadcast view is read-only, which numba types (and
+        # compiles) apart from a plain array
+        return (np.array(np.broadcast_to(A, shape).reshape(-1, 3), float, order="C"),
+                np.array(np.broadcast_to(B, shape).reshape(-1, 3), float, order="C"), shape[:-1])
 
     def distance1(self, a, b) -> float:
         """`distance` of one pair of poses, without broadcasting (the searches' hot path)."""

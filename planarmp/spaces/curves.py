@@ -538,3 +538,7 @@ def _warm_up() -> None:
     for kind in (0, 1):
         distances(kind, A, B, 1.5)
         interpolate(kind, A, B, 1.5, np.array([0.3, 0.7]), out)
+        c = Curve("dubins" if kind == 0 else "reeds-shepp", A[0], B[0], 1.5)  # word, pose_along from Python
+        c.sample(0.5, 0.3)
+        p = np.empty(3)
+        pose_along_segment(0.0, 0.0, 0.0, L_, 0.5, 1.5, p)
