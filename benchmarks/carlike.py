@@ -21,8 +21,9 @@ from _bench import sweep
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENES = {"reeds-shepp": ["parking-parallel", "parking-garage", "three-point-turn"], "dubins": ["dubins-slalom"]}
-COMMON = ["hybrid-astar", "prm", "rrt", "ompl:RRT", "ompl:RRTstar", "ompl:PRM", "ompl:PRMstar", "ompl:BITstar"]
-PLANNERS = {"reeds-shepp": COMMON + ["ompl:RRTConnect"], "dubins": COMMON}  # RRTConnect refuses Dubins
+COMMON = ["hybrid-astar", "prm", "rrt", "ompl:RRT", "ompl:RRTstar", "ompl:PRM", "ompl:BITstar"]
+# RRTConnect and PRM* refuse a Dubins car (they drive edges backwards)
+PLANNERS = {"reeds-shepp": COMMON + ["ompl:RRTConnect", "ompl:PRMstar"], "dubins": COMMON}
 
 
 def _median(rs, key):

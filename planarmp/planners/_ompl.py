@@ -184,8 +184,14 @@ class CertifiedMotionValidator(ob.MotionValidator):
         else:
             read = _reader(robot)
             self._check = lambda s1, s2: checker.motion_valid(read(s1), read(s2))
+        # A Reeds-Shepp edge may be driven either way (RRTConnect's goal tree, PRM*'s roadmap),
+        # and where two shortest words tie, the curve b -> a need not be a -> b reversed: a
+        # motion is valid only when both curves are free.
+        self._both = isinstance(robot, CarLike) and robot.reverses
 
     def checkMotion(self, s1, s2, *rest):  # (s1, s2) or (s1, s2, lastValid) overloads
+        if self._both:
+            return bool(self._check(s1, s2)) and bool(self._check(s2, s1))
         return bool(self._check(s1, s2))
 
 

@@ -112,10 +112,12 @@ register("ompl:BITstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0
                                                              lo=0, hi=1e6),),
          "OMPL BIT* (batch informed trees; path length objective)")(
     _simple("ompl:BITstar", lambda si: O.og.BITstar(si), objective=True, uses_range=False))
-register("ompl:PRMstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0,
-                                                          "seconds of roadmap growth after the first solution",
-                                                              lo=0, hi=1e6),),
-         "OMPL PRM* (k grows with the roadmap; multi-threaded query, not reproducible)")(
+register("ompl:PRMstar", GEOMETRIC,
+         (CHECKER_PARAM, Param("max_time", float, 1.0, "seconds of roadmap growth after the first solution",
+                               lo=0, hi=1e6)),
+         "OMPL PRM* (k grows with the roadmap; multi-threaded query, not reproducible)",
+         refuses={"dubins": "its roadmap is undirected, and a forward-only car cannot drive a Dubins curve "
+                            "backwards; use ompl:PRM (whose query planarmp makes directed), prm or hybrid-astar"})(
     _simple("ompl:PRMstar", lambda si: O.og.PRMstar(si), objective=True, uses_range=False))
 
 
