@@ -32,6 +32,7 @@ bench: install
 
 clean:
 	rm -rf $(VENV) out build *.egg-info
+	find planarmp -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 bench-defaults: install
 	$(BIN)/python benchmarks/defaults.py
