@@ -13,8 +13,12 @@ TWO_PI = 2.0 * np.pi
 
 
 def wrap(a):
-    """Wrap angles to [-pi, pi)."""
-    return (np.asarray(a, dtype=float) + np.pi) % TWO_PI - np.pi
+    """Wrap angles to [-pi, pi).  An angle already in range is returned unchanged, bit for bit:
+    (a + pi) % 2 pi - pi would move it by an ulp, and a Reeds-Shepp curve between two poses
+    can switch to another shortest word (of equal length, another motion) on such a change."""
+    a = np.asarray(a, dtype=float)
+    out = np.where((a >= -np.pi) & (a < np.pi), a, (a + np.pi) % TWO_PI - np.pi)
+    return out[()] if out.ndim == 0 else out
 
 
 class Robot(ABC):
