@@ -27,6 +27,10 @@ for sc in ("seed-arm", "seed-car"):
     sh(py, "-m", "planarmp.cli", "plan", sc, "--planner", "ompl:RRTConnect", "--param", "simplify=true",
        "--json", f"{OUT}/{sc}-rrtconnect.json", "--plot", f"{OUT}/{sc}-rrtconnect.png",
        "--animate", f"{OUT}/{sc}-rrtconnect.mp4")
+# Car-like cars: Hybrid A* parks, turns round and weaves (forward blue, reverse red, cusps marked)
+for sc in ("parking-parallel", "parking-garage", "three-point-turn", "dubins-slalom"):
+    sh(py, "-m", "planarmp.cli", "plan", sc, "--planner", "hybrid-astar", "--json", f"{OUT}/{sc}.json",
+       "--plot", f"{OUT}/{sc}.png", "--animate", f"{OUT}/{sc}.mp4")
 # Task 4, grid mazes: the seed's four plots with medians over maze seeds
 sh(py, "-m", "planarmp.cli", "grid", "bench", "--sizes", "10,20,40,80,160,320,640", "--kind", "seed",
    "--seeds", "5", "--repeats", "3", "--out", f"{OUT}/grid-seed")
