@@ -72,21 +72,19 @@ def output_problem(path: str, kind: str) -> str | None:
         return f"{path}: is a directory"
     if os.path.exists(path) and not os.access(path, os.W_OK):
         return f"{path}: not writable"
-    d = os.path.dirname(os.path.abspath(path))
-    while not os.path.exists(d):
-        d = os.path.dirname(d)
-    if not os.path.isdir(d):
-        return f"{path}: {d} is a file, not a directory"
-    if not os.access(d, os.W_OK | os.X_OK):
-        return f"{path}: cannot write in {d}"
-    return None
+    return _place_problem(path, os.path.dirname(os.path.abspath(path)))
 
 
 def output_dir_problem(path: str) -> str | None:
     """Why `path` cannot be an output directory (a file in the way, or not writable), or None."""
     if os.path.exists(path) and not os.path.isdir(path):
         return f"{path}: is a file, not a directory"
-    d = os.path.abspath(path)
+    return _place_problem(path, os.path.abspath(path))
+
+
+def _place_problem(path: str, d: str) -> str | None:
+    """Why `path` cannot be made at directory d: its nearest existing ancestor must be a
+    writable directory (no file in the way); None when it can."""
     while not os.path.exists(d):
         d = os.path.dirname(d)
     if not os.path.isdir(d):

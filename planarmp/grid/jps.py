@@ -17,7 +17,7 @@ only jump points enter the open list.  The rules for this move model:
 The classic rules (corner cutting allowed) instead put the forced neighbour diagonally ahead,
 (r +- 1, c + dc), when (r +- 1, c) is blocked: that move cuts the blocked cell's corner and is
 illegal here (tests show both).  Costs are 1 and sqrt 2 as in the other searches, the heuristic
-is the octile distance, ties as in `search._before`.  `expansions` counts jump points expanded,
+is the octile distance, ties as in every grid search (`_order.before`).  `expansions` counts jump points expanded,
 `scanned` every cell a jump visited.
 """
 from __future__ import annotations
@@ -25,7 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-SQRT2 = 1.4142135623730951
+from ._order import before as _before
+from ._order import octile
 
 
 @njit(cache=True, inline="always")
@@ -35,9 +36,7 @@ def _free(B, H, W, r, c):
 
 @njit(cache=True, inline="always")
 def _octile(r, c, gr, gc):
-    dr, dc = abs(r - gr), abs(c - gc)
-    lo, hi = (dr, dc) if dr < dc else (dc, dr)
-    return hi + (SQRT2 - 1.0) * lo
+    return octile(abs(r - gr), abs(c - gc))
 
 
 # ---- bit-parallel straight scans: 64 cells per step ------------------------------------------------
@@ -215,8 +214,21 @@ def _directions(B, H, W, r, c, pr, pc, out):
 
 
 @njit(cache=True, inline="always")
-def _before(fa, ha, a, fb, hb, b):
-    return fa < fb or (fa == fb and (ha < hb or (ha == hb and a < b)))
+def _sift_down(heap_v, heap_f, heap_h, i, n, x, fx, hx):
+    """Place the entry (x, fx, hx) at slot i of the n-entry heap, moving it down into order."""
+    while True:
+        ch = 2 * i + 1
+        if ch >= n:
+            break
+        if ch + 1 < n and _before(heap_f[ch + 1], heap_h[ch + 1], heap_v[ch + 1], heap_f[ch], heap_h[ch],
+                                  heap_v[ch]):
+            ch += 1
+        if _before(heap_f[ch], heap_h[ch], heap_v[ch], fx, hx, x):
+            heap_v[i], heap_f[i], heap_h[i] = heap_v[ch], heap_f[ch], heap_h[ch]
+            i = ch
+        else:
+            break
+    heap_v[i], heap_f[i], heap_h[i] = x, fx, hx
 
 
 @njit(cache=True)
@@ -230,21 +242,7 @@ def _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc):
             heap_v[m], heap_f[m], heap_h[m] = v, heap_f[i], heap_h[i]
             m += 1
     for start in range(m // 2 - 1, -1, -1):
-        x, fx, hx = heap_v[start], heap_f[start], heap_h[start]
-        i = start
-        while True:
-            ch = 2 * i + 1
-            if ch >= m:
-                break
-            if ch + 1 < m and _before(heap_f[ch + 1], heap_h[ch + 1], heap_v[ch + 1], heap_f[ch], heap_h[ch],
-                                      heap_v[ch]):
-                ch += 1
-            if _before(heap_f[ch], heap_h[ch], heap_v[ch], fx, hx, x):
-                heap_v[i], heap_f[i], heap_h[i] = heap_v[ch], heap_f[ch], heap_h[ch]
-                i = ch
-            else:
-                break
-        heap_v[i], heap_f[i], heap_h[i] = x, fx, hx
+        _sift_down(heap_v, heap_f, heap_h, start, m, heap_v[start], heap_f[start], heap_h[start])
     return m
 
 
@@ -268,21 +266,7 @@ def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, he
         u, fu = heap_v[0], heap_f[0]
         n -= 1
         if n > 0:  # pop: last entry to the root, sift down
-            x, fx, hx = heap_v[n], heap_f[n], heap_h[n]
-            i = 0
-            while True:
-                ch = 2 * i + 1
-                if ch >= n:
-                    break
-                if ch + 1 < n and _before(heap_f[ch + 1], heap_h[ch + 1], heap_v[ch + 1], heap_f[ch], heap_h[ch],
-                                          heap_v[ch]):
-                    ch += 1
-                if _before(heap_f[ch], heap_h[ch], heap_v[ch], fx, hx, x):
-                    heap_v[i], heap_f[i], heap_h[i] = heap_v[ch], heap_f[ch], heap_h[ch]
-                    i = ch
-                else:
-                    break
-            heap_v[i], heap_f[i], heap_h[i] = x, fx, hx
+            _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
         ur, uc = u // W, u % W
         if closed[u] or fu > gcost[u] + _octile(ur, uc, gr, gc) + 1e-9:
             continue  # stale

@@ -24,6 +24,8 @@ from numba import njit
 
 from ..errors import GridError
 from . import jps as _jps
+from ._order import before as _before
+from ._order import octile
 
 ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra", "jps")
 _HEUR = {"dijkstra": 0, "astar-manhattan": 1, "astar-euclidean": 2, "astar-octile": 3}
@@ -39,15 +41,8 @@ def _h(kind, r, c, gr, gc):
     if kind == 2:
         return math.sqrt(float(dr * dr + dc * dc))
     if kind == 3:
-        lo, hi = (dr, dc) if dr < dc else (dc, dr)
-        return hi + (1.4142135623730951 - 1.0) * lo
+        return octile(dr, dc)
     return 0.0
-
-
-@njit(cache=True, inline="always")
-def _before(fa, ha, a, fb, hb, b):
-    """Heap order: (f, h, cell index) lexicographic.  Scalars only, so inlining costs nothing."""
-    return fa < fb or (fa == fb and (ha < hb or (ha == hb and a < b)))
 
 
 @njit(cache=True, error_model="numpy")

@@ -222,3 +222,20 @@ class PlannerSpec:
 
     def param(self, name: str) -> Param | None:
         return next((p for p in self.all_params if p.name == name), None)
+
+
+def lattice_search_failure(name: str, heap, expansions: int, max_expansions: int, deadline: float, stats: dict,
+                           graph: dict) -> Result:
+    """The failed Result of a lattice search (needle-lattice, hybrid-astar): with an empty open
+    list inside the budget every reachable cell was searched, else the budget ran out."""
+    import time
+    if not heap and expansions <= max_expansions and time.perf_counter() <= deadline:
+        why = "the lattice search exhausted every reachable cell: the goal is unreachable at this resolution"
+    else:
+        why = f"search budget exhausted after {expansions} expansions"
+    return Result.failure(name, why, stats=stats, graph=graph)
+
+
+def tree_graph(states, parent) -> dict:
+    """{"vertices", "edges"} of a search tree given as states and parent indices (-1: root first)."""
+    return {"vertices": np.array(states), "edges": np.c_[parent[1:], np.arange(1, len(states))].astype(int)}

@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from ..navigation import NavigationGrid, distance_and_gradient
-from .base import Param, Problem, Result
+from .base import Param, Problem, Result, lattice_search_failure, tree_graph
 from .registry import register
 
 
@@ -116,14 +116,9 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
             states.append(child); parent.append(i); prim.append(j); gcost.append(gc); clear.append(c1); view.append(vc)
             heapq.heappush(heap, (gc + hc, gc, len(states) - 1))
     stats = {"expansions": expansions, "nodes": len(states), "cell": cell, "step": step}
-    V = np.array(states)
-    graph = {"vertices": V, "edges": np.c_[parent[1:], np.arange(1, len(states))].astype(int)}
+    graph = tree_graph(states, parent)
     if found < 0:
-        if not heap and expansions <= max_expansions and time.perf_counter() <= deadline:
-            why = "the lattice search exhausted every reachable cell: the goal is unreachable at this resolution"
-        else:
-            why = f"search budget exhausted after {expansions} expansions"
-        return Result.failure("hybrid-astar", why, stats=stats, graph=graph)
+        return lattice_search_failure("hybrid-astar", heap, expansions, max_expansions, deadline, stats, graph)
     chain = [found]
     while parent[chain[-1]] >= 0:
         chain.append(parent[chain[-1]])

@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from ..spaces.dubins import cs_to_point, shortest_to_disc
-from .base import Param, Problem, Result
+from .base import Param, Problem, Result, lattice_search_failure, tree_graph
 from .needle_common import ArcChecker, control_result, goal_disc_blocked
 from .registry import register
 
@@ -131,14 +131,9 @@ def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: floa
             else:
                 heapq.heappush(heap, (gc, -gc, j, True))
     stats = {"expansions": expansions, "nodes": len(states)}
-    V = np.array(states)
-    graph = {"vertices": V, "edges": np.c_[parent[1:], np.arange(1, len(states))].astype(int)}
+    graph = tree_graph(states, parent)
     if found < 0:
-        if not heap and expansions <= max_expansions and time.perf_counter() <= deadline:
-            why = "the lattice search exhausted every reachable cell: the goal is unreachable at this resolution"
-        else:
-            why = f"search budget exhausted after {expansions} expansions"
-        return Result.failure("needle-lattice", why, stats=stats, graph=graph)
+        return lattice_search_failure("needle-lattice", heap, expansions, max_expansions, deadline, stats, graph)
     idx, D, i = [], [], found
     for r, t in reversed(shots.get(found, [])):
         idx.append(r); D.append(t)
