@@ -17,7 +17,14 @@ import numpy as np
 from numba import njit
 
 from .._compiled import on_warm_up
-from ..validity._single import arm_clearance, arm_motion, poly_clearance, poly_motion
+from ..validity._single import (
+    arm_clearance,
+    arm_motion,
+    arm_motion_known,
+    poly_clearance,
+    poly_motion,
+    poly_motion_known,
+)
 
 TWO_PI = 2.0 * np.pi
 LEAF = 12
@@ -166,13 +173,13 @@ def kd_arrays(capacity: int, dim: int):
 
 # ---- the robot: clearance, sweep bound, certified motion ------------------------------------------
 @njit(cache=True)
-def clearance(kind, q, rb, G, K, lo, hi, W, cnt):
-    """kind 0 (arm) or 1 (polygon); rb: the robot's packed arrays; W: work arrays."""
+def clearance(kind, q, rb, G, K, lo, hi, W, cnt, cap=np.inf):
+    """min(clearance, cap); kind 0 (arm) or 1 (polygon); rb: the robot's packed arrays; W: work arrays."""
     base, L, lever, lever_parts, local, walls, rho, bounds = rb
     P, parts, Wm, stack, Pp = W
     if kind == 0:
-        return arm_clearance(q, np.inf, base, L, bounds, G, K, lo, hi, P, parts, cnt)
-    return poly_clearance(q, np.inf, local, walls, bounds, G, K, lo, hi, Pp, cnt)
+        return arm_clearance(q, cap, base, L, bounds, G, K, lo, hi, P, parts, cnt)
+    return poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, Pp, cnt)
 
 
 @njit(cache=True)
@@ -196,6 +203,29 @@ def motion(kind, a, b, rb, G, K, lo, hi, eps, W, cnt):
 
 
 @njit(cache=True)
+def motion_known(kind, a, b, ca, cb, rb, G, K, lo, hi, eps, W, cnt):
+    """`motion` for ends whose clearance rows (see `store_clearance`) are known."""
+    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    P, parts, Wm, stack, Pp = W
+    if kind == 0:
+        return arm_motion_known(a, b, ca[1:], cb[1:], base, L, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P,
+                                Wm, stack, cnt)
+    return poly_motion_known(a, b, ca[0], cb[0], rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack,
+                             cnt)
+
+
+@njit(cache=True)
+def store_clearance(kind, c, W, row):
+    """A node's clearance row: [0] the body's clearance c; for the arm [1:] its per-link
+    clearances (left in W by the last `clearance` call)."""
+    row[0] = c
+    if kind == 0:
+        parts = W[1]
+        for i in range(parts.shape[0]):
+            row[1 + i] = parts[i]
+
+
+@njit(cache=True)
 def _steer(a, tgt, h, ang, w, p, out):
     """out = the state h along the metric line a -> tgt (tgt itself when closer); returns the
     distance covered."""
@@ -214,31 +244,34 @@ def _steer(a, tgt, h, ang, w, p, out):
 
 
 @njit(cache=True)
-def _extend(Q, parent, clear, n, kd, tgt, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
-    """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1."""
+def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
+    """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1.
+    Node clearances are stored capped at `ccap`, the most any motion of one step can sweep
+    (plus a margin): a larger value certifies nothing more, and the cap lets the distance
+    loops skip obstacles farther than that."""
     _maybe_rebuild(Q, n, kd)
     near = nearest(Q, n, tgt, kd, ang, w, p)
     a = Q[near]
     _steer(a, tgt, h, ang, w, p, q)
     # every attempted extension is one motion check, as OMPL's validator counts it: also one
     # whose new end state is invalid, and one certified by an end clearance alone
-    cq = clearance(kind, q, rb, G, K, lo, hi, W, cnt)
+    cq = clearance(kind, q, rb, G, K, lo, hi, W, cnt, ccap)
     if cq <= eps:
         cnt[1] += 1
         return -1
-    if _sweep(kind, a, q, rb) < max(clear[near], cq) - eps:
+    store_clearance(kind, cq, W, clear[n])  # row n is free: the new node's, if it is kept
+    if _sweep(kind, a, q, rb) < max(clear[near, 0], cq) - eps:
         cnt[1] += 1
-    elif not motion(kind, a, q, rb, G, K, lo, hi, eps, W, cnt):
+    elif not motion_known(kind, a, q, clear[near], clear[n], rb, G, K, lo, hi, eps, W, cnt):
         return -1
     Q[n] = q
     parent[n] = near
-    clear[n] = cq
     return n
 
 
 # ---- planners ----------------------------------------------------------------------------------
 @njit(cache=True)
-def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, tol, max_nodes, kind, rb, G, K, lo, hi, eps,
+def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, ccap, tol, max_nodes, kind, rb, G, K, lo, hi, eps,
               ang, w, p, W, cnt):
     """One RRT iteration per row of `targets` (the goal where use_goal).  Returns (node count,
     index of the node joined to the goal or -1, goal appended?, iterations)."""
@@ -247,7 +280,7 @@ def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, tol, max_node
         if n >= max_nodes or n >= Q.shape[0]:  # the budget, or the arrays, are full
             return n, -1, False, it
         tgt = goal if use_goal[it] else targets[it]
-        i = _extend(Q, parent, clear, n, kd, tgt, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+        i = _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
         if i < 0:
             continue
         n += 1
@@ -261,18 +294,18 @@ def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, tol, max_node
 
 
 @njit(cache=True)
-def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, max_nodes, kind, rb, G, K, lo, hi, eps,
+def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, ccap, max_nodes, kind, rb, G, K, lo, hi, eps,
                    ang, w, p, W, q, qn, cnt):
     """One RRT-Connect round: extend tree X one step toward tgt, then extend tree Y greedily
     toward the new node until it is reached or blocked.  Returns (nX, nY, node of X, node of Y),
     the two nodes the same configuration when connected, else -1 for the second."""
-    i = _extend(QX, PX, CX, nX, kdX, tgt, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+    i = _extend(QX, PX, CX, nX, kdX, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
     if i < 0:
         return nX, nY, -1, -1
     nX += 1
     qn[:] = QX[i]
     while nX + nY < max_nodes and nX < QX.shape[0] and nY < QY.shape[0]:
-        j = _extend(QY, PY, CY, nY, kdY, qn, h, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+        j = _extend(QY, PY, CY, nY, kdY, qn, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
         if j < 0:
             break
         nY += 1
@@ -282,7 +315,7 @@ def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, max_nodes, 
 
 
 @njit(cache=True)
-def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, max_nodes, kind, rb, G, K, lo, hi,
+def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, ccap, max_nodes, kind, rb, G, K, lo, hi,
                   eps, ang, w, p, W, cnt):
     """RRT-Connect: per target, one `_connect_round`; the trees swap roles every iteration
     (iteration it0 + i extends A when even).  Returns (nA, nB, node of A, node of B, iterations):
@@ -293,13 +326,13 @@ def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, max
         if nA + nB >= max_nodes or nA >= QA.shape[0] or nB >= QB.shape[0]:  # the budget, or the arrays, are full
             return nA, nB, -1, -1, it
         if (it0 + it) % 2 == 0:
-            nA, nB, i, j = _connect_round(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets[it], h, max_nodes, kind,
-                                          rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
+            nA, nB, i, j = _connect_round(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets[it], h, ccap, max_nodes,
+                                          kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
             if j >= 0:
                 return nA, nB, i, j, it + 1
         else:
-            nB, nA, j, i = _connect_round(QB, PB, CB, nB, kdB, QA, PA, CA, nA, kdA, targets[it], h, max_nodes, kind,
-                                          rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
+            nB, nA, j, i = _connect_round(QB, PB, CB, nB, kdB, QA, PA, CA, nA, kdA, targets[it], h, ccap, max_nodes,
+                                          kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
             if i >= 0:
                 return nA, nB, i, j, it + 1
     return nA, nB, -1, -1, targets.shape[0]

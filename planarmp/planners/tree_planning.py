@@ -57,6 +57,18 @@ class TreeKernel:
         self.w = np.asarray(robot.metric_weights, float)
         self.p = int(robot.metric_p)
         self.cnt = np.zeros(2, np.int64)
+        #: a node's clearance row: the body's, then (arm) each link's, so covers start from them
+        self.clear_width = 1 + n if self.kind == 0 else 1
+
+    def clearance_cap(self, h: float) -> float:
+        """The farthest any body point moves in one extension of metric length h, plus 2 eps:
+        arm (weighted L1), the largest lever over its weight; car (L2 with heading weight rho),
+        |dxy| + rho |dth| <= sqrt(2) times the metric."""
+        if self.kind == 0:
+            f = float(np.max(self.rb[2] / self.w))
+        else:
+            f = float(np.hypot(1.0, self.rb[6] / self.w[2]))
+        return h * f * (1.0 + 1e-9) + 2.0 * self.eps
 
     def _geo(self):
         return self.kind, self.rb, self.G, self.K, self.lo, self.hi, self.eps
@@ -64,10 +76,11 @@ class TreeKernel:
     def _tree(self, root: np.ndarray, capacity: int):
         Q = np.empty((capacity, self.robot.dim))
         parent = np.full(capacity, -1, np.int64)
-        clear = np.empty(capacity)
+        clear = np.empty((capacity, self.clear_width))
         Q[0] = root
-        clear[0] = _t.clearance(self.kind, np.ascontiguousarray(root, float), self.rb, self.G, self.K, self.lo,
-                                self.hi, self.W, self.cnt)
+        c = _t.clearance(self.kind, np.ascontiguousarray(root, float), self.rb, self.G, self.K, self.lo, self.hi,
+                         self.W, self.cnt)
+        _t.store_clearance(self.kind, c, self.W, clear[0])
         return Q, parent, clear, _t.kd_arrays(capacity, self.robot.dim)
 
     def _grow(self, tree, n: int, limit: int):
@@ -76,7 +89,7 @@ class TreeKernel:
         if n < len(Q) or len(Q) >= limit:
             return tree
         cap = min(2 * len(Q), limit)
-        Q2, P2, C2 = np.empty((cap, Q.shape[1])), np.full(cap, -1, np.int64), np.empty(cap)
+        Q2, P2, C2 = np.empty((cap, Q.shape[1])), np.full(cap, -1, np.int64), np.empty((cap, clear.shape[1]))
         Q2[:n], P2[:n], C2[:n] = Q[:n], parent[:n], clear[:n]
         return Q2, P2, C2, _t.kd_arrays(cap, Q.shape[1])
 
@@ -88,6 +101,7 @@ class TreeKernel:
         goal = np.ascontiguousarray(goal, float)
         tree = self._tree(start, min(INITIAL, max_nodes + 1))
         n, it, found, appended, timed_out = 1, 0, -1, False, False
+        ccap = self.clearance_cap(step)
         bounds = self.scene.bounds
         while n < max_nodes and found < 0:
             if time.perf_counter() > deadline:
@@ -97,7 +111,7 @@ class TreeKernel:
             Q, parent, clear, kd = tree
             targets = self.robot.sample(rng, CHUNK, bounds)
             use_goal = rng.random(CHUNK) < goal_bias
-            n, found, appended, k = _t.rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, step, tol,
+            n, found, appended, k = _t.rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, step, ccap, tol,
                                                  max_nodes, *self._geo(), self.ang, self.w, self.p, self.W, self.cnt)
             it += k
         path = None
@@ -116,6 +130,7 @@ class TreeKernel:
         ta = self._tree(start, min(INITIAL, max_nodes + 1))
         tb = self._tree(goal, min(INITIAL, max_nodes + 1))
         nA, nB, it, ia, ib, timed_out = 1, 1, 0, -1, -1, False
+        ccap = self.clearance_cap(step)
         while nA + nB < max_nodes and ia < 0:
             if time.perf_counter() > deadline:
                 timed_out = True
@@ -123,7 +138,7 @@ class TreeKernel:
             ta, tb = self._grow(ta, nA, max_nodes + 1), self._grow(tb, nB, max_nodes + 1)
             (QA, PA, CA, kdA), (QB, PB, CB, kdB) = ta, tb
             targets = self.robot.sample(rng, CHUNK, self.scene.bounds)
-            nA, nB, ia, ib, k = _t.connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it, step,
+            nA, nB, ia, ib, k = _t.connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it, step, ccap,
                                                  max_nodes, *self._geo(), self.ang, self.w, self.p, self.W, self.cnt)
             it += k
         path = None

@@ -292,6 +292,19 @@ def _arm_radius(q, f, M, eps, base, L, bounds, G, K, lo, hi, P):
 
 
 @njit(cache=True)
+def _arm_sweeps(a, b, lever_parts, D, M):
+    """Joint differences D = b - a (wrapped) and per-link sweep bounds M: a point of link i
+    moves at most sum_k |dq_k| * lever_parts[k, i]."""
+    n = a.shape[0]
+    for j in range(n):
+        D[j] = _wrap(b[j] - a[j])
+        M[j] = 0.0
+    for i in range(n):
+        for k in range(i + 1):
+            M[i] += abs(D[k]) * lever_parts[k, i]
+
+
+@njit(cache=True)
 def arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, parts, W, stack, cnt):
     """Certified straight joint-space motion a -> b (each joint the shortest way round).
 
@@ -299,14 +312,8 @@ def arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals,
     Gaps are processed breadth-first (midpoints first: a collision shows in few evaluations);
     `stack` is their ring buffer."""
     cnt[1] += 1
-    n = a.shape[0]
-    D, M, q = W[0], W[1], W[2]
-    for j in range(n):
-        D[j] = _wrap(b[j] - a[j])
-        M[j] = 0.0
-    for i in range(n):  # a point of link i moves at most sum_k |dq_k| * lever_parts[k, i]
-        for k in range(i + 1):
-            M[i] += abs(D[k]) * lever_parts[k, i]
+    D, M = W[0], W[1]
+    _arm_sweeps(a, b, lever_parts, D, M)
     cnt[0] += 1
     r0 = _arm_radius(a, 1.0, M, eps, base, L, bounds, G, K, lo, hi, P)
     if r0 < 0.0:
@@ -315,6 +322,35 @@ def arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals,
     r1 = _arm_radius(b, 1.0, M, eps, base, L, bounds, G, K, lo, hi, P)
     if r1 < 0.0:
         return False
+    return _arm_cover(a, r0, r1, base, L, bounds, G, K, lo, hi, eps, max_evals, P, W, stack, cnt)
+
+
+@njit(cache=True)
+def _known_radius(c, M, eps):
+    """The fraction certified around an end whose per-link clearances c are known (> eps)."""
+    r = 1.0
+    for i in range(M.shape[0]):
+        if M[i] > 0.0:
+            r = min(r, (c[i] - eps) / M[i])
+    return r
+
+
+@njit(cache=True)
+def arm_motion_known(a, b, ca, cb, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, W, stack, cnt):
+    """`arm_motion` for ends whose per-link clearances ca, cb (each > eps, possibly capped) are
+    already known: the cover starts from them instead of evaluating the ends again."""
+    cnt[1] += 1
+    D, M = W[0], W[1]
+    _arm_sweeps(a, b, lever_parts, D, M)
+    return _arm_cover(a, _known_radius(ca, M, eps), _known_radius(cb, M, eps), base, L, bounds, G, K, lo, hi, eps,
+                      max_evals, P, W, stack, cnt)
+
+
+@njit(cache=True)
+def _arm_cover(a, r0, r1, base, L, bounds, G, K, lo, hi, eps, max_evals, P, W, stack, cnt):
+    """Certify the gap (r0, 1 - r1) of the motion a -> a + D (W[0]: D, W[1]: sweeps M)."""
+    n = a.shape[0]
+    D, M, q = W[0], W[1], W[2]
     cap = stack.shape[0]
     stack[0, 0], stack[0, 1] = r0, 1.0 - r1
     head, count = 0, 1
@@ -434,6 +470,18 @@ def poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P
     cb = _poly_clear(b[0], b[1], b[2], np.inf, local, walls, bounds, G, K, lo, hi, P)
     if cb <= eps:
         return False
+    if M == 0.0:
+        return True
+    return _rigid_cover(a[0], a[1], a[2], dx, dy, dth, 0.0, 0.0, 0.0, False, M, ca, cb, local, walls, bounds,
+                        G, K, lo, hi, eps, max_evals, P, stack, cnt)
+
+
+@njit(cache=True)
+def poly_motion_known(a, b, ca, cb, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt):
+    """`poly_motion` for ends whose clearances ca, cb (> eps, possibly capped) are known."""
+    cnt[1] += 1
+    dx, dy, dth = b[0] - a[0], b[1] - a[1], _wrap(b[2] - a[2])
+    M = math.hypot(dx, dy) + rho * abs(dth)
     if M == 0.0:
         return True
     return _rigid_cover(a[0], a[1], a[2], dx, dy, dth, 0.0, 0.0, 0.0, False, M, ca, cb, local, walls, bounds,
