@@ -2,7 +2,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test install install-test clean bench bench-defaults
+.PHONY: demo test install install-test browser clean bench bench-defaults serve
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -12,12 +12,22 @@ install: $(BIN)/python
 	$(BIN)/pip install -q -e .
 
 install-test: $(BIN)/python
-	$(BIN)/pip install -q -e ".[test,cluster]"
+	$(BIN)/pip install -q -e ".[test,cluster,web,browser-test]"
+
+# Debian's Chromium for the browser tests (root on a fresh machine installs it); without it
+# those tests report as skipped, with the reason
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing Debian's chromium for the browser tests"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null) \
+	      || echo "could not install chromium: the browser tests will be skipped"; \
+	  else echo "chromium is missing and cannot be installed here: the browser tests will be skipped"; fi; }
 
 demo: install
 	MPLBACKEND=Agg $(BIN)/python examples/demo_all.py
 
-test: install-test
+test: install-test browser
 	$(BIN)/ruff check .
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
@@ -29,6 +39,10 @@ bench: install
 	$(BIN)/python benchmarks/needle.py
 	$(BIN)/python benchmarks/car.py
 	$(BIN)/python benchmarks/arm.py
+
+serve: install
+	$(BIN)/pip install -q -e ".[web]"
+	$(BIN)/planarmp serve
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

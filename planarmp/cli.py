@@ -136,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_grid_commands(sub)
     from .bench import add_bench_command
     add_bench_command(sub)
+    from .web.serve import add_serve_command
+    add_serve_command(sub)
     return p
 
 

@@ -6,6 +6,7 @@ import json
 import os
 import sys
 from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import replace
 
 from .. import _io
 from ..errors import PlannerError
@@ -14,6 +15,9 @@ from .ompl_log import build_db, write_log
 from .report import plots, summary, write_csv
 from .store import RunStore
 from .trial import Trial, fingerprint, run_forked, run_isolated
+
+#: `--paths auto` records paths for sweeps with fewer runs than this
+AUTO_PATHS_BELOW = 1000
 
 
 def add_bench_command(sub) -> None:
@@ -34,6 +38,9 @@ def add_bench_command(sub) -> None:
     s.add_argument("--jobs", type=int, default=1, help="trials run at once on this machine")
     s.add_argument("--resume", action="store_true", help="run only the trials missing from DIR/runs.jsonl")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run the trials on a Dask distributed scheduler")
+    s.add_argument("--paths", choices=("auto", "on", "off"), default="auto",
+                   help="keep each run's path in runs.jsonl for viewers such as `planarmp serve` "
+                        f"(auto: on for sweeps under {AUTO_PATHS_BELOW} runs)")
     s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
     s.set_defaults(fn=cmd_bench)
 
@@ -150,9 +157,37 @@ def make_trials(args) -> list[Trial]:
                 for r in range(args.runs):
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
                                         dict(params), float(args.hard_timeout), text, fp))
+    keep = args.paths == "on" or (args.paths == "auto" and len(trials) < AUTO_PATHS_BELOW)
+    if keep:
+        trials = [replace(t, record_path=True) for t in trials]
     # interleave: run 0 of every planner, then run 1, ... so that load drift hits all alike
     order = sorted(range(len(trials)), key=lambda i: (trials[i].run, i))
     return [trials[i] for i in order]
+
+
+def scenario_texts(trials: list[Trial]) -> dict[str, str]:
+    """Each trial's scenario (as records name it) -> its TOML text, so a viewer of the output
+    directory can draw every run without reading files elsewhere."""
+    from ..scene import resolve_scenario
+    out: dict[str, str] = {}
+    for t in trials:
+        if t.scenario not in out:
+            out[t.scenario] = t.scenario_text or resolve_scenario(t.scenario)[1]
+    return out
+
+
+#: the TOML text of every scenario a sweep ran, beside its records
+SCENARIOS_FILE = "scenarios.json"
+
+
+def _read_json_object(path: str) -> dict:
+    """A JSON object file's content, {} when absent or not an object of strings."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            d = json.load(f)
+    except (OSError, ValueError):
+        return {}
+    return {k: v for k, v in d.items() if isinstance(v, str)} if isinstance(d, dict) else {}
 
 
 def _shipped():
@@ -210,6 +245,9 @@ def cmd_bench(args) -> int:
                            f"or choose another --out")
     for line, why in store.repair():
         sys.stderr.write(f"planarmp: {store.path}:{line}: damaged record ({why}); its trial runs again\n")
+    texts = os.path.join(args.out, SCENARIOS_FILE)
+    known = _read_json_object(texts)
+    _io.write_json(texts, {**known, **scenario_texts(trials)})
     done = {r["key"] for r in store.load()}
     todo = [t for t in trials if t.key not in done]
     bar = None

@@ -25,7 +25,7 @@ STATUSES = ("exact", "failed", "error", "timeout", "crash")
 
 
 #: fields added after the first records were written: optional, but typed when present
-_OPTIONAL: dict[str, tuple] = {"cusps": (int, None)}
+_OPTIONAL: dict[str, tuple] = {"cusps": (int, None), "path": (dict, None)}
 
 
 def record_problem(rec) -> str | None:
@@ -45,12 +45,26 @@ def record_problem(rec) -> str | None:
         kinds = tuple(t for t in types if t is not None)
         if isinstance(v, bool) and bool not in kinds or not isinstance(v, kinds):
             return f"field {name!r} is {type(v).__name__} {str(v)[:40]!r}"
+    if isinstance(rec.get("path"), dict) and (why := _path_problem(rec["path"])) is not None:
+        return why
     if rec["status"] not in STATUSES:
         return f"status {rec['status']!r} unknown"
     if rec["success"] != (rec["status"] == "exact"):
         return "success and status disagree"
     if rec["success"] and not (math.isfinite(rec["time_s"]) and math.isfinite(rec["path_length"])):
         return "a success without a finite time and length"
+    return None
+
+
+def _path_problem(path: dict) -> str | None:
+    """Why a recorded path is unusable: its states must be a non-empty list of equal-length
+    lists of numbers."""
+    Q = path.get("states")
+    if not isinstance(Q, list) or not Q or not all(isinstance(q, list) and q for q in Q):
+        return "field 'path' has no states"
+    n = len(Q[0])
+    if any(len(q) != n or not all(isinstance(x, _NUM) and not isinstance(x, bool) for x in q) for q in Q):
+        return "field 'path' has malformed states"
     return None
 
 

@@ -37,6 +37,8 @@ class Trial:
     #: planner's resolved parameters (defaults and the scenario's own tables included) and the
     #: time limit (`fingerprint`); part of the key, so --resume never reuses a run made otherwise
     fingerprint: str = ""
+    #: keep the returned path in the record (`path`), for viewers; not part of the key
+    record_path: bool = False
 
     @property
     def key(self) -> str:
@@ -84,12 +86,22 @@ def execute(t: Trial) -> dict:
     res = run(Problem.from_scenario(sc, t.goal_index), t.planner, seed=t.seed, time_limit=t.time_limit,
               params=t.params, scenario_params=sc.planner_params)
     s = res.stats
-    return _record(t, status="exact" if res.success else "failed", success=bool(res.success),
-                   reason=res.reason or "", time_s=float(res.time_s),
-                   path_length=float(res.path_length) if res.success else math.nan,
-                   collision_checks=s.get("collision_checks"), motion_checks=s.get("motion_checks"),
-                   nodes=s.get("nodes"), switches=s.get("switches"), cusps=s.get("cusps"),
-                   load_s=s.get("load_s", math.nan))
+    rec = _record(t, status="exact" if res.success else "failed", success=bool(res.success),
+                  reason=res.reason or "", time_s=float(res.time_s),
+                  path_length=float(res.path_length) if res.success else math.nan,
+                  collision_checks=s.get("collision_checks"), motion_checks=s.get("motion_checks"),
+                  nodes=s.get("nodes"), switches=s.get("switches"), cusps=s.get("cusps"),
+                  load_s=s.get("load_s", math.nan))
+    if t.record_path and res.success:
+        rec["path"] = path_record(res)
+    return rec
+
+
+def path_record(res) -> dict:
+    """The returned path as plain lists: states, and where the robot has them the controls and
+    durations (the needle) or the poses along the true motion (car-like cars)."""
+    j = res.to_json()
+    return {k: j[k] for k in ("states", "controls", "durations", "dense_states") if j.get(k) is not None}
 
 
 def run_one(t: Trial) -> dict:

@@ -285,6 +285,7 @@ class GridSearcher:
             found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.stamp, self.cur,
                                 self.gcost, self.h, self.parent, self.closed, self.heap, self.heap_f, self.heap_h,
                                 self.pos)
+        self._last = (algorithm == "dijkstra" and connectivity == 4, int(exp))
         if found and algorithm == "jps":  # jump points expanded to every cell between them
             idx = self.trace[:_jps.expand(self.parent, g, W, self.trace)].copy()
         elif found:
@@ -300,6 +301,18 @@ class GridSearcher:
         length = float(np.hypot(d[:, 0], d[:, 1]).sum())
         return GridResult(algorithm, connectivity, True, float(self.gcost[g]), steps, length, int(exp), t, P, optimal,
                           scanned)
+
+
+    def expanded_cells(self) -> np.ndarray:
+        """Cells (k, 2) [row, col] the last search expanded (for jps: its jump points), in no
+        particular order; for drawing what a search explored."""
+        H, W = self.shape
+        bfs, exp = getattr(self, "_last", (False, 0))
+        if bfs:  # breadth-first: the first `exp` cells of its queue
+            idx = self.heap[:exp]
+        else:
+            idx = np.flatnonzero((self.stamp == self.cur) & self.closed)
+        return np.stack([idx // W, idx % W], 1)
 
 
 def warmup() -> None:

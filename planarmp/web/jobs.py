@@ -1,0 +1,162 @@
+"""Plans for the web app, each in a worker process: a crash, a hang or a planner's exception
+becomes a message, and the server keeps serving.
+
+Workers fork from a server process that has planarmp, OMPL and numba's kernels loaded (the
+benchmark's fork server preload), so a plan starts in milliseconds, not seconds; OMPL's RNG is
+never touched in the server, so each plan seeds it itself as in `planarmp plan`."""
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import signal
+import threading
+import time
+from multiprocessing.connection import wait
+from typing import Any
+
+#: what the fork server imports once (the benchmark's: planarmp, OMPL, the compiled kernels)
+PRELOAD = ["planarmp.planners._ompl", "planarmp.bench.preload", "planarmp.web.shapes"]
+def slack_s(time_limit: float) -> float:
+    """Seconds a worker may take beyond the plan's time limit (verification, drawing, start-up)."""
+    return 10.0 + 0.5 * time_limit
+
+
+class JobRefused(Exception):
+    """A plan request this server will not run: a time limit out of range (status 400), or too
+    many plans running (429)."""
+
+    def __init__(self, message: str, status: int = 400):
+        super().__init__(message)
+        self.status = status
+
+
+def _child(job: dict, conn) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server decides when a worker stops
+    conn.send(plan_here(job))
+    conn.close()
+
+
+def plan_here(job: dict) -> dict[str, Any]:
+    """Run one plan in this process: {"ok": True, "result": ...} or {"ok": False, "error": ...}."""
+    from ..api import plan
+    from ..errors import PlanarmpError
+    from ..scene import load_scenario, parse_scenario
+    from .shapes import result_json
+    try:
+        if job.get("text"):
+            sc = parse_scenario(job["text"], "<pasted scenario>")
+        else:
+            sc = load_scenario(job["scenario"])
+        res = plan(sc, job["planner"], seed=job["seed"], goal=job["goal"], time_limit=job["time_limit"],
+                   **job.get("params", {}))
+        return {"ok": True, "result": result_json(sc, res)}
+    except PlanarmpError as exc:
+        return {"ok": False, "error": str(exc)}
+    except Exception as exc:  # a planner's bug is a message, not a dead worker
+        return {"ok": False, "error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
+
+
+class PlanRunner:
+    """Runs at most `max_jobs` plans at once, each with a time limit of at most `max_time` s."""
+
+    def __init__(self, max_jobs: int = 2, max_time: float = 60.0):
+        self.max_jobs, self.max_time = int(max_jobs), float(max_time)
+        self._slots = threading.BoundedSemaphore(self.max_jobs)
+        self._ctx = None
+        self._active: set = set()
+
+    def _context(self):
+        if self._ctx is None:
+            try:
+                self._ctx = mp.get_context("forkserver")
+                self._ctx.set_forkserver_preload(PRELOAD)
+            except ValueError:  # no forkserver on this platform
+                self._ctx = mp.get_context("spawn")
+        return self._ctx
+
+    def warm(self) -> None:
+        """Start the fork server and wait for its preload, so the first plan is not slow."""
+        p = self._context().Process(target=_noop, daemon=True)
+        p.start()
+        p.join()
+
+    def check(self, time_limit: Any) -> float:
+        try:
+            t = float(time_limit)
+        except (TypeError, ValueError):
+            raise JobRefused(f"time limit must be a number of seconds, got {time_limit!r}") from None
+        if not (math.isfinite(t) and 0 < t <= self.max_time):
+            raise JobRefused(f"time limit must be in (0, {self.max_time:g}] s on this server, got {time_limit!r}")
+        return t
+
+    def run(self, job: dict) -> dict[str, Any]:
+        """Plan `job` in a worker; blocks until it reports, dies or overruns its time."""
+        job = dict(job, time_limit=self.check(job.get("time_limit", 10.0)))
+        if not self._slots.acquire(blocking=False):
+            raise JobRefused(f"{self.max_jobs} plans are already running on this server; try again when one "
+                             f"has finished", 429)
+        try:
+            return self._run(job)
+        finally:
+            self._slots.release()
+
+    def _run(self, job: dict) -> dict[str, Any]:
+        ctx = self._context()
+        recv, send = ctx.Pipe(duplex=False)
+        p = ctx.Process(target=_child, args=(job, send), daemon=True)
+        p.start()
+        self._active.add(p)
+        send.close()
+        try:
+            return self._wait(p, recv, job)
+        finally:
+            self._active.discard(p)
+
+    def shutdown(self) -> None:
+        """Kill every plan still running (the server is stopping)."""
+        for p in list(self._active):
+            if p.is_alive():
+                p.kill()
+
+    def _wait(self, p, recv, job: dict) -> dict[str, Any]:
+        limit = job["time_limit"] + slack_s(job["time_limit"])
+        deadline = time.monotonic() + limit
+        out = None
+        try:
+            while out is None:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                ready = wait([recv, p.sentinel], timeout=left)
+                if recv in ready or recv.poll(0):
+                    try:
+                        out = recv.recv()
+                    except EOFError:
+                        break
+                elif p.sentinel in ready:
+                    break
+        finally:
+            recv.close()
+        if out is None and p.is_alive():
+            p.kill()
+            p.join()
+            return {"ok": False, "error": f"the plan was stopped after {limit:.0f} s (its time limit of "
+                                          f"{job['time_limit']:g} s plus slack) without a result; the server "
+                                          f"goes on"}
+        p.join(5.0)
+        if p.is_alive():
+            p.kill()
+            p.join()
+        if out is not None:
+            return out
+        code = p.exitcode
+        try:
+            how = f"signal {signal.Signals(-code).name}" if code is not None and code < 0 else f"status {code}"
+        except ValueError:
+            how = f"signal {-code}"
+        return {"ok": False, "error": f"the planner's worker process died ({how}) before it reported; "
+                                      f"the server goes on"}
+
+
+def _noop() -> None:
+    pass

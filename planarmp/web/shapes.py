@@ -1,0 +1,98 @@
+"""What the browser draws, as plain JSON: a scene's bounds and obstacles, the robot's body at
+given states (joint polylines for the arm, polygons for the rigid bodies), a path's animation
+frames and a tree or roadmap projected on the workspace.  Every coordinate is in workspace
+units; the page only scales and draws, it knows no kinematics."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..scene import Scenario
+
+#: most animation frames sent for one path (evenly subsampled beyond)
+MAX_FRAMES = 400
+#: most tree or roadmap edges sent for one result (the first ones, in order of growth)
+MAX_EDGES = 20000
+
+
+def _r(a) -> list:
+    """Rounded to 1e-6 workspace units (smaller JSON; far below what a screen shows)."""
+    return np.round(np.asarray(a, float), 6).tolist()
+
+
+def bodies(robot, Q) -> list:
+    """The robot's outline at each state of Q: an arm's joint polyline (base first) or a rigid
+    body's polygon, both as lists of [x, y]."""
+    Q = np.atleast_2d(np.asarray(Q, float))
+    if len(Q) == 0:
+        return []
+    if robot.kind == "arm":
+        return _r(robot.joints(Q))
+    return _r(robot.body(Q))
+
+
+def trace(robot, Q) -> list:
+    """The workspace point a person follows along states Q: end effector, or pose position
+    (the needle's tip)."""
+    Q = np.atleast_2d(np.asarray(Q, float))
+    if len(Q) == 0:
+        return []
+    return _r(robot.end_effector(Q) if robot.kind == "arm" else Q[:, :2])
+
+
+def scene_json(sc: Scenario) -> dict[str, Any]:
+    """Bounds, obstacles, the robot at the start and at each goal, and the robot's description."""
+    robot = sc.robot
+    (x0, x1), (y0, y1) = sc.scene.bounds
+    goals = []
+    for i, g in enumerate(sc.goals):
+        if g.state is not None:
+            goals.append({"index": i, "state": _r(g.state), "body": bodies(robot, g.state)[0],
+                          "tolerance": float(g.tolerance)})
+        else:
+            goals.append({"index": i, "position": _r(g.position), "tolerance": float(g.tolerance)})
+    return {
+        "name": sc.name, "description": sc.description, "source": sc.source,
+        "robot": {"kind": robot.kind, "body": "polyline" if robot.kind == "arm" else "polygon",
+                  **{k: v for k, v in robot.describe().items() if k != "type"}},
+        "bounds": [x0, x1, y0, y1],
+        "obstacles": [{"name": n, "points": _r(P)} for n, P in zip(sc.scene.names, sc.scene.obstacles)],
+        "start": {"state": _r(sc.start), "body": bodies(robot, sc.start)[0]},
+        "goals": goals,
+    }
+
+
+def frames(sc: Scenario, res) -> np.ndarray:
+    """States along a result's true motion for the animation: the car-like car's curves, the
+    needle's arcs, else straight edges; at most MAX_FRAMES."""
+    from ..viz import path_dense
+    if not res.success or len(res.states) == 0:
+        return np.zeros((0, sc.robot.dim))
+    D = np.asarray(res.dense_states) if res.dense_states is not None else path_dense(sc.robot, res, per_edge=12)
+    if len(D) > MAX_FRAMES:
+        D = D[np.linspace(0, len(D) - 1, MAX_FRAMES).round().astype(int)]
+    return D
+
+
+def graph_json(robot, graph: dict | None) -> dict[str, Any] | None:
+    """A tree or roadmap in the workspace: each vertex at its trace point, each edge as the
+    segment between its ends' points (for the arm: the end effector's tree)."""
+    if not graph or len(graph.get("vertices", [])) == 0:
+        return None
+    V = np.asarray(graph["vertices"], float)
+    E = np.asarray(graph.get("edges", np.zeros((0, 2))), int).reshape(-1, 2)
+    P = np.asarray(trace(robot, V))
+    shown = E[:MAX_EDGES]
+    return {"vertices": len(V), "edges": len(E), "shown_edges": len(shown),
+            "segments": np.round(np.concatenate([P[shown[:, 0]], P[shown[:, 1]]], 1), 6).tolist()}
+
+
+def result_json(sc: Scenario, res) -> dict[str, Any]:
+    """A plan's JSON (as `planarmp plan --json` writes it) with what the page draws beside it."""
+    D = frames(sc, res)
+    out = res.to_json()
+    out["scenario"] = sc.name
+    out["draw"] = {"frames": bodies(sc.robot, D), "trace": trace(sc.robot, D),
+                   "graph": graph_json(sc.robot, res.graph)}
+    return out
