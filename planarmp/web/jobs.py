@@ -121,23 +121,22 @@ class PlanRunner:
     def _wait(self, p, recv, job: dict) -> dict[str, Any]:
         limit = job["time_limit"] + slack_s(job["time_limit"])
         deadline = time.monotonic() + limit
-        out = None
-        try:
-            while out is None:
+        out, ended, eof = None, False, False
+        try:  # the report, or the end of the process (its sentinel), whichever comes first
+            while out is None and not ended:
                 left = deadline - time.monotonic()
                 if left <= 0:
                     break
-                ready = wait([recv, p.sentinel], timeout=left)
-                if recv in ready or recv.poll(0):
+                ready = wait([p.sentinel] if eof else [recv, p.sentinel], timeout=left)
+                ended = p.sentinel in ready
+                if not eof and (recv in ready or (ended and recv.poll(0))):
                     try:
                         out = recv.recv()
-                    except EOFError:
-                        break
-                elif p.sentinel in ready:
-                    break
+                    except EOFError:  # died without a word: its sentinel follows
+                        eof = True
         finally:
             recv.close()
-        if out is None and p.is_alive():
+        if out is None and not ended:
             p.kill()
             p.join()
             return {"ok": False, "error": f"the plan was stopped after {limit:.0f} s (its time limit of "
