@@ -309,6 +309,23 @@ def test_browser_scenes_page_draws_every_scene_and_shows_parse_errors(page):
     page.wait_for_function("document.getElementById('parse-error').textContent.length > 0")
     msg = page.inner_text("#parse-error")
     assert "<pasted scenario>" in msg and "\n" not in msg.strip()
+    # an uploaded file is parsed the same way and drawn
+    text = (Path(__file__).parents[1] / "planarmp" / "scenarios" / "car-trap.toml").read_text()
+    page.set_input_files("#parse-file", files=[{"name": "mine.toml", "mimeType": "text/plain",
+                                                "buffer": text.replace('name = "car-trap"', 'name = "mine"').encode()}])
+    page.wait_for_function("document.getElementById('scene-title').textContent === 'mine'")
+    assert page.inner_text("#parse-error") == ""
+    assert page.locator("#scene-svg polygon.obstacle").count() == len(load_scenario("car-trap").scene.obstacles)
+    # ... and planned like a shipped one
+    page.click("#scene-plan-btn")
+    page.wait_for_function("document.getElementById('plan-scene').value === '<pasted>' && "
+                           "[...document.querySelectorAll('#plan-planner option')].some(o => o.value === 'rrt-connect')")
+    page.select_option("#plan-planner", "rrt-connect")
+    page.dispatch_event("#plan-planner", "change")
+    page.click("#plan-btn")
+    page.wait_for_function("document.querySelectorAll('#results tbody tr').length === 1", timeout=120_000)
+    assert page.locator("#results .stat-success").inner_text() == "ok"
+    page.click("#clear-btn")
 
 
 def _plan(page, scene, planner, goal=0):

@@ -3,7 +3,7 @@
 "use strict";
 
 const COLORS = ["#ff7f0e", "#1f77b4", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#2ca02c"];
-const OBSTACLE_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"];
+const OBSTACLE_COLORS = ["#8da0cb", "#a9a9a9", "#b3a2c7", "#9fb7c9", "#c2b8a3", "#8fb3b0"];  // not the start's green nor the goal's red
 const SVGNS = "http://www.w3.org/2000/svg";
 const $ = (id) => document.getElementById(id);
 
