@@ -206,3 +206,17 @@ def test_classic_jps_forced_neighbour_would_cut_a_corner_here():
     assert B[r2, c1]  # the move the classic rule would take cuts the blocked corner
     assert tuple(map(tuple, r.path)).count((1, 2)) == 1 and ((1, 2), (0, 3)) not in set(zip(map(tuple, r.path[:-1]),
                                                                                               map(tuple, r.path[1:])))
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (5, 8), (63, 64), (64, 64), (65, 130), (130, 65), (200, 333)])
+def test_jps_column_bits_are_the_transposed_grids_row_bits(shape):
+    from planarmp.grid.jps import column_bits, line_bits
+    free = np.random.default_rng(shape[0]).random(shape) >= 0.3
+    rows = line_bits(free)
+    want = line_bits(np.ascontiguousarray(free.T))
+    got = column_bits(rows, *shape)
+    assert got.dtype == np.uint64 and np.array_equal(got, want)
+    # bit j of word k of line i is cell 64 k + j; the padding is blocked
+    i, j = shape[0] // 2, shape[1] - 1
+    assert bool((rows[i, j // 64] >> np.uint64(j % 64)) & np.uint64(1)) == free[i, j]
+    assert rows[:, -1].max() == 0 and got[:, -1].max() == 0

@@ -333,9 +333,43 @@ def expand(parent, g, W, out):
 
 
 def line_bits(free: np.ndarray) -> np.ndarray:
-    """(lines, words) uint64: bit j of word k of line i is free[i, 64 k + j] (padding blocked)."""
+    """(rows, words) uint64: bit j of word k of row i is free[i, 64 k + j] (padding blocked)."""
     H, W = free.shape
     nw = (W + 63) // 64 + 1  # one spare word of padding: a scan always meets a blocked bit
-    P = np.zeros((H, nw * 64), bool)
-    P[:, :W] = free
-    return np.packbits(P, axis=1, bitorder="little").view("<u8").reshape(H, nw).astype(np.uint64)
+    packed = np.packbits(free, axis=1, bitorder="little")  # bits past the row's end are 0
+    out = np.zeros((H, nw * 8), np.uint8)
+    out[:, :packed.shape[1]] = packed
+    return out.view("<u8").astype(np.uint64, copy=False)
+
+
+def column_bits(rows: np.ndarray, H: int, W: int) -> np.ndarray:
+    """The columns' bit sets (W, words) from the rows' (`line_bits`), transposed 64 x 64 bits at
+    a time: ~30x faster than transposing the grid and packing it again."""
+    cols = np.zeros((W, (H + 63) // 64 + 1), np.uint64)
+    _transpose_bits(rows, H, W, cols)
+    return cols
+
+
+_MASKS = np.array([0x00000000FFFFFFFF, 0x0000FFFF0000FFFF, 0x00FF00FF00FF00FF, 0x0F0F0F0F0F0F0F0F,
+                   0x3333333333333333, 0x5555555555555555], np.uint64)
+
+
+@njit(cache=True)
+def _transpose_bits(rows, H, W, cols):
+    a = np.empty(64, np.uint64)
+    for k in range((H + 63) // 64):
+        for w in range((W + 63) // 64):
+            for i in range(64):
+                a[i] = rows[64 * k + i, w] if 64 * k + i < H else np.uint64(0)
+            j = 32
+            for m in _MASKS:  # swap the off-diagonal j x j blocks: bit b | j of row r <-> bit b of row r | j
+                sj = np.uint64(j)
+                for r in range(64):
+                    if r & j == 0:
+                        t = ((a[r] >> sj) ^ a[r + j]) & m
+                        a[r + j] ^= t
+                        a[r] ^= t << sj
+                j //= 2
+            for i in range(64):
+                if 64 * w + i < W:
+                    cols[64 * w + i, k] = a[i]

@@ -275,7 +275,8 @@ class GridSearcher:
         scanned = None
         if algorithm == "jps":
             cnt = np.zeros(1, np.int64)
-            rows, cols = _jps.line_bits(~B), _jps.line_bits(np.ascontiguousarray(~B.T))  # inside the timing
+            rows = _jps.line_bits(~B)  # inside the timing, as the columns' bits
+            cols = _jps.column_bits(rows, H, W)
             found, exp = _jps.jps(flat, rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
                                   self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
