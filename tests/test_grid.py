@@ -190,6 +190,25 @@ def test_jps_on_random_grids_with_unreachable_goals():
             assert r.cost == pytest.approx(ref)
 
 
+def test_jps_pruning_intermediate_jump_points_keeps_costs_optimal_on_open_grids():
+    """Open grids are where diagonal runs expand intermediate jump points on the spot (and
+    where a later, cheaper path to one of them must reopen it): 250 random grids."""
+    rng = np.random.default_rng(11)
+    for _ in range(250):
+        h, w = rng.integers(8, 40, 2)
+        B = rng.random((h, w)) < rng.uniform(0.0, 0.15)
+        free = np.argwhere(~B)
+        s, g = map(tuple, free[rng.choice(len(free), 2, replace=False)])
+        ref = oracle_cost(B, s, g, 8)
+        r = GridSearcher((h, w)).search(B, s, g, "jps", 8)
+        assert r.success == np.isfinite(ref)
+        if r.success:
+            check_moves(B, r.path, 8, s, g)
+            steps = np.abs(np.diff(r.path, axis=0)).sum(1)
+            assert r.cost == pytest.approx(ref, abs=1e-9)
+            assert r.cost == pytest.approx(np.where(steps == 2, np.sqrt(2), 1.0).sum(), abs=1e-9)
+
+
 def test_classic_jps_forced_neighbour_would_cut_a_corner_here():
     """Moving right along row 1 past a blocked cell above (0, 2): classic JPS (corner cutting
     allowed) makes the cell diagonally ahead, (0, 3), a forced neighbour and steps there from

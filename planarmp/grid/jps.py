@@ -118,7 +118,8 @@ def _scan_line(bits, nlines, line, pos, d, goal_pos):
 
 @njit(cache=True)
 def _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
-    """Bit-parallel `_straight`: the same stops, 64 cells per word."""
+    """Scan from (r, c) along (0, dc) or (dr, 0), 64 cells per word; returns (row, col) of the
+    jump point or goal found, or (-1, -1) at a wall."""
     if dc != 0:
         q, jump = _scan_line(rows, H, r, c, dc, gc if r == gr else -1)
         if q < 0:
@@ -130,51 +131,6 @@ def _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
         return -1, -1
     scanned[0] += abs(q - r)
     return (q, c) if jump else (-1, -1)
-
-
-@njit(cache=True)
-def _straight(B, H, W, r, c, dr, dc, gr, gc, scanned):
-    """Scan from (r, c) along (dr, 0) or (0, dc); returns (row, col) of the jump point or goal
-    found, or (-1, -1) at a wall."""
-    while True:
-        r += dr
-        c += dc
-        if not _free(B, H, W, r, c):
-            return -1, -1
-        scanned[0] += 1
-        if r == gr and c == gc:
-            return r, c
-        if dc != 0:  # along a row: forced neighbours above and below
-            if (_free(B, H, W, r - 1, c) and not _free(B, H, W, r - 1, c - dc)) or \
-                    (_free(B, H, W, r + 1, c) and not _free(B, H, W, r + 1, c - dc)):
-                return r, c
-        else:  # along a column: forced neighbours left and right
-            if (_free(B, H, W, r, c - 1) and not _free(B, H, W, r - dr, c - 1)) or \
-                    (_free(B, H, W, r, c + 1) and not _free(B, H, W, r - dr, c + 1)):
-                return r, c
-
-
-@njit(cache=True)
-def _diagonal(B, rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
-    """Scan from (r, c) along (dr, dc); returns the jump point or goal found, or (-1, -1)."""
-    while True:
-        if not (_free(B, H, W, r + dr, c + dc) and _free(B, H, W, r + dr, c) and _free(B, H, W, r, c + dc)):
-            return -1, -1
-        r += dr
-        c += dc
-        scanned[0] += 1
-        if r == gr and c == gc:
-            return r, c
-        if _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned)[0] >= 0 or \
-                _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned)[0] >= 0:
-            return r, c
-
-
-@njit(cache=True)
-def _jump(B, rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
-    if dr != 0 and dc != 0:
-        return _diagonal(B, rows, cols, H, W, r, c, dr, dc, gr, gc, scanned)
-    return _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned)
 
 
 @njit(cache=True)
@@ -246,6 +202,73 @@ def _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc):
     return m
 
 
+@njit(cache=True, inline="always")
+def _relax(v, ng, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc):
+    """Reach cell v at cost ng from jump point p: record it and push it unless it is known
+    as cheaply; returns the heap's new size."""
+    if stamp[v] == cur and (closed[v] or ng >= gcost[v]):
+        return n
+    stamp[v] = cur
+    closed[v] = False
+    gcost[v] = ng
+    parent[v] = p
+    hv = _octile(v // W, v % W, gr, gc)
+    fv = ng + hv
+    if n >= heap_v.shape[0]:  # full of stale entries: keep each open cell's current one, re-heapify
+        n = _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc)
+    i = n
+    n += 1
+    while i > 0:  # push: sift up
+        q = (i - 1) >> 1
+        if _before(fv, hv, v, heap_f[q], heap_h[q], heap_v[q]):
+            heap_v[i], heap_f[i], heap_h[i] = heap_v[q], heap_f[q], heap_h[q]
+            i = q
+        else:
+            break
+    heap_v[i], heap_f[i], heap_h[i] = v, fv, hv
+    return n
+
+
+@njit(cache=True)
+def _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                  heap_h, scanned):
+    """Scan diagonally from jump point u.  Each diagonal jump point x met (a cell whose straight
+    scans find jump points) is expanded on the spot instead of entering the open list (pruning
+    intermediate jump points, Harabor and Grastien 2014): x is recorded with its cost and
+    parent, the jump points its straight scans found are pushed with x as their parent, and the
+    scan goes on diagonally, as x's own expansion would.  If x is later reached more cheaply it
+    enters the open list then and is expanded again.  Returns the heap's new size."""
+    r, c = u // W, u % W
+    p, gp = u, gcost[u]
+    while True:
+        if not (_free(B, H, W, r + dr, c + dc) and _free(B, H, W, r + dr, c) and _free(B, H, W, r, c + dc)):
+            return n
+        r += dr
+        c += dc
+        scanned[0] += 1
+        x = r * W + c
+        gx = gp + _octile(p // W, p % W, r, c)
+        if r == gr and c == gc:
+            return _relax(x, gx, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc)
+        y1r, y1c = _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned)
+        y2r, y2c = _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned)
+        if y1r < 0 and y2r < 0:
+            continue
+        if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
+            return n  # x is known as cheaply: its own expansion covers what lies beyond it
+        stamp[x] = cur
+        closed[x] = False  # not in the open list, but open to a cheaper path later
+        gcost[x] = gx
+        parent[x] = p
+        if y1r >= 0:
+            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                       heap_h, W, gr, gc)
+        if y2r >= 0:
+            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                       heap_h, W, gr, gc)
+        p, gp = x, gx
+
+
 @njit(cache=True)
 def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
     """A* over jump points from cell s to g on the flat blocked mask B (H x W).  Returns
@@ -277,31 +300,15 @@ def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, he
         p = parent[u]
         k = _directions(B, H, W, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
         for d in range(k):
-            jr, jc = _jump(B, rows, cols, H, W, ur, uc, dirs[d, 0], dirs[d, 1], gr, gc, scanned)
-            if jr < 0:
+            dr, dc = dirs[d, 0], dirs[d, 1]
+            if dr != 0 and dc != 0:
+                n = _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                                  heap_v, heap_f, heap_h, scanned)
                 continue
-            v = jr * W + jc
-            ng = gcost[u] + _octile(ur, uc, jr, jc)  # a straight or diagonal line: exactly its cost
-            if stamp[v] == cur and (closed[v] or ng >= gcost[v]):
-                continue
-            stamp[v] = cur
-            closed[v] = False
-            gcost[v] = ng
-            parent[v] = u
-            hv = _octile(jr, jc, gr, gc)
-            fv = ng + hv
-            if n >= cap:  # full of stale entries: keep each open cell's current one, re-heapify
-                n = _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc)
-            i = n
-            n += 1
-            while i > 0:  # push: sift up
-                q = (i - 1) >> 1
-                if _before(fv, hv, v, heap_f[q], heap_h[q], heap_v[q]):
-                    heap_v[i], heap_f[i], heap_h[i] = heap_v[q], heap_f[q], heap_h[q]
-                    i = q
-                else:
-                    break
-            heap_v[i], heap_f[i], heap_h[i] = v, fv, hv
+            jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, scanned)
+            if jr >= 0:
+                n = _relax(jr * W + jc, gcost[u] + abs(jr - ur) + abs(jc - uc), u, n, stamp, cur, closed, gcost,
+                           parent, heap_v, heap_f, heap_h, W, gr, gc)
     return False, exp
 
 
