@@ -19,6 +19,13 @@ The classic rules (corner cutting allowed) instead put the forced neighbour diag
 illegal here (tests show both).  Costs are 1 and sqrt 2 as in the other searches, the heuristic
 is the octile distance, ties as in every grid search (`_order.before`).  `expansions` counts jump points expanded,
 `scanned` every cell a jump visited.
+
+Speed: straight scans go 64 cells per word over bit sets of the rows and columns whose stop
+cells (blocked, or beside a forced neighbour) are precomputed per search in one pass over the
+words (the columns' bits by 64 x 64 bit-block transposes of the rows'); diagonal runs expand
+their intermediate jump points on the spot instead of through the open list (Harabor and
+Grastien, ICAPS 2014); a scan whose first step is blocked is not started (a call with this many
+array arguments costs ~0.1 us, as much as a short scan).
 """
 from __future__ import annotations
 
@@ -74,23 +81,16 @@ def _word(bits, line, k, nlines):
 
 
 @njit(cache=True)
-def _scan_line(bits, nlines, line, pos, d, goal_pos):
+def _scan_line(L, line, pos, d, goal_pos):
     """First stop after `pos` along `line` in direction d (+1 / -1): (position, is a jump point)
     -- the goal (goal_pos >= 0 when the goal is on this line) or a forced cell -- or
-    (blocked position, False)."""
+    (blocked position, False).  L: the lines' bits (`line_stops`)."""
     one = np.uint64(1)
+    S = L[1 if d > 0 else 2, line]
+    nw = S.shape[0]
     k = (pos + d) >> 6
-    while True:
-        F = _word(bits, line, k, nlines)
-        U = _word(bits, line - 1, k, nlines)
-        D = _word(bits, line + 1, k, nlines)
-        if d > 0:
-            Up = (U << one) | (_word(bits, line - 1, k - 1, nlines) >> np.uint64(63))
-            Dp = (D << one) | (_word(bits, line + 1, k - 1, nlines) >> np.uint64(63))
-        else:
-            Up = (U >> one) | (_word(bits, line - 1, k + 1, nlines) << np.uint64(63))
-            Dp = (D >> one) | (_word(bits, line + 1, k + 1, nlines) << np.uint64(63))
-        stop = ~F | (U & ~Up) | (D & ~Dp)
+    while 0 <= k < nw:
+        stop = S[k]
         base = k << 6
         if d > 0:
             lo = pos + 1 - base  # keep bits >= lo
@@ -103,17 +103,44 @@ def _scan_line(bits, nlines, line, pos, d, goal_pos):
         if stop != 0:
             q = base + (_lsb(stop) if d > 0 else _msb(stop))
             if goal_pos >= 0 and (goal_pos - pos) * d > 0 and (q - goal_pos) * d >= 0:
-                free_goal = (_word(bits, line, goal_pos >> 6, nlines) >> np.uint64(goal_pos & 63)) & one
-                if free_goal != 0:
+                if (L[0, line, goal_pos >> 6] >> np.uint64(goal_pos & 63)) & one != 0:
                     return goal_pos, True
-            if (F >> np.uint64(q - base)) & one == 0:
+            if (L[0, line, k] >> np.uint64(q - base)) & one == 0:
                 return q, False
             return q, True
         k += d
-        if k < 0 or k >= bits.shape[1]:  # off the line's end with no stop: every cell ahead was free
-            if goal_pos >= 0 and (goal_pos - pos) * d > 0:
-                return goal_pos, True
-            return -1, False
+    # off the line's start with no stop: every cell ahead was free
+    if goal_pos >= 0 and (goal_pos - pos) * d > 0:
+        return goal_pos, True
+    return -1, False
+
+
+@njit(cache=True)
+def _line_stops(bits, out):
+    """out[0] = bits; out[1] / out[2]: where a scan along +1 / -1 stops: a blocked cell, or a
+    free cell beside which a neighbouring line's cell is free but its predecessor behind the
+    scan is blocked (a forced neighbour).  One pass over the words, once per search."""
+    one = np.uint64(1)
+    nlines, nw = bits.shape
+    for line in range(nlines):
+        for k in range(nw):
+            F = bits[line, k]
+            U = _word(bits, line - 1, k, nlines)
+            D = _word(bits, line + 1, k, nlines)
+            Up = (U << one) | (_word(bits, line - 1, k - 1, nlines) >> np.uint64(63))
+            Dp = (D << one) | (_word(bits, line + 1, k - 1, nlines) >> np.uint64(63))
+            Um = (U >> one) | (_word(bits, line - 1, k + 1, nlines) << np.uint64(63))
+            Dm = (D >> one) | (_word(bits, line + 1, k + 1, nlines) << np.uint64(63))
+            out[0, line, k] = F
+            out[1, line, k] = ~F | (U & ~Up) | (D & ~Dp)
+            out[2, line, k] = ~F | (U & ~Um) | (D & ~Dm)
+
+
+def line_stops(bits: np.ndarray) -> np.ndarray:
+    """(3, lines, words): the lines' free bits and their stop bits along +1 and -1."""
+    out = np.empty((3,) + bits.shape, np.uint64)
+    _line_stops(bits, out)
+    return out
 
 
 @njit(cache=True)
@@ -121,12 +148,12 @@ def _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
     """Scan from (r, c) along (0, dc) or (dr, 0), 64 cells per word; returns (row, col) of the
     jump point or goal found, or (-1, -1) at a wall."""
     if dc != 0:
-        q, jump = _scan_line(rows, H, r, c, dc, gc if r == gr else -1)
+        q, jump = _scan_line(rows, r, c, dc, gc if r == gr else -1)
         if q < 0:
             return -1, -1
         scanned[0] += abs(q - c)
         return (r, q) if jump else (-1, -1)
-    q, jump = _scan_line(cols, W, c, r, dr, gr if c == gc else -1)
+    q, jump = _scan_line(cols, c, r, dr, gr if c == gc else -1)
     if q < 0:
         return -1, -1
     scanned[0] += abs(q - r)
@@ -250,8 +277,10 @@ def _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
         gx = gp + _octile(p // W, p % W, r, c)
         if r == gr and c == gc:
             return _relax(x, gx, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc)
-        y1r, y1c = _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned)
-        y2r, y2c = _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned)
+        y1r, y1c = _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned) if _free(B, H, W, r, c + dc) \
+            else (-1, -1)
+        y2r, y2c = _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned) if _free(B, H, W, r + dr, c) \
+            else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
         if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
@@ -279,7 +308,6 @@ def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, he
     gcost[s] = 0.0
     parent[s] = -1
     closed[s] = False
-    cap = heap_v.shape[0]
     n = 1
     heap_v[0], heap_h[0] = s, _octile(s // W, s % W, gr, gc)
     heap_f[0] = heap_h[0]
@@ -302,8 +330,15 @@ def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, he
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
+                # the first step checked here: a call costs ~0.1 us (its many array arguments),
+                # as much as the rest of a scan that ends at once, as most do in mazes
+                if not (_free(B, H, W, ur + dr, uc + dc) and _free(B, H, W, ur + dr, uc) and
+                        _free(B, H, W, ur, uc + dc)):
+                    continue
                 n = _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
                                   heap_v, heap_f, heap_h, scanned)
+                continue
+            if not _free(B, H, W, ur + dr, uc + dc):
                 continue
             jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, scanned)
             if jr >= 0:

@@ -275,8 +275,8 @@ class GridSearcher:
         scanned = None
         if algorithm == "jps":
             cnt = np.zeros(1, np.int64)
-            rows = _jps.line_bits(~B)  # inside the timing, as the columns' bits
-            cols = _jps.column_bits(rows, H, W)
+            bits = _jps.line_bits(~B)  # inside the timing, as the columns' bits and the stops
+            rows, cols = _jps.line_stops(bits), _jps.line_stops(_jps.column_bits(bits, H, W))
             found, exp = _jps.jps(flat, rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
                                   self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
