@@ -43,7 +43,13 @@ def main():
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--out", default="out/bench-compare")
     ap.add_argument("--results", default=os.path.join(HERE, "results", "compare.md"))
+    ap.add_argument("--groups", default=",".join(GROUPS), help="robots to run (comma-separated): arm, car, needle")
+    ap.add_argument("--no-fcl", action="store_true", help="skip the OMPL [checker=fcl] column (slow: minutes)")
     args = ap.parse_args()
+    groups = [g.strip() for g in args.groups.split(",") if g.strip()]
+    unknown = set(groups) - set(GROUPS)
+    if unknown:
+        ap.error(f"unknown group(s) {sorted(unknown)} (known: {', '.join(GROUPS)})")
     lines = ["# Hand-written vs OMPL on the same checker", "",
              f"`benchmarks/compare.py`: {args.runs} seeds, {args.time_limit:g} s limit, one `planarmp bench` run per "
              f"robot (`--jobs {args.jobs}`, a fresh process per trial), {platform.machine()} with {os.cpu_count()} "
@@ -52,8 +58,9 @@ def main():
              "N=1000, K=15 on both sides, no growing; RRTs: each side's default step (0.2 of the space's extent).",
              "", "| scene#goal | hand | OMPL | hand (compiled) | OMPL (compiled) | OMPL [fcl] | hand / OMPL | "
              "[fcl] / compiled |", "|---|---|---|---|---|---|---|---|"]
-    for kind, (scenes, pairs, params) in GROUPS.items():
-        planners = [p for h, o in pairs for p in ([h] if h else []) + [o, o + FCL]]
+    for kind in groups:
+        scenes, pairs, params = GROUPS[kind]
+        planners = [p for h, o in pairs for p in ([h] if h else []) + [o] + ([] if args.no_fcl else [o + FCL])]
         recs = sweep(scenes, planners, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit, params)
         for sc in sorted({(r["scenario"], r["goal_index"]) for r in recs}):
             for h, o in pairs:
@@ -62,8 +69,8 @@ def main():
                 ch, th = cell(pick(h, False)) if h else ("-", math.nan)
                 co, to = cell(pick(o, False))
                 cf, tf = cell(pick(o, True))
-                lines.append(f"| {sc[0]}#{sc[1]} | {h or '-'} | {o} | {ch} | {co} | {cf} | "
-                             f"{th / to:.2f} | {tf / to:.1f}x |")
+                ratio = "-" if math.isnan(tf) else f"{tf / to:.1f}x"
+                lines.append(f"| {sc[0]}#{sc[1]} | {h or '-'} | {o} | {ch} | {co} | {cf} | {th / to:.2f} | {ratio} |")
         print("\n".join(lines), flush=True)
     text = "\n".join(lines) + "\n"
     with open(args.results, "w") as f:
