@@ -18,6 +18,7 @@ pytest.importorskip("starlette", reason="skipped, because the web extra is not i
 pytest.importorskip("httpx2", reason="skipped, because httpx2 (Starlette's test client) is not installed")
 from conftest import assert_path_valid  # noqa: E402
 from starlette.testclient import TestClient  # noqa: E402
+from test_bench import PLUGIN  # noqa: E402  (planners that crash or hang, for isolation tests)
 
 from planarmp.planners import Problem  # noqa: E402
 from planarmp.planners.base import Result  # noqa: E402
@@ -25,18 +26,6 @@ from planarmp.scene import load_scenario, shipped_scenarios  # noqa: E402
 from planarmp.web.app import MAX_UPLOAD, create_app  # noqa: E402
 
 SHOTS = Path(os.environ.get("PLANARMP_SCREENSHOTS", "out/screenshots"))
-PLUGIN = '''
-import os, signal, time
-from planarmp.planners.registry import register
-
-@register("test:sigkill", ("arm",), description="kills its own process")
-def _sigkill(problem, *, time_limit, seed):
-    os.kill(os.getpid(), signal.SIGKILL)
-
-@register("test:hang", ("arm",), description="ignores its time limit")
-def _hang(problem, *, time_limit, seed):
-    time.sleep(600)
-'''
 
 
 def bench_dir(tmp: Path) -> Path:
@@ -252,15 +241,17 @@ def test_serve_refuses_bad_options_in_one_line():
         assert r.returncode == 2 and r.stderr.count("\n") == 1 and words in r.stderr, r.stderr
 
 
-def test_serve_stops_cleanly_on_sigterm(tmp_path):
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_serve_stops_cleanly_on_sigterm_and_ctrl_c(sig):
+    import signal
     p = subprocess.Popen([sys.executable, "-m", "planarmp.cli", "serve", "--port", "0"], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     url = p.stdout.readline().split()[2]
     with urllib.request.urlopen(url + "api/scenarios", timeout=30) as r:
         assert r.status == 200
-    p.terminate()
+    p.send_signal(getattr(signal, sig))
     out, err = p.communicate(timeout=30)
-    assert p.returncode == 0 and "stopped" in out and "Traceback" not in err
+    assert p.returncode == 0 and "stopped" in out and "Traceback" not in err, (p.returncode, out, err)
 
 
 @pytest.fixture(scope="module")

@@ -63,6 +63,9 @@ def cmd_serve(args) -> int:
         raise PlanarmpError(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}") from None
     port = sock.getsockname()[1]
     app = create_app(args.bench, max_jobs=args.jobs, max_time=args.max_time)
+    sys.stderr.write("planarmp serve: loading planarmp, OMPL and the compiled kernels (the first start after an "
+                     "install compiles them: up to a minute)\n")
+    sys.stderr.flush()
     app.state.runner.warm()  # planarmp, OMPL and the kernels loaded once, before the first plan
     shown = f"[{args.host}]" if family == socket.AF_INET6 else args.host
     print(f"planarmp serve: http://{shown}:{port}/  (Ctrl-C stops)", flush=True)
