@@ -7,13 +7,15 @@ import subprocess
 import sys
 
 
-def sweep(scenarios, planners, runs: int, jobs: int, out: str, time_limit: float, params=(), env=None) -> list[dict]:
+def sweep(scenarios, planners, runs: int, jobs: int, out: str, time_limit: float, params=(), env=None,
+          extra=()) -> list[dict]:
     """`planarmp bench SCENARIOS --planners P,... --runs R --jobs J --time-limit T --out OUT`
     (with `--param` for each of `params`); resumes when OUT already holds runs."""
     cmd = [sys.executable, "-m", "planarmp.cli", "bench", *scenarios, "--planners", ",".join(planners),
            "--runs", str(runs), "--jobs", str(jobs), "--time-limit", str(time_limit), "--out", out, "--quiet"]
     for p in params:
         cmd += ["--param", p]
+    cmd += list(extra)
     if os.path.exists(os.path.join(out, "runs.jsonl")):
         cmd.append("--resume")
     subprocess.run(cmd, check=True, env=env)

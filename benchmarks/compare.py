@@ -45,6 +45,8 @@ def main():
     ap.add_argument("--results", default=os.path.join(HERE, "results", "compare.md"))
     ap.add_argument("--groups", default=",".join(GROUPS), help="robots to run (comma-separated): arm, car, needle")
     ap.add_argument("--no-fcl", action="store_true", help="skip the OMPL [checker=fcl] column (slow: minutes)")
+    ap.add_argument("--warm-run", action="store_true",
+                    help="`planarmp bench --warm-run`: each trial's process plans once untimed first")
     args = ap.parse_args()
     groups = [g.strip() for g in args.groups.split(",") if g.strip()]
     unknown = set(groups) - set(GROUPS)
@@ -52,7 +54,9 @@ def main():
         ap.error(f"unknown group(s) {sorted(unknown)} (known: {', '.join(GROUPS)})")
     lines = ["# Hand-written vs OMPL on the same checker", "",
              f"`benchmarks/compare.py`: {args.runs} seeds, {args.time_limit:g} s limit, one `planarmp bench` run per "
-             f"robot (`--jobs {args.jobs}`, a fresh process per trial), {platform.machine()} with {os.cpu_count()} "
+             f"robot (`--jobs {args.jobs}`, a fresh process per trial"
+             f"{', after one untimed warm run in it (`--warm-run`)' if args.warm_run else ''}), "
+             f"{platform.machine()} with {os.cpu_count()} "
              "cores. Cells: successes, median time [s] (failures count with their time). `hand` and `OMPL` both "
              "use the compiled checker; `OMPL [fcl]` is the same OMPL planner with python-fcl callbacks. PRMs: "
              "N=1000, K=15 on both sides, no growing; RRTs: each side's default step (0.2 of the space's extent).",
@@ -61,7 +65,8 @@ def main():
     for kind in groups:
         scenes, pairs, params = GROUPS[kind]
         planners = [p for h, o in pairs for p in ([h] if h else []) + [o] + ([] if args.no_fcl else [o + FCL])]
-        recs = sweep(scenes, planners, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit, params)
+        recs = sweep(scenes, planners, args.runs, args.jobs, os.path.join(args.out, kind), args.time_limit, params,
+                     extra=["--warm-run"] if args.warm_run else [])
         for sc in sorted({(r["scenario"], r["goal_index"]) for r in recs}):
             for h, o in pairs:
                 pick = lambda name, fcl: [r for r in recs if (r["scenario"], r["goal_index"]) == sc and r["planner"] == name

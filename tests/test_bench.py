@@ -286,3 +286,36 @@ def test_damaged_records_are_reported_and_rerun(tmp_path):
     recs2 = [json.loads(x) for x in open(out / "runs.jsonl")]  # the file is clean again
     assert len(recs2) == 4 and recs2[0] == recs[3]
     assert "damaged" not in bench(base + ["--resume"]).stderr
+
+
+def test_warm_run_plans_once_untimed_before_the_timed_run(tmp_path):
+    (tmp_path / "seed_log_planner.py").write_text('''
+import os
+from planarmp.planners.registry import register
+from planarmp.planners.rrt import solve_rrt_connect
+
+@register("test:logged", ("arm",), description="rrt-connect that logs its seeds")
+def _logged(problem, *, time_limit, seed):
+    with open(os.environ["SEED_LOG"], "a") as f:
+        f.write(f"{os.getpid()} {seed}\\n")
+    return solve_rrt_connect(problem, time_limit=time_limit, seed=seed, max_nodes=200000, step_deg=0.0, step=0.0)
+''')
+    log = tmp_path / "seeds.txt"
+    env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+               PLANARMP_PLUGINS="seed_log_planner", SEED_LOG=str(log))
+    out = tmp_path / "b"
+    base = ["seed-arm", "--planners", "test:logged", "--runs", "2", "--quiet", "--out", str(out)]
+    bench(base + ["--warm-run"], env=env)
+    calls = [line.split() for line in log.read_text().splitlines()]
+    from planarmp.bench.trial import WARM_SEED_OFFSET
+    # per trial, in its own process: the warm run (another seed), then the timed one
+    by_pid = {}
+    for pid, seed in calls:
+        by_pid.setdefault(pid, []).append(int(seed))
+    assert sorted(by_pid.values()) == [[WARM_SEED_OFFSET, 0], [WARM_SEED_OFFSET + 1, 1]]
+    recs = [json.loads(x) for x in open(out / "runs.jsonl")]
+    assert all(r["warm_run"] and r["key"].endswith("|warm") and r["success"] for r in recs)
+    assert sorted(r["seed"] for r in recs) == [0, 1]
+    # without --warm-run these are other trials: --resume runs them
+    bench(base + ["--resume"], env=env)
+    assert len(open(out / "runs.jsonl").readlines()) == 4

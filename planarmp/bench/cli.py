@@ -41,6 +41,11 @@ def add_bench_command(sub) -> None:
     s.add_argument("--paths", choices=("auto", "on", "off"), default="auto",
                    help="keep each run's path in runs.jsonl for viewers such as `planarmp serve` "
                         f"(auto: on for sweeps under {AUTO_PATHS_BELOW} runs)")
+    s.add_argument("--warm-run", action="store_true",
+                   help="run each trial's planner once, untimed, in the trial's process before the timed run "
+                        "(same problem, another seed), so that the timing excludes the process's one-time costs "
+                        "(first touches after the fork: ~1-2 ms) on every side alike; OMPL's timed runs are then "
+                        "not reproducible from their seed alone (its RNG is seeded once per process)")
     s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
     s.set_defaults(fn=cmd_bench)
 
@@ -158,8 +163,8 @@ def make_trials(args) -> list[Trial]:
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
                                         dict(params), float(args.hard_timeout), text, fp))
     keep = args.paths == "on" or (args.paths == "auto" and len(trials) < AUTO_PATHS_BELOW)
-    if keep:
-        trials = [replace(t, record_path=True) for t in trials]
+    if keep or args.warm_run:
+        trials = [replace(t, record_path=keep, warm_run=args.warm_run) for t in trials]
     # interleave: run 0 of every planner, then run 1, ... so that load drift hits all alike
     order = sorted(range(len(trials)), key=lambda i: (trials[i].run, i))
     return [trials[i] for i in order]

@@ -25,7 +25,7 @@ STATUSES = ("exact", "failed", "error", "timeout", "crash")
 
 
 #: fields added after the first records were written: optional, but typed when present
-_OPTIONAL: dict[str, tuple] = {"cusps": (int, None), "path": (dict, None)}
+_OPTIONAL: dict[str, tuple] = {"cusps": (int, None), "path": (dict, None), "warm_run": (bool, None)}
 
 
 def record_problem(rec) -> str | None:
@@ -34,7 +34,8 @@ def record_problem(rec) -> str | None:
         return f"a JSON {type(rec).__name__}, not an object"
     for name, types in _OPTIONAL.items():
         v = rec.get(name)
-        if v is not None and (isinstance(v, bool) or not isinstance(v, tuple(t for t in types if t is not None))):
+        kinds = tuple(t for t in types if t is not None)
+        if v is not None and ((isinstance(v, bool) and bool not in kinds) or not isinstance(v, kinds)):
             return f"field {name!r} is {type(v).__name__} {str(v)[:40]!r}"
     for name, types in _TYPES.items():
         if name not in rec:

@@ -39,12 +39,15 @@ class Trial:
     fingerprint: str = ""
     #: keep the returned path in the record (`path`), for viewers; not part of the key
     record_path: bool = False
+    #: first run the planner once, untimed, in the trial's process (`WARM_SEED_OFFSET`); part of
+    #: the key, since it changes what the timed run measures
+    warm_run: bool = False
 
     @property
     def key(self) -> str:
         p = json.dumps(self.params, sort_keys=True)
         return (f"{self.scenario}|goal{self.goal_index}|{self.planner}|{p}|run{self.run}|seed{self.seed}"
-                f"|{self.fingerprint}")
+                f"|{self.fingerprint}" + ("|warm" if self.warm_run else ""))
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)
@@ -61,6 +64,10 @@ class Trial:
         return self.time_limit + max(5.0, 0.5 * self.time_limit) + 15.0
 
 
+#: the warm run's seed is the trial's plus this (mod 2^32)
+WARM_SEED_OFFSET = 0x5EED
+
+
 def fingerprint(scenario_text: str, resolved_params: dict, time_limit: float) -> str:
     """A short digest of what, beside the seed, decides a run's result."""
     blob = json.dumps({"scenario": scenario_text, "params": resolved_params, "time_limit": float(time_limit)},
@@ -75,6 +82,8 @@ def _record(t: Trial, **kw) -> dict:
            "nodes": None, "switches": None, "cusps": None, "load_s": math.nan, "wall_s": math.nan,
            "host": socket.gethostname()}
     rec.update(kw)
+    if t.warm_run:
+        rec["warm_run"] = True
     return rec
 
 
@@ -83,6 +92,12 @@ def execute(t: Trial) -> dict:
     from ..planners import Problem, run
     from ..scene import load_scenario, parse_scenario
     sc = parse_scenario(t.scenario_text, t.scenario) if t.scenario_text else load_scenario(t.scenario)
+    if t.warm_run:  # untimed and discarded: the process's one-time costs are paid here, not below
+        try:
+            run(Problem.from_scenario(sc, t.goal_index), t.planner, seed=(t.seed + WARM_SEED_OFFSET) % 2 ** 32,
+                time_limit=t.time_limit, params=t.params, scenario_params=sc.planner_params)
+        except Exception:  # the timed run reports what is wrong
+            pass
     res = run(Problem.from_scenario(sc, t.goal_index), t.planner, seed=t.seed, time_limit=t.time_limit,
               params=t.params, scenario_params=sc.planner_params)
     s = res.stats
@@ -94,6 +109,8 @@ def execute(t: Trial) -> dict:
                   load_s=s.get("load_s", math.nan))
     if t.record_path and res.success:
         rec["path"] = path_record(res)
+    if t.warm_run:
+        rec["warm_run"] = True
     return rec
 
 
