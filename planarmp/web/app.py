@@ -5,6 +5,7 @@ a request sends is executed or written to disk (a pasted scenario is parsed in m
 from __future__ import annotations
 
 import asyncio
+import functools
 import json
 import math
 import os
@@ -99,27 +100,42 @@ async def plotly_js(request: Request):
 
 
 # ---- scenes --------------------------------------------------------------------------------------
-async def scenarios(request: Request):
+@functools.lru_cache(maxsize=None)
+def _shipped_listing() -> list[dict]:
     from ..scene import load_scenario, shipped_scenarios
     out = []
     for name in shipped_scenarios():
         sc = load_scenario(name)
         out.append({"name": name, "robot": sc.robot.kind, "goals": len(sc.goals),
                     "obstacles": len(sc.scene.obstacles), "description": sc.description.strip()})
-    return _json(out)
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _shipped_scene(name: str) -> dict:
+    from .shapes import scene_json
+    return scene_json(_scenario({"scenario": name}))
+
+
+async def scenarios(request: Request):
+    return _json(await asyncio.to_thread(_shipped_listing))
 
 
 async def scenario(request: Request):
+    return _json(await asyncio.to_thread(_shipped_scene, request.path_params["name"]))
+
+
+def _parsed_scene(text: str) -> dict:
     from .shapes import scene_json
-    return _json(scene_json(_scenario({"scenario": request.path_params["name"]})))
+    return scene_json(_scenario({"text": text}))
 
 
 async def parse(request: Request):
-    from .shapes import scene_json
     data = await _body(request)
     if not isinstance(data.get("text"), str) or not data["text"].strip():
         raise ApiError("paste or upload a scenario: 'text' is empty")
-    return _json(scene_json(_scenario({"text": data["text"]})))
+    # parsing solves IK for an arm (random restarts): in a thread, so the server keeps answering
+    return _json(await asyncio.to_thread(_parsed_scene, data["text"]))
 
 
 # ---- planners and plans --------------------------------------------------------------------------
@@ -138,7 +154,7 @@ async def planners(request: Request):
 async def plan(request: Request):
     data = await _body(request)
     runner: PlanRunner = request.app.state.runner
-    job = _plan_job(data)
+    job = await asyncio.to_thread(_plan_job, data)
     try:
         out = await asyncio.to_thread(runner.run, job)
     except JobRefused as exc:
