@@ -292,8 +292,18 @@ def test_browser_scenes_page_draws_every_scene_and_shows_parse_errors(page):
         page.wait_for_function(f"document.getElementById('scene-title').textContent === '{name}'")
         sc = load_scenario(name)
         assert page.locator("#scene-svg polygon.obstacle").count() == len(sc.scene.obstacles)
-        assert page.locator("#scene-svg .robot-start").count() == 1
-        assert page.locator("#scene-svg .robot-goal").count() == len(sc.goals)
+        assert page.locator("#scene-svg .robot-start:not(.front)").count() == 1
+        assert page.locator("#scene-svg .robot-goal:not(.front)").count() == len(sc.goals)
+        # a rigid body's front is marked: which way the car or needle points
+        fronts = page.locator("#scene-svg circle.front")
+        if sc.robot.kind == "arm":
+            assert fronts.count() == 0
+        else:
+            assert fronts.count() == 1 + sum(g.state is not None for g in sc.goals)
+            x = float(sc.robot.local_polygon[:, 0].max())
+            want = sc.start[:2] + x * np.array([np.cos(sc.start[2]), np.sin(sc.start[2])])
+            got = [float(fronts.first.get_attribute(a)) for a in ("cx", "cy")]
+            np.testing.assert_allclose(got, want, atol=1e-4)
     page.screenshot(path=str(SHOTS / "serve-scenes.png"))
     page.fill("#parse-text", 'format = 1\nname = "broken"\n[robot]\ntype = "arm"\n')
     page.click("#parse-btn")

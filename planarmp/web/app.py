@@ -240,7 +240,7 @@ async def bench_runs(request: Request):
 async def bench_run(request: Request):
     from ..planners.base import Result
     from ..scene import load_scenario, parse_scenario, shipped_scenarios
-    from .shapes import bodies, frames, scene_json, trace
+    from .shapes import bodies, frames, fronts, scene_json, trace
     d = _bench_dir(request)
     try:
         rec = bench_data.run_record(d, int(request.path_params["index"]))
@@ -264,7 +264,8 @@ async def bench_run(request: Request):
                      durations=None if path.get("durations") is None else np.asarray(path["durations"], float),
                      dense_states=None if path.get("dense_states") is None else np.asarray(path["dense_states"]))
         D = frames(sc, res)
-        out["draw"] = {"frames": bodies(sc.robot, D), "trace": trace(sc.robot, D), "graph": None}
+        out["draw"] = {"frames": bodies(sc.robot, D), "fronts": fronts(sc.robot, D), "trace": trace(sc.robot, D),
+                       "graph": None}
     return _json(out)
 
 

@@ -21,6 +21,10 @@ def _r(a) -> list:
     return np.round(np.asarray(a, float), 6).tolist()
 
 
+def _first(v):
+    return None if v is None else v[0]
+
+
 def bodies(robot, Q) -> list:
     """The robot's outline at each state of Q: an arm's joint polyline (base first) or a rigid
     body's polygon, both as lists of [x, y]."""
@@ -30,6 +34,16 @@ def bodies(robot, Q) -> list:
     if robot.kind == "arm":
         return _r(robot.joints(Q))
     return _r(robot.body(Q))
+
+
+def fronts(robot, Q) -> list | None:
+    """Where a rigid body's front is at each state (the middle of its foremost local x), so that
+    the page can mark which way a car or needle points; None for the arm."""
+    if robot.kind == "arm":
+        return None
+    Q = np.atleast_2d(np.asarray(Q, float))
+    x = float(np.max(robot.local_polygon[:, 0]))
+    return _r(np.stack([Q[:, 0] + x * np.cos(Q[:, 2]), Q[:, 1] + x * np.sin(Q[:, 2])], 1))
 
 
 def trace(robot, Q) -> list:
@@ -49,7 +63,7 @@ def scene_json(sc: Scenario) -> dict[str, Any]:
     for i, g in enumerate(sc.goals):
         if g.state is not None:
             goals.append({"index": i, "state": _r(g.state), "body": bodies(robot, g.state)[0],
-                          "tolerance": float(g.tolerance)})
+                          "front": _first(fronts(robot, g.state)), "tolerance": float(g.tolerance)})
         else:
             goals.append({"index": i, "position": _r(g.position), "tolerance": float(g.tolerance)})
     return {
@@ -58,7 +72,7 @@ def scene_json(sc: Scenario) -> dict[str, Any]:
                   **{k: v for k, v in robot.describe().items() if k != "type"}},
         "bounds": [x0, x1, y0, y1],
         "obstacles": [{"name": n, "points": _r(P)} for n, P in zip(sc.scene.names, sc.scene.obstacles)],
-        "start": {"state": _r(sc.start), "body": bodies(robot, sc.start)[0]},
+        "start": {"state": _r(sc.start), "body": bodies(robot, sc.start)[0], "front": _first(fronts(robot, sc.start))},
         "goals": goals,
     }
 
@@ -93,6 +107,6 @@ def result_json(sc: Scenario, res) -> dict[str, Any]:
     D = frames(sc, res)
     out = res.to_json()
     out["scenario"] = sc.name
-    out["draw"] = {"frames": bodies(sc.robot, D), "trace": trace(sc.robot, D),
+    out["draw"] = {"frames": bodies(sc.robot, D), "fronts": fronts(sc.robot, D), "trace": trace(sc.robot, D),
                    "graph": graph_json(sc.robot, res.graph)}
     return out

@@ -58,10 +58,19 @@ function drawBody(g, scene, body, cls, color) {
   return e;
 }
 
+// A dot at a rigid body's front: which way a car or a needle points.
+function drawFront(g, scene, front, cls) {
+  if (!front) return null;
+  const [x0, x1, y0, y1] = scene.bounds;
+  return el("circle", {cx: front[0], cy: front[1], r: 0.008 * Math.max(x1 - x0, y1 - y0), class: `front ${cls}`}, g);
+}
+
 function drawProblem(g, scene, goalIndex) {
   drawBody(g, scene, scene.start.body, "robot-start");
+  drawFront(g, scene, scene.start.front, "robot-start");
   scene.goals.forEach((goal) => {
     if (goalIndex !== undefined && goal.index !== goalIndex) return;
+    if (goal.front) drawFront(g, scene, goal.front, "robot-goal");
     if (goal.body) drawBody(g, scene, goal.body, "robot-goal");
     else el("circle", {cx: goal.position[0], cy: goal.position[1], r: Math.max(goal.tolerance, 1e-9),
                        class: "goal-disc robot-goal"}, g);
@@ -307,7 +316,8 @@ async function redrawPlan() {
     if (!r.show || r.sceneName !== name || !r.res.success || !r.res.draw.frames.length) continue;
     const e = drawBody(g, scene, r.res.draw.frames[0], "robot-anim", r.color);
     e.dataset.result = r.id;
-    state.anim.push({e, r, scene});
+    const f = r.res.draw.fronts ? drawFront(g, scene, r.res.draw.fronts[0], "robot-anim") : null;
+    state.anim.push({e, f, r, scene});
   }
   setFrame(state.t);
 }
@@ -320,6 +330,7 @@ function setFrame(t) {
     const F = a.r.res.draw.frames;
     const i = Math.round(state.t * (F.length - 1));
     setBody(a.e, a.scene, F[i]);
+    if (a.f) { const p = a.r.res.draw.fronts[i]; a.f.setAttribute("cx", p[0]); a.f.setAttribute("cy", p[1]); }
     a.e.dataset.frame = i;
   }
   $("plan-svg").dataset.t = state.t.toFixed(3);
@@ -508,7 +519,11 @@ async function showBenchRun(index) {
     if (d.draw) {
       el("polyline", {points: pts(d.draw.trace), class: "path", stroke: COLORS[0]}, g);
       const F = d.draw.frames;
-      for (const k of [0, 0.25, 0.5, 0.75, 1]) drawBody(g, d.scene, F[Math.round(k * (F.length - 1))], "robot-anim", "#777");
+      for (const k of [0, 0.25, 0.5, 0.75, 1]) {
+        const i = Math.round(k * (F.length - 1));
+        drawBody(g, d.scene, F[i], "robot-anim", "#777");
+        if (d.draw.fronts) drawFront(g, d.scene, d.draw.fronts[i], "robot-anim");
+      }
     } else {
       $("bench-run-title").textContent += " (no path recorded)";
     }
