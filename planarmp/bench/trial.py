@@ -129,12 +129,19 @@ def run_one(t: Trial) -> dict:
         return _record(t, status="error", reason=f"{type(exc).__name__}: {exc}".splitlines()[0])
 
 
+def exit_text(code: int | None) -> str:
+    """How a process ended, from its exit code: 'signal SIGKILL' (negative codes) or 'status 3'."""
+    if code is not None and code < 0:
+        try:
+            return f"signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"signal {-code}"
+    return f"status {code}"
+
+
 def _killed_by(code: int) -> str:
     """Reason for a worker that ended with the negative exit code of a signal."""
-    try:
-        return f"worker killed by signal {signal.Signals(-code).name}"
-    except ValueError:
-        return f"worker killed by signal {-code}"
+    return f"worker killed by {exit_text(code)}"
 
 
 _PRELOAD = ["planarmp.bench.trial", "planarmp.planners._ompl", "planarmp.bench.preload"]
@@ -171,6 +178,38 @@ def start_server() -> None:
     p.join()
 
 
+def await_child(p, recv, deadline: float, stop: threading.Event | None = None):
+    """Wait for child process p's report on the pipe end `recv` (closed on return) or for its
+    end, whichever comes first, until `deadline` (a time.perf_counter time) or until `stop` is
+    set.  Returns (the report or None, whether the process ended): a process that did neither is
+    still running, and the caller decides whether to kill it."""
+    from multiprocessing.connection import wait
+    rec, ended, eof = None, False, False
+    try:
+        while rec is None and not ended and not (stop is not None and stop.is_set()):
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                break
+            ready = wait([p.sentinel] if eof else [recv, p.sentinel], timeout=min(left, _POLL))
+            ended = p.sentinel in ready
+            if not eof and (recv in ready or (ended and recv.poll(0))):
+                try:
+                    rec = recv.recv()
+                except EOFError:  # died without a word: its sentinel follows
+                    eof = True
+    finally:
+        recv.close()
+    return rec, ended
+
+
+def reap(p) -> None:
+    """Join a child that reported or ended; kill it if it lingers (reported but does not exit)."""
+    p.join(5.0)
+    if p.is_alive():
+        p.kill()
+        p.join()
+
+
 def run_forked(t: Trial) -> dict | None:
     """Run the trial in a process forked from a server that has planarmp, OMPL and numba already
     imported (a fresh process per trial, without ~0.7 s of imports each; OMPL's RNG is never
@@ -189,24 +228,7 @@ def run_forked(t: Trial) -> dict | None:
     p = ctx.Process(target=_forked_child, args=(t, send), daemon=True)
     p.start()
     send.close()
-    rec, ended, eof = None, False, False
-    deadline = t0 + t.hard_timeout()
-    from multiprocessing.connection import wait
-    try:  # wait for the record or the end of the process, whichever comes first
-        while rec is None and not ended and not STOP.is_set():
-            left = deadline - time.perf_counter()
-            if left <= 0:
-                break
-            ready = wait([p.sentinel] if eof else [recv, p.sentinel], timeout=min(left, _POLL))
-            if p.sentinel in ready:
-                ended = True
-            if not eof and (recv in ready or (ended and recv.poll(0))):
-                try:
-                    rec = recv.recv()
-                except EOFError:
-                    eof = True
-    finally:
-        recv.close()
+    rec, ended = await_child(p, recv, t0 + t.hard_timeout(), STOP)
     wall = time.perf_counter() - t0
     if rec is None and not ended:
         p.kill()
@@ -215,10 +237,7 @@ def run_forked(t: Trial) -> dict | None:
             return None  # interrupted: not a finished trial
         return _record(t, status="timeout", reason=f"killed after the hard timeout of {t.hard_timeout():.0f} s",
                        wall_s=wall)
-    p.join(5.0)
-    if p.is_alive():  # reported but does not exit: it must not linger
-        p.kill()
-        p.join()
+    reap(p)
     if rec is not None:
         rec["wall_s"] = wall
         return rec

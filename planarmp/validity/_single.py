@@ -460,8 +460,6 @@ def poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P
     """Certified straight SE(2) motion a -> b (heading the shortest way round); every body
     point moves at most |dxy| + rho |dtheta| (rho: the farthest body point from the pose)."""
     cnt[1] += 1
-    dx, dy, dth = b[0] - a[0], b[1] - a[1], _wrap(b[2] - a[2])
-    M = math.hypot(dx, dy) + rho * abs(dth)
     cnt[0] += 1
     ca = _poly_clear(a[0], a[1], a[2], np.inf, local, walls, bounds, G, K, lo, hi, P)
     if ca <= eps:
@@ -470,16 +468,19 @@ def poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P
     cb = _poly_clear(b[0], b[1], b[2], np.inf, local, walls, bounds, G, K, lo, hi, P)
     if cb <= eps:
         return False
-    if M == 0.0:
-        return True
-    return _rigid_cover(a[0], a[1], a[2], dx, dy, dth, 0.0, 0.0, 0.0, False, M, ca, cb, local, walls, bounds,
-                        G, K, lo, hi, eps, max_evals, P, stack, cnt)
+    return _poly_cover(a, b, ca, cb, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt)
 
 
 @njit(cache=True)
 def poly_motion_known(a, b, ca, cb, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt):
     """`poly_motion` for ends whose clearances ca, cb (> eps, possibly capped) are known."""
     cnt[1] += 1
+    return _poly_cover(a, b, ca, cb, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt)
+
+
+@njit(cache=True)
+def _poly_cover(a, b, ca, cb, rho, local, walls, bounds, G, K, lo, hi, eps, max_evals, P, stack, cnt):
+    """The straight motion a -> b between ends of clearances ca, cb (> eps), certified."""
     dx, dy, dth = b[0] - a[0], b[1] - a[1], _wrap(b[2] - a[2])
     M = math.hypot(dx, dy) + rho * abs(dth)
     if M == 0.0:

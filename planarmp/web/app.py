@@ -238,13 +238,23 @@ async def bench_runs(request: Request):
 
 
 async def bench_run(request: Request):
-    from ..planners.base import Result
-    from ..scene import load_scenario, parse_scenario, shipped_scenarios
-    from .shapes import bodies, frames, fronts, scene_json, trace
     d = _bench_dir(request)
     try:
-        rec = bench_data.run_record(d, int(request.path_params["index"]))
-    except (ValueError, IndexError) as exc:
+        index = int(request.path_params["index"])
+    except ValueError:
+        raise ApiError("run numbers are integers", 404) from None
+    # reading the records and parsing the scenario (IK for arms) in a thread: the server goes on
+    return _json(await asyncio.to_thread(_bench_run, d, index))
+
+
+def _bench_run(d: bench_data.BenchDir, index: int) -> dict:
+    """Run `index` of directory d: its record, its scene and (when recorded) its path drawn."""
+    from ..planners.base import Result
+    from ..scene import load_scenario, parse_scenario, shipped_scenarios
+    from .shapes import draw_json, scene_json
+    try:
+        rec = bench_data.run_record(d, index)
+    except IndexError as exc:
         raise ApiError(str(exc), 404) from None
     text = bench_data.scenario_text(d, rec["scenario"])
     if text is not None:
@@ -263,10 +273,8 @@ async def bench_run(request: Request):
                      controls=None if path.get("controls") is None else np.asarray(path["controls"], float),
                      durations=None if path.get("durations") is None else np.asarray(path["durations"], float),
                      dense_states=None if path.get("dense_states") is None else np.asarray(path["dense_states"]))
-        D = frames(sc, res)
-        out["draw"] = {"frames": bodies(sc.robot, D), "fronts": fronts(sc.robot, D), "trace": trace(sc.robot, D),
-                       "graph": None}
-    return _json(out)
+        out["draw"] = draw_json(sc, res, graph=False)
+    return out
 
 
 # ---- errors --------------------------------------------------------------------------------------

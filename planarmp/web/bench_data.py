@@ -7,7 +7,6 @@ run by its number in the directory, so no request names a path."""
 from __future__ import annotations
 
 import json
-import math
 import os
 from dataclasses import dataclass
 from typing import Any
@@ -45,17 +44,13 @@ def find_dirs(roots: list[str]) -> list[BenchDir]:
     return sorted(out.values(), key=lambda d: d.label)
 
 
-def _finite(v):
-    return v if not isinstance(v, float) or math.isfinite(v) else None
-
-
 def load_runs(d: BenchDir) -> dict[str, Any]:
-    """The directory's usable records (listing fields; NaN as null; `has_path`) and how many
-    lines were damaged."""
+    """The directory's usable records (listing fields and `has_path`) and how many lines were
+    damaged."""
     records, bad = RunStore(os.path.join(d.path, "runs.jsonl")).scan()
     runs = []
     for i, r in enumerate(records):
-        row = {k: _finite(r.get(k)) for k in LIST_FIELDS}
+        row = {k: r.get(k) for k in LIST_FIELDS}
         row["index"], row["has_path"] = i, isinstance(r.get("path"), dict)
         runs.append(row)
     return {"label": d.label, "runs": runs, "damaged_lines": len(bad)}

@@ -11,7 +11,6 @@ import multiprocessing as mp
 import signal
 import threading
 import time
-from multiprocessing.connection import wait
 from typing import Any
 
 #: what the fork server imports once (the benchmark's: planarmp, OMPL, the compiled kernels)
@@ -119,42 +118,20 @@ class PlanRunner:
                 p.kill()
 
     def _wait(self, p, recv, job: dict) -> dict[str, Any]:
+        from ..bench.trial import await_child, exit_text, reap
         limit = job["time_limit"] + slack_s(job["time_limit"])
-        deadline = time.monotonic() + limit
-        out, ended, eof = None, False, False
-        try:  # the report, or the end of the process (its sentinel), whichever comes first
-            while out is None and not ended:
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    break
-                ready = wait([p.sentinel] if eof else [recv, p.sentinel], timeout=left)
-                ended = p.sentinel in ready
-                if not eof and (recv in ready or (ended and recv.poll(0))):
-                    try:
-                        out = recv.recv()
-                    except EOFError:  # died without a word: its sentinel follows
-                        eof = True
-        finally:
-            recv.close()
+        out, ended = await_child(p, recv, time.perf_counter() + limit)
         if out is None and not ended:
             p.kill()
             p.join()
             return {"ok": False, "error": f"the plan was stopped after {limit:.0f} s (its time limit of "
                                           f"{job['time_limit']:g} s plus slack) without a result; the server "
                                           f"goes on"}
-        p.join(5.0)
-        if p.is_alive():
-            p.kill()
-            p.join()
+        reap(p)
         if out is not None:
             return out
-        code = p.exitcode
-        try:
-            how = f"signal {signal.Signals(-code).name}" if code is not None and code < 0 else f"status {code}"
-        except ValueError:
-            how = f"signal {-code}"
-        return {"ok": False, "error": f"the planner's worker process died ({how}) before it reported; "
-                                      f"the server goes on"}
+        return {"ok": False, "error": f"the planner's worker process died ({exit_text(p.exitcode)}) before it "
+                                      f"reported; the server goes on"}
 
 
 def _noop() -> None:

@@ -47,12 +47,11 @@ def fronts(robot, Q) -> list | None:
 
 
 def trace(robot, Q) -> list:
-    """The workspace point a person follows along states Q: end effector, or pose position
-    (the needle's tip)."""
+    """The workspace point a person follows along states Q (`viz.robot_trace`: end effector,
+    or pose position, the needle's tip)."""
+    from ..viz import robot_trace
     Q = np.atleast_2d(np.asarray(Q, float))
-    if len(Q) == 0:
-        return []
-    return _r(robot.end_effector(Q) if robot.kind == "arm" else Q[:, :2])
+    return _r(robot_trace(robot, Q)) if len(Q) else []
 
 
 def scene_json(sc: Scenario) -> dict[str, Any]:
@@ -102,11 +101,17 @@ def graph_json(robot, graph: dict | None) -> dict[str, Any] | None:
             "segments": np.round(np.concatenate([P[shown[:, 0]], P[shown[:, 1]]], 1), 6).tolist()}
 
 
+def draw_json(sc: Scenario, res, graph: bool = True) -> dict[str, Any]:
+    """What the page draws of a result: the robot's outline and front along its animation
+    frames, the traced path, and (graph) its tree or roadmap."""
+    D = frames(sc, res)
+    return {"frames": bodies(sc.robot, D), "fronts": fronts(sc.robot, D), "trace": trace(sc.robot, D),
+            "graph": graph_json(sc.robot, res.graph) if graph else None}
+
+
 def result_json(sc: Scenario, res) -> dict[str, Any]:
     """A plan's JSON (as `planarmp plan --json` writes it) with what the page draws beside it."""
-    D = frames(sc, res)
     out = res.to_json()
     out["scenario"] = sc.name
-    out["draw"] = {"frames": bodies(sc.robot, D), "fronts": fronts(sc.robot, D), "trace": trace(sc.robot, D),
-                   "graph": graph_json(sc.robot, res.graph)}
+    out["draw"] = draw_json(sc, res)
     return out
