@@ -120,7 +120,7 @@ def test_the_seeds_literal_rrt_settings_fail_and_the_shipped_ones_work(seed_arm)
 
 @pytest.mark.parametrize("metric", ["arm", "car"])
 def test_kd_tree_nearest_is_exact_with_ties(metric):
-    from planarmp.planners._trees import kd_arrays, kd_build, nearest
+    from planarmp.planners._trees import kd_append, kd_arrays, kd_build, nearest
     rng = np.random.default_rng(3)
     for n in ((2, 4, 5, 8) if metric == "arm" else (3,)):
         ang = np.ones(n, bool) if metric == "arm" else np.array([False, False, True])
@@ -134,6 +134,8 @@ def test_kd_tree_nearest_is_exact_with_ties(metric):
                 Q[10:20] = Q[5]  # duplicates: the lowest index must win
             kd = kd_arrays(m, n)
             kd_build(Q, (3 * m) // 4, kd)
+            for i in range((3 * m) // 4, m):  # the unindexed tail, as trees add nodes
+                kd_append(kd, i, Q[i])
             T = np.vstack([rng.uniform(-np.pi, np.pi, (100, n)), np.round(rng.uniform(-3, 3, (50, n)), 1), Q[:5]])
             for t in T:
                 d = np.abs(Q - t)

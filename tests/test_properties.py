@@ -98,6 +98,8 @@ def test_kd_tree_nearest_is_exact_under_ties(data):
     built = data.draw(st.integers(0, n))
     if built:
         T.kd_build(Q, built, kd)
+    for i in range(built, n):  # the unindexed tail, as trees add nodes
+        T.kd_append(kd, i, Q[i])
     for _ in range(20):
         tgt = np.round(rng.uniform(-3, 3, dim), 0)
         i = T.nearest(Q, n, tgt, kd, ang, w, p)

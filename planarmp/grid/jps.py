@@ -80,7 +80,7 @@ def _word(bits, line, k, nlines):
     return bits[line, k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _scan_line(L, line, pos, d, goal_pos):
     """First stop after `pos` along `line` in direction d (+1 / -1): (position, is a jump point)
     -- the goal (goal_pos >= 0 when the goal is on this line) or a forced cell -- or
@@ -143,7 +143,7 @@ def line_stops(bits: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
     """Scan from (r, c) along (0, dc) or (dr, 0), 64 cells per word; returns (row, col) of the
     jump point or goal found, or (-1, -1) at a wall."""
@@ -256,7 +256,7 @@ def _relax(v, ng, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
                   heap_h, scanned):
     """Scan diagonally from jump point u.  Each diagonal jump point x met (a cell whose straight

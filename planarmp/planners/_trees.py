@@ -7,7 +7,11 @@ loops run in chunks (the caller checks its time limit between chunks); random ta
 drawn by the caller's numpy Generator, so results depend only on the seed.
 
 Nearest neighbours are exact: a k-d tree over each tree's older nodes (branch and bound on box
-distances under the same metric) plus a scan of the nodes added since its last rebuild.
+distances under the same metric) plus a scan of the nodes added since its last rebuild.  Its
+points are kept coordinate-major, so that a leaf is one vectorised loop, and its leaves grow
+with the dimension (`leaf_size`): in 7 or 8 joints a tree's nodes prune badly (random targets
+lie far from them), and a scan at ~0.4 ns a coordinate beats deeper branching; in SE(2)
+branching wins.
 Extensions are certified as everywhere in planarmp: an extension whose sweep bound is below the
 larger end clearance (minus eps) is free; otherwise the bisection cover (`_single`) decides.
 """
@@ -27,7 +31,11 @@ from ..validity._single import (
 )
 
 TWO_PI = 2.0 * np.pi
-LEAF = 12
+
+
+def leaf_size(dim: int) -> int:
+    """Points per k-d leaf: small where boxes prune (up to 3 coordinates), large above."""
+    return 12 if dim <= 3 else 256
 #: clearance evaluations one motion check may spend (as in the validity checkers)
 MAX_EVALS = 100_000
 
@@ -47,19 +55,6 @@ def _coord_gap(a, b, angular):
 
 
 @njit(cache=True)
-def _dist_acc(Q, i, tgt, ang, w, p, best):
-    """Accumulated distance (p = 1) or squared distance (p = 2) from node i to tgt; stops early
-    once it exceeds `best` (strictly: a value equal to best is always the whole sum)."""
-    acc = 0.0
-    for j in range(tgt.shape[0]):
-        d = _coord_gap(tgt[j], Q[i, j], ang[j]) * w[j]
-        acc += d if p == 1 else d * d
-        if acc > best:
-            return acc
-    return acc
-
-
-@njit(cache=True)
 def _dist(a, b, ang, w, p):
     acc = 0.0
     for j in range(a.shape[0]):
@@ -71,9 +66,11 @@ def _dist(a, b, ang, w, p):
 # ---- k-d tree ----------------------------------------------------------------------------------
 @njit(cache=True)
 def kd_build(Q, n, kd):
-    """Static k-d tree over Q[:n] (boxes in raw coordinates)."""
-    perm, lo, hi, left, right, start, end, built = kd
+    """Static k-d tree over Q[:n] (boxes in raw coordinates); its points are also copied
+    coordinate-major in leaf order (S), so that a leaf's distances are one vectorised loop."""
+    perm, lo, hi, left, right, start, end, built, S, buf = kd
     dim = Q.shape[1]
+    leaf = buf.shape[0]
     for i in range(n):
         perm[i] = i
     stack = np.empty(128, np.int64)
@@ -92,7 +89,7 @@ def kd_build(Q, n, kd):
             for j in range(dim):
                 lo[k, j] = min(lo[k, j], Q[i, j])
                 hi[k, j] = max(hi[k, j], Q[i, j])
-        if e0 - s0 <= LEAF:
+        if e0 - s0 <= leaf:
             left[k] = right[k] = -1
             continue
         sd, spread = 0, -1.0
@@ -110,6 +107,9 @@ def kd_build(Q, n, kd):
         stack[top], stack[top + 1] = count, count + 1
         top += 2
         count += 2
+    for j in range(dim):
+        for t in range(n):
+            S[j, t] = Q[perm[t], j]
     built[0] = n
 
 
@@ -125,9 +125,43 @@ def _box_bound(tgt, lo, hi, k, ang, w, p):
 
 
 @njit(cache=True)
+def _leaf_distances(S, s0, e0, tgt, ang, w, p, buf):
+    """buf[:e0 - s0] = the metric's distances (p = 1) or squared distances (p = 2) from tgt to
+    the points S[:, s0:e0], summed coordinate by coordinate in index order.  The loops run over views
+    indexed from 0, which lets LLVM vectorise them (an offset index defeats it)."""
+    m = e0 - s0
+    out = buf[:m]
+    out[:] = 0.0
+    for j in range(tgt.shape[0]):
+        tj, wj, row = tgt[j], w[j], S[j, s0:e0]
+        if ang[j]:
+            for t in range(m):
+                d = abs(tj - row[t])
+                d = min(d, TWO_PI - d) * wj
+                out[t] += d if p == 1 else d * d
+        else:
+            for t in range(m):
+                d = abs(tj - row[t]) * wj
+                out[t] += d if p == 1 else d * d
+
+
+@njit(cache=True)
+def _leaf_best(S, perm, s0, e0, tgt, ang, w, p, buf, best, near):
+    """The nearer of (best, near) and the leaf's points S[:, s0:e0] (ties: the lowest index)."""
+    _leaf_distances(S, s0, e0, tgt, ang, w, p, buf)
+    for t in range(e0 - s0):
+        d = buf[t]
+        if d <= best:
+            i = perm[s0 + t]
+            if d < best or i < near:
+                best, near = d, i
+    return best, near
+
+
+@njit(cache=True)
 def nearest(Q, n_nodes, tgt, kd, ang, w, p):
     """Exact nearest node of Q[:n_nodes] to tgt (ties: the lowest index)."""
-    perm, lo, hi, left, right, start, end, built = kd
+    perm, lo, hi, left, right, start, end, built, S, buf = kd
     n_built = built[0]
     best, near = np.inf, -1
     if n_built > 0:
@@ -140,22 +174,25 @@ def nearest(Q, n_nodes, tgt, kd, ang, w, p):
             if _box_bound(tgt, lo, hi, k, ang, w, p) > best:
                 continue
             if left[k] < 0:
-                for t in range(start[k], end[k]):
-                    i = perm[t]
-                    d = _dist_acc(Q, i, tgt, ang, w, p, best)
-                    if d < best or (d == best and i < near):
-                        best, near = d, i
+                best, near = _leaf_best(S, perm, start[k], end[k], tgt, ang, w, p, buf, best, near)
                 continue
             a, b = left[k], right[k]
             if _box_bound(tgt, lo, hi, a, ang, w, p) < _box_bound(tgt, lo, hi, b, ang, w, p):
                 a, b = b, a
             stack[top], stack[top + 1] = a, b  # the nearer child is popped first
             top += 2
-    for i in range(n_built, n_nodes):
-        d = _dist_acc(Q, i, tgt, ang, w, p, best)
-        if d < best:
-            best, near = d, i
+    for t in range(n_built, n_nodes, buf.shape[0]):  # the nodes added since (`kd_append`), in order
+        best, near = _leaf_best(S, perm, t, min(t + buf.shape[0], n_nodes), tgt, ang, w, p, buf, best, near)
     return near
+
+
+@njit(cache=True)
+def kd_append(kd, i, q):
+    """Node i (= the node count) joins the unindexed tail that `nearest` scans."""
+    perm, S = kd[0], kd[8]
+    perm[i] = i
+    for j in range(q.shape[0]):
+        S[j, i] = q[j]
 
 
 @njit(cache=True)
@@ -165,10 +202,13 @@ def _maybe_rebuild(Q, n, kd):
 
 
 def kd_arrays(capacity: int, dim: int):
-    """Work arrays of a k-d tree over up to `capacity` nodes."""
-    m = 4 * (capacity // LEAF + 2)
+    """Work arrays of a k-d tree over up to `capacity` nodes (the last: one leaf's distances, its
+    length the leaf size)."""
+    leaf = leaf_size(dim)
+    m = 4 * (capacity // leaf + 2)
     return (np.empty(capacity, np.int64), np.empty((m, dim)), np.empty((m, dim)), np.full(m, -1, np.int64),
-            np.full(m, -1, np.int64), np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros(1, np.int64))
+            np.full(m, -1, np.int64), np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros(1, np.int64),
+            np.empty((dim, capacity)), np.empty(leaf))
 
 
 # ---- the robot: clearance, sweep bound, certified motion ------------------------------------------
@@ -265,6 +305,7 @@ def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, 
     elif not motion_known(kind, a, q, clear[near], clear[n], rb, G, K, lo, hi, eps, W, cnt):
         return -1
     Q[n] = q
+    kd_append(kd, n, q)
     parent[n] = near
     return n
 

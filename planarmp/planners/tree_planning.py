@@ -81,7 +81,9 @@ class TreeKernel:
         c = _t.clearance(self.kind, np.ascontiguousarray(root, float), self.rb, self.G, self.K, self.lo, self.hi,
                          self.W, self.cnt)
         _t.store_clearance(self.kind, c, self.W, clear[0])
-        return Q, parent, clear, _t.kd_arrays(capacity, self.robot.dim)
+        kd = _t.kd_arrays(capacity, self.robot.dim)
+        _t.kd_append(kd, 0, Q[0])
+        return Q, parent, clear, kd
 
     def _grow(self, tree, n: int, limit: int):
         """The tree's arrays with twice the capacity (at most `limit`); its k-d tree is rebuilt."""
@@ -91,7 +93,9 @@ class TreeKernel:
         cap = min(2 * len(Q), limit)
         Q2, P2, C2 = np.empty((cap, Q.shape[1])), np.full(cap, -1, np.int64), np.empty((cap, clear.shape[1]))
         Q2[:n], P2[:n], C2[:n] = Q[:n], parent[:n], clear[:n]
-        return Q2, P2, C2, _t.kd_arrays(cap, Q.shape[1])
+        kd = _t.kd_arrays(cap, Q.shape[1])
+        _t.kd_build(Q2, n, kd)
+        return Q2, P2, C2, kd
 
     def rrt(self, start, goal, rng: np.random.Generator, *, step: float, tol: float, max_nodes: int,
             goal_bias: float, deadline: float) -> TreeRun:
