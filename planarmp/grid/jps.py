@@ -37,8 +37,10 @@ from ._order import octile
 
 
 @njit(cache=True, inline="always")
-def _free(B, H, W, r, c):
-    return 0 <= r < H and 0 <= c < W and not B[r * W + c]
+def _free(R, H, r, c):
+    """Is cell (r, c) inside and free?  R: the rows' `line_stops`; bits past a row's end are
+    blocked (padding), so only c < 0 needs a test."""
+    return 0 <= r < H and c >= 0 and (R[r, c >> 6, 0] >> np.uint64(c & 63)) & np.uint64(1) != 0
 
 
 @njit(cache=True, inline="always")
@@ -86,11 +88,11 @@ def _scan_line(L, line, pos, d, goal_pos):
     -- the goal (goal_pos >= 0 when the goal is on this line) or a forced cell -- or
     (blocked position, False).  L: the lines' bits (`line_stops`)."""
     one = np.uint64(1)
-    S = L[1 if d > 0 else 2, line]
-    nw = S.shape[0]
+    plane = 1 if d > 0 else 2
+    nw = L.shape[1]
     k = (pos + d) >> 6
     while 0 <= k < nw:
-        stop = S[k]
+        stop = L[line, k, plane]
         base = k << 6
         if d > 0:
             lo = pos + 1 - base  # keep bits >= lo
@@ -103,9 +105,9 @@ def _scan_line(L, line, pos, d, goal_pos):
         if stop != 0:
             q = base + (_lsb(stop) if d > 0 else _msb(stop))
             if goal_pos >= 0 and (goal_pos - pos) * d > 0 and (q - goal_pos) * d >= 0:
-                if (L[0, line, goal_pos >> 6] >> np.uint64(goal_pos & 63)) & one != 0:
+                if (L[line, goal_pos >> 6, 0] >> np.uint64(goal_pos & 63)) & one != 0:
                     return goal_pos, True
-            if (L[0, line, k] >> np.uint64(q - base)) & one == 0:
+            if (L[line, k, 0] >> np.uint64(q - base)) & one == 0:
                 return q, False
             return q, True
         k += d
@@ -117,7 +119,7 @@ def _scan_line(L, line, pos, d, goal_pos):
 
 @njit(cache=True)
 def _line_stops(bits, out):
-    """out[0] = bits; out[1] / out[2]: where a scan along +1 / -1 stops: a blocked cell, or a
+    """out[:, :, 0] = bits; [:, :, 1] / [:, :, 2]: where a scan along +1 / -1 stops: a blocked cell, or a
     free cell beside which a neighbouring line's cell is free but its predecessor behind the
     scan is blocked (a forced neighbour).  One pass over the words, once per search."""
     one = np.uint64(1)
@@ -131,14 +133,15 @@ def _line_stops(bits, out):
             Dp = (D << one) | (_word(bits, line + 1, k - 1, nlines) >> np.uint64(63))
             Um = (U >> one) | (_word(bits, line - 1, k + 1, nlines) << np.uint64(63))
             Dm = (D >> one) | (_word(bits, line + 1, k + 1, nlines) << np.uint64(63))
-            out[0, line, k] = F
-            out[1, line, k] = ~F | (U & ~Up) | (D & ~Dp)
-            out[2, line, k] = ~F | (U & ~Um) | (D & ~Dm)
+            out[line, k, 0] = F
+            out[line, k, 1] = ~F | (U & ~Up) | (D & ~Dp)
+            out[line, k, 2] = ~F | (U & ~Um) | (D & ~Dm)
 
 
 def line_stops(bits: np.ndarray) -> np.ndarray:
-    """(3, lines, words): the lines' free bits and their stop bits along +1 and -1."""
-    out = np.empty((3,) + bits.shape, np.uint64)
+    """(lines, words, 3): per word of a line, its free bits and its stop bits along +1 and -1,
+    side by side so that a scan reads one cache line for all three."""
+    out = np.empty(bits.shape + (3,), np.uint64)
     _line_stops(bits, out)
     return out
 
@@ -161,7 +164,7 @@ def _straight_bits(rows, cols, H, W, r, c, dr, dc, gr, gc, scanned):
 
 
 @njit(cache=True)
-def _directions(B, H, W, r, c, pr, pc, out):
+def _directions(rows, H, r, c, pr, pc, out):
     """Directions to scan from (r, c) reached from its parent (pr, pc) (pr < 0: the start);
     fills out (8, 2), returns their number."""
     n = 0
@@ -183,13 +186,13 @@ def _directions(B, H, W, r, c, pr, pc, out):
     n = 1
     if dc != 0:
         for side in (-1, 1):
-            if _free(B, H, W, r + side, c) and not _free(B, H, W, r + side, c - dc):
+            if _free(rows, H, r + side, c) and not _free(rows, H, r + side, c - dc):
                 out[n, 0], out[n, 1] = side, 0
                 out[n + 1, 0], out[n + 1, 1] = side, dc
                 n += 2
     else:
         for side in (-1, 1):
-            if _free(B, H, W, r, c + side) and not _free(B, H, W, r - dr, c + side):
+            if _free(rows, H, r, c + side) and not _free(rows, H, r - dr, c + side):
                 out[n, 0], out[n, 1] = 0, side
                 out[n + 1, 0], out[n + 1, 1] = dr, side
                 n += 2
@@ -257,7 +260,7 @@ def _relax(v, ng, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_
 
 
 @njit(cache=True, inline="always")
-def _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
                   heap_h, scanned):
     """Scan diagonally from jump point u.  Each diagonal jump point x met (a cell whose straight
     scans find jump points) is expanded on the spot instead of entering the open list (pruning
@@ -268,7 +271,7 @@ def _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
     r, c = u // W, u % W
     p, gp = u, gcost[u]
     while True:
-        if not (_free(B, H, W, r + dr, c + dc) and _free(B, H, W, r + dr, c) and _free(B, H, W, r, c + dc)):
+        if not (_free(rows, H, r + dr, c + dc) and _free(rows, H, r + dr, c) and _free(rows, H, r, c + dc)):
             return n
         r += dr
         c += dc
@@ -277,9 +280,9 @@ def _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
         gx = gp + _octile(p // W, p % W, r, c)
         if r == gr and c == gc:
             return _relax(x, gx, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc)
-        y1r, y1c = _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned) if _free(B, H, W, r, c + dc) \
+        y1r, y1c = _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned) if _free(rows, H, r, c + dc) \
             else (-1, -1)
-        y2r, y2c = _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned) if _free(B, H, W, r + dr, c) \
+        y2r, y2c = _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned) if _free(rows, H, r + dr, c) \
             else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
@@ -299,8 +302,9 @@ def _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
 
 
 @njit(cache=True)
-def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
-    """A* over jump points from cell s to g on the flat blocked mask B (H x W).  Returns
+def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
+    """A* over jump points from cell s to g of the H x W grid whose rows' and columns' bits are
+    `rows` and `cols` (`line_stops`).  Returns
     (found, expansions); gcost / parent (the previous jump point) valid where stamp == cur.
     The heap is lazy (a cell may be in it more than once; stale entries are skipped)."""
     gr, gc = g // W, g % W
@@ -326,19 +330,19 @@ def jps(B, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, he
         if u == g:
             return True, exp
         p = parent[u]
-        k = _directions(B, H, W, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
+        k = _directions(rows, H, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
                 # the first step checked here: a call costs ~0.1 us (its many array arguments),
                 # as much as the rest of a scan that ends at once, as most do in mazes
-                if not (_free(B, H, W, ur + dr, uc + dc) and _free(B, H, W, ur + dr, uc) and
-                        _free(B, H, W, ur, uc + dc)):
+                if not (_free(rows, H, ur + dr, uc + dc) and _free(rows, H, ur + dr, uc) and
+                        _free(rows, H, ur, uc + dc)):
                     continue
-                n = _diagonal_run(B, rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
                                   heap_v, heap_f, heap_h, scanned)
                 continue
-            if not _free(B, H, W, ur + dr, uc + dc):
+            if not _free(rows, H, ur + dr, uc + dc):
                 continue
             jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, scanned)
             if jr >= 0:

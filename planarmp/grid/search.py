@@ -277,7 +277,7 @@ class GridSearcher:
             cnt = np.zeros(1, np.int64)
             bits = _jps.line_bits(~B)  # inside the timing, as the columns' bits and the stops
             rows, cols = _jps.line_stops(bits), _jps.line_stops(_jps.column_bits(bits, H, W))
-            found, exp = _jps.jps(flat, rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
+            found, exp = _jps.jps(rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
                                   self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
