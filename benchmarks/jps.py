@@ -17,12 +17,14 @@ import platform
 
 import numpy as np
 
+from planarmp.grid.jps import JumpPointMap
 from planarmp.grid.mazes import make_maze
 from planarmp.grid.search import GridSearcher, warmup
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 KINDS = ["seed", "density:0.1", "density:0.3", "perfect", "braided"]
 ALGS = ["jps", "astar-octile", "dijkstra"]
+PREPARED = "jps (prepared map)"  # the map's bit sets prepared once, outside the query's time
 TARGET = {"seed": ("faster by", 5.0), "density:0.1": ("faster by", 5.0), "density:0.3": ("faster by", 1.0),
           "perfect": ("at most slower by", 1.2)}
 
@@ -41,46 +43,57 @@ def main():
         for kind in KINDS:
             B = make_maze(n, kind, seed=0)
             s, g = (n - 1, 0), (0, n - 1)
-            times = {a: [] for a in ALGS}
+            times = {a: [] for a in ALGS + [PREPARED]}
+            preps = {a: [] for a in ALGS + [PREPARED]}
             res = {}
             gs.search(B, s, g, "jps", 8)
             for _ in range(args.repeats):
-                for a in ALGS:
-                    r = gs.search(B, s, g, a, 8)
+                jm = JumpPointMap.prepare(B)
+                for a in ALGS + [PREPARED]:
+                    r = gs.search(jm if a == PREPARED else B, s, g, "jps" if a == PREPARED else a, 8)
                     times[a].append(r.time_s)
+                    preps[a].append(jm.prep_s if a == PREPARED else r.prep_s)
                     res[a] = r
-            costs = {a: res[a].cost for a in ALGS}
+            costs = {a: res[a].cost for a in ALGS + [PREPARED]}
             assert max(costs.values()) - min(costs.values()) < 1e-6 * max(1.0, costs["dijkstra"]), costs
-            for a in ALGS:
-                rows.append({"n": n, "kind": kind, "alg": a, "time": float(np.median(times[a])),
+            for a in ALGS + [PREPARED]:
+                prep = None if preps[a][0] is None else float(np.median(preps[a]))
+                rows.append({"n": n, "kind": kind, "alg": a, "time": float(np.median(times[a])), "prep": prep,
                              "expansions": res[a].expansions, "scanned": res[a].scanned, "cost": res[a].cost})
-            print(n, kind, {a: f"{np.median(times[a]) * 1e3:.2f} ms" for a in ALGS}, flush=True)
+            print(n, kind, {a: f"{np.median(times[a]) * 1e3:.2f} ms" for a in ALGS + [PREPARED]}, flush=True)
     lines = ["# Jump Point Search vs A* (octile) vs Dijkstra", "",
              f"`benchmarks/jps.py`: 8-connected, no corner cutting, start (n-1, 0), goal (0, n-1), maze seed 0, "
              f"median of {args.repeats} interleaved repeats, machine {platform.machine()}. Every cost equal across "
              "the three (checked). `expansions` for JPS are jump points; `cells scanned` are the cells its jumps "
-             "visited.", "",
-             "| size | maze | algorithm | time [ms] | expansions | cells scanned | cost | A*-octile / this |",
-             "|---|---|---|---|---|---|---|---|"]
+             "visited. `prep [ms]`: the bit sets' preparation, part of `jps`'s time (each search prepares "
+             f"its own); `{PREPARED}` is the same search given a `JumpPointMap` prepared beforehand (once per "
+             "static map), its time the query's alone and its prep column the map's one-time cost.", "",
+             "| size | maze | algorithm | time [ms] | prep [ms] | expansions | cells scanned | cost | "
+             "A*-octile / this |",
+             "|---|---|---|---|---|---|---|---|---|"]
     by = {(r["n"], r["kind"], r["alg"]): r for r in rows}
     verdicts = []
     for r in rows:
         ref = by[(r["n"], r["kind"], "astar-octile")]["time"]
-        lines.append(f"| {r['n']} | {r['kind']} | `{r['alg']}` | {r['time'] * 1e3:.2f} | {r['expansions']} | "
+        prep = "-" if r["prep"] is None else f"{r['prep'] * 1e3:.2f}"
+        lines.append(f"| {r['n']} | {r['kind']} | `{r['alg']}` | {r['time'] * 1e3:.2f} | {prep} | {r['expansions']} | "
                      f"{r['scanned'] if r['scanned'] is not None else '-'} | {r['cost']:.1f} | {ref / r['time']:.2f} |")
         if r["alg"] == "jps" and r["kind"] in TARGET:
             how, x = TARGET[r["kind"]]
             speed = ref / r["time"]
+            speed_map = ref / by[(r["n"], r["kind"], PREPARED)]["time"]
             big = r["n"] == max(int(v) for v in args.sizes.split(","))
             if how == "faster by" and (big or r["kind"] == "density:0.3"):
                 ok = speed >= x if x > 1 else speed > 1
                 verdicts.append(f"| {r['n']} | {r['kind']} | {'>= %gx faster' % x if x > 1 else 'faster'} | "
-                                f"{speed:.2f}x | {'met' if ok else 'NOT met'} |")
+                                f"{speed:.2f}x | {'met' if ok else 'NOT met'} | {speed_map:.2f}x |")
             elif how == "at most slower by":
                 verdicts.append(f"| {r['n']} | {r['kind']} | at most {x}x slower | {speed:.2f}x | "
-                                f"{'met' if speed >= 1 / x else 'NOT met'} |")
-    lines += ["", "## Targets", "", "| size | maze | target | JPS speed-up over A*-octile | verdict |",
-              "|---|---|---|---|---|", *verdicts]
+                                f"{'met' if speed >= 1 / x else 'NOT met'} | {speed_map:.2f}x |")
+    lines += ["", "## Targets", "", "The verdict is on `jps` as a one-off query (its preparation included); the last "
+              "column is the prepared map's query, for a static map searched many times.", "",
+              "| size | maze | target | JPS speed-up over A*-octile | verdict | on a prepared map |",
+              "|---|---|---|---|---|---|", *verdicts]
     text = "\n".join(lines) + "\n"
     os.makedirs(os.path.dirname(args.results), exist_ok=True)
     with open(args.results, "w") as f:
@@ -93,8 +106,8 @@ def main():
     fig, axes = plt.subplots(1, len(sizes), figsize=(6 * len(sizes), 4.5), squeeze=False)
     for ax, n in zip(axes[0], sizes):
         x = np.arange(len(KINDS))
-        for k, a in enumerate(ALGS):
-            ax.bar(x + (k - 1) * 0.27, [by[(n, kd, a)]["time"] * 1e3 for kd in KINDS], 0.27, label=a)
+        for k, a in enumerate(ALGS + [PREPARED]):
+            ax.bar(x + (k - 1.5) * 0.2, [by[(n, kd, a)]["time"] * 1e3 for kd in KINDS], 0.2, label=a)
         ax.set_xticks(x)
         ax.set_xticklabels(KINDS, fontsize=8)
         ax.set_yscale("log")

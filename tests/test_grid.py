@@ -239,3 +239,31 @@ def test_jps_column_bits_are_the_transposed_grids_row_bits(shape):
     i, j = shape[0] // 2, shape[1] - 1
     assert bool((rows[i, j // 64] >> np.uint64(j % 64)) & np.uint64(1)) == free[i, j]
     assert rows[:, -1].max() == 0 and got[:, -1].max() == 0
+
+
+def test_jps_on_a_prepared_map_searches_exactly_as_with_its_own_preparation():
+    """A JumpPointMap is prepared once; searches on it return what a search preparing its own
+    bits returns (path, cost, expansions, cells scanned), with no preparation in their time.
+    The map is a frozen copy, and other algorithms refuse it."""
+    from planarmp.grid.jps import JumpPointMap
+    rng = np.random.default_rng(5)
+    for kind, n in (("seed", 90), ("density:0.3", 64), ("perfect", 41)):
+        B = make_maze(n, kind, seed=1)
+        jm = JumpPointMap.prepare(B)
+        assert jm.shape == B.shape and jm.prep_s > 0 and not jm.blocked.flags.writeable
+        gs = GridSearcher(B.shape)
+        free = np.argwhere(~B)
+        for _ in range(5):
+            s, g = map(tuple, free[rng.choice(len(free), 2, replace=False)])
+            own, on_map = gs.search(B, s, g, "jps", 8), gs.search(jm, s, g, "jps", 8)
+            assert own.prep_s > 0 and on_map.prep_s == 0.0
+            assert own.to_json()["prep_s"] == own.prep_s and "prep_s" not in gs.search(B, s, g, "dijkstra", 8).to_json()
+            assert (on_map.success, on_map.cost, on_map.expansions, on_map.scanned) == \
+                (own.success, own.cost, own.expansions, own.scanned)
+            assert np.array_equal(on_map.path, own.path)
+            if own.success:
+                assert on_map.cost == pytest.approx(oracle_cost(B, s, g, 8), abs=1e-9)
+        B[:] = True  # the prepared map kept its own copy
+        assert not jm.blocked.all()
+    with pytest.raises(GridError, match="prepared for jps"):
+        GridSearcher((41, 41)).search(jm, (0, 0), (1, 1), "astar-octile", 8)

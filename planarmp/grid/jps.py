@@ -29,6 +29,9 @@ array arguments costs ~0.1 us, as much as a short scan).
 """
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass, field
+
 import numpy as np
 from numba import njit
 
@@ -419,3 +422,37 @@ def _transpose_bits(rows, H, W, cols):
             for i in range(64):
                 if 64 * w + i < W:
                     cols[64 * w + i, k] = a[i]
+
+
+@dataclass(frozen=True)
+class JumpPointMap:
+    """A grid prepared for Jump Point Search: its rows' and columns' bit sets with their stop
+    bits (`line_stops`).  Preparing reads every cell once (~5 ms at 2560^2); a search given
+    the prepared map skips it, so a static map queried many times pays it once.
+    `prep_s`: seconds the preparation took."""
+
+    blocked: np.ndarray = field(repr=False)  # (H, W) bool, True = blocked; a read-only copy
+    rows: np.ndarray = field(repr=False)
+    cols: np.ndarray = field(repr=False)
+    prep_s: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.blocked.shape
+
+    @classmethod
+    def prepare(cls, blocked: np.ndarray) -> "JumpPointMap":
+        B = np.array(blocked, dtype=np.bool_, copy=True)
+        if B.ndim != 2:
+            raise ValueError(f"a grid is 2-D, got shape {B.shape}")
+        B.setflags(write=False)
+        t0 = time.perf_counter()
+        rows, cols = _prepare_bits(B)
+        return cls(B, rows, cols, time.perf_counter() - t0)
+
+
+def _prepare_bits(B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The rows' and columns' `line_stops` of the blocked mask B."""
+    H, W = B.shape
+    bits = line_bits(~B)
+    return line_stops(bits), line_stops(column_bits(bits, H, W))

@@ -216,6 +216,9 @@ class GridResult:
     optimal: bool = True
     #: jps: cells its jumps visited (its `expansions` count jump points only); else None
     scanned: int | None = None
+    #: jps: seconds of this search's map preparation (bit sets), part of time_s; 0.0 when the
+    #: search was given a prepared `JumpPointMap`; else None
+    prep_s: float | None = None
 
     def to_json(self) -> dict:
         return {"algorithm": self.algorithm, "connectivity": self.connectivity, "success": self.success,
@@ -223,6 +226,7 @@ class GridResult:
                 "path_length": self.path_length if self.success else None, "expansions": self.expansions,
                 "time_s": self.time_s, "optimal_guaranteed": self.optimal, "path": self.path.tolist(),
                 **({} if self.scanned is None else {"cells_scanned": self.scanned}),
+                **({} if self.prep_s is None else {"prep_s": self.prep_s}),
                 **({} if self.success else {"reason": f"no path: the goal is not reachable from the start "
                                                       f"({self.expansions} cells expanded)"})}
 
@@ -246,8 +250,10 @@ class GridSearcher:
         self.pos = np.empty(N, np.int64)
         self.trace = np.empty(N, np.int64)
 
-    def search(self, blocked: np.ndarray, start, goal, algorithm: str = "astar-euclidean",
+    def search(self, blocked: "np.ndarray | _jps.JumpPointMap", start, goal, algorithm: str = "astar-euclidean",
                connectivity: int = 4) -> GridResult:
+        """One search; `blocked` is the (H, W) mask (True = blocked) or, for jps, a map prepared
+        once with `JumpPointMap.prepare` (its preparation is then not part of `time_s`)."""
         if algorithm not in ALGORITHMS:
             raise GridError(f"unknown algorithm {algorithm!r} (known: {', '.join(ALGORITHMS)})")
         if connectivity not in (4, 8):
@@ -255,6 +261,11 @@ class GridSearcher:
         if algorithm == "jps" and connectivity != 8:
             raise GridError("jps searches 8-connected grids only (its jumps and pruning rules are those of "
                             "diagonal moves); use --connectivity 8, or another algorithm on a 4-connected grid")
+        prepared = None
+        if isinstance(blocked, _jps.JumpPointMap):
+            if algorithm != "jps":
+                raise GridError(f"a JumpPointMap is prepared for jps, not {algorithm}; pass its .blocked")
+            prepared, blocked = blocked, blocked.blocked
         B = np.ascontiguousarray(blocked, dtype=np.bool_)
         if B.shape != self.shape:
             raise GridError(f"grid shape {B.shape} differs from the searcher's {self.shape}")
@@ -272,11 +283,15 @@ class GridSearcher:
         s, g = start[0] * W + start[1], goal[0] * W + goal[1]
         self.cur += 1
         t0 = time.perf_counter()
-        scanned = None
+        scanned, prep_s = None, None
         if algorithm == "jps":
+            prep_s = 0.0
             cnt = np.zeros(1, np.int64)
-            bits = _jps.line_bits(~B)  # inside the timing, as the columns' bits and the stops
-            rows, cols = _jps.line_stops(bits), _jps.line_stops(_jps.column_bits(bits, H, W))
+            if prepared is not None:
+                rows, cols = prepared.rows, prepared.cols
+            else:  # inside the timing: this search needs them
+                rows, cols = _jps._prepare_bits(B)
+                prep_s = time.perf_counter() - t0
             found, exp = _jps.jps(rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
                                   self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
@@ -295,13 +310,13 @@ class GridSearcher:
         t = time.perf_counter() - t0
         if not found:
             return GridResult(algorithm, connectivity, False, math.inf, 0, math.inf, int(exp), t,
-                              np.zeros((0, 2), int), optimal, scanned)
+                              np.zeros((0, 2), int), optimal, scanned, prep_s)
         P = np.stack([idx // W, idx % W], 1)
         d = np.abs(np.diff(P, axis=0))
         steps = len(P) - 1
         length = float(np.hypot(d[:, 0], d[:, 1]).sum())
         return GridResult(algorithm, connectivity, True, float(self.gcost[g]), steps, length, int(exp), t, P, optimal,
-                          scanned)
+                          scanned, prep_s)
 
 
     def expanded_cells(self) -> np.ndarray:
