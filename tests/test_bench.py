@@ -319,3 +319,14 @@ def _logged(problem, *, time_limit, seed):
     # without --warm-run these are other trials: --resume runs them
     bench(base + ["--resume"], env=env)
     assert len(open(out / "runs.jsonl").readlines()) == 4
+
+
+def test_a_warm_run_gets_its_own_time_limit_before_the_hard_timeout():
+    """With --warm-run a trial may plan for up to twice its limit (untimed, then timed): the
+    default hard timeout must not kill a trial whose two runs each use the whole limit."""
+    from planarmp.bench.trial import Trial
+    cold = Trial("seed-arm", 0, "rrt", 0, 0, 30.0, {})
+    warm = Trial("seed-arm", 0, "rrt", 0, 0, 30.0, {}, warm_run=True)
+    assert cold.hard_timeout() == 30 + 15 + 15
+    assert warm.hard_timeout() == 60 + 30 + 15 and warm.hard_timeout() > 2 * 30 + 15
+    assert Trial("seed-arm", 0, "rrt", 0, 0, 30.0, {}, kill_after=7.0, warm_run=True).hard_timeout() == 7.0

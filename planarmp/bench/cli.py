@@ -32,7 +32,8 @@ def add_bench_command(sub) -> None:
     s.add_argument("--param", action="append", default=[], metavar="PLANNER.KEY=VALUE",
                    help="parameter override for one planner (or KEY=VALUE for every planner declaring KEY)")
     s.add_argument("--hard-timeout", type=float, default=0.0, metavar="SECONDS",
-                   help="kill a trial's process after this long (default: time limit + max(5, 50%%) + 15 s)")
+                   help="kill a trial's process after this long (default: time limit + max(5, 50%%) + 15 s; "
+                        "with --warm-run twice the time limit stands for the time limit)")
     s.add_argument("--goal", type=int, default=None, help="only this goal index (default: every goal)")
     s.add_argument("--out", required=True, help="output directory")
     s.add_argument("--jobs", type=int, default=1, help="trials run at once on this machine")

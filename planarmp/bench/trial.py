@@ -58,10 +58,12 @@ class Trial:
 
     def hard_timeout(self) -> float:
         """Seconds after which the trial's process is killed: `kill_after`, or the planner's
-        limit plus slack for start-up and verification."""
+        limit (twice with a warm run, which may use all of it too) plus slack for start-up and
+        verification."""
         if self.kill_after > 0:
             return self.kill_after
-        return self.time_limit + max(5.0, 0.5 * self.time_limit) + 15.0
+        planning = self.time_limit * (2 if self.warm_run else 1)
+        return planning + max(5.0, 0.5 * planning) + 15.0
 
 
 #: the warm run's seed is the trial's plus this (mod 2^32)
