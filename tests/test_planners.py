@@ -208,3 +208,29 @@ def test_ompl_car_space_weights_rotation_as_the_robot_does():
     assert d_robot < d_ompl <= math.sqrt(2) * d_robot
     pb = Problem.from_scenario(sc)
     assert math.isclose(sp.getMaximumExtent(), space_extent(pb), rel_tol=1e-12)
+
+
+@pytest.mark.parametrize("scenario", ["seed-arm", "seed-car", "parking-garage"])
+def test_prm_grows_its_roadmap_incrementally_with_every_edge_of_a_fresh_one(scenario):
+    """Roadmap.grow adds milestones and checks only the pairs with a new end: the result holds
+    every edge a roadmap built at once over the same milestones has (and the old edges besides),
+    and every added edge passes the dense shapely check."""
+    from planarmp.planners.prm import Roadmap
+    from conftest import dense_states, shapely_state_valid
+    pb = Problem.from_scenario(load_scenario(scenario))
+    rng = np.random.default_rng(4)
+    small = Roadmap.build(pb.robot, pb.checker, pb.scene.bounds, 150, 10, rng)
+    grown = small.grow(150, rng)
+    assert len(grown.V) == 300 and np.array_equal(grown.V[:150], small.V)
+    fresh = Roadmap.from_milestones(pb.robot, pb.checker, pb.scene.bounds, grown.V, 10)
+    have = set(map(tuple, grown.E))
+    assert set(map(tuple, fresh.E)) <= have and set(map(tuple, small.E)) <= have
+    assert len(have) == len(grown.E) == len(grown.W)
+    assert np.allclose(grown.W, pb.robot.distance(grown.V[grown.E[:, 0]], grown.V[grown.E[:, 1]]))
+    new = grown.E[len(small.E):]
+    assert len(new) > 0 and (new.max(1) >= 150).all()
+    step = 2e-4 * pb.scene.size
+    for i, j in new[:: max(1, len(new) // 60)]:  # a sample of the new edges, densely (curves for the car-like)
+        path = grown.V[[i, j]]
+        D = pb.robot.dense(path, step) if pb.robot.kind == "carlike" else dense_states(pb.robot, path, step)
+        assert shapely_state_valid(pb.robot, pb.scene, D).all()

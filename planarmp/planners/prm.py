@@ -3,7 +3,9 @@
 Plan/query split: `Roadmap.build` samples `samples` collision-free milestones in batches,
 links each to its `neighbors` nearest under the robot's metric (a periodic cKDTree for
 angles), and certifies all candidate edges in batched calls; `Roadmap.query` joins a start and
-a goal to the roadmap with checked edges and returns the shortest path (Dijkstra).
+a goal to the roadmap with checked edges and returns the shortest path (Dijkstra);
+`Roadmap.grow` adds milestones and checks only the edges that touch them (the planner doubles
+N this way until the query is answered).
 """
 from __future__ import annotations
 
@@ -38,33 +40,32 @@ class Roadmap:
     def build(cls, robot, checker, bounds, samples: int, neighbors: int, rng: np.random.Generator,
               deadline: float = float("inf"), edge_batch: int = 4096) -> "Roadmap":
         V, drawn = sample_free(robot, checker, bounds, samples, rng, deadline)
-        X, box, p = robot.kdtree_coords(V, bounds)
-        tree = cKDTree(X, boxsize=box)
-        if directed(robot):
-            pairs = _curve_neighbours(robot, V, tree, X, p, neighbors)
-        else:
-            k = min(neighbors + 1, len(V))
-            _, nb = tree.query(X, k=k, p=p)
-            nb = nb.reshape(len(V), -1)
-            I = np.repeat(np.arange(len(V)), nb.shape[1])
-            J = nb.ravel()
-            keep = (I != J) & (J < len(V))
-            pairs = np.unique(np.sort(np.stack([I[keep], J[keep]], 1), axis=1), axis=0)
-        ok = np.zeros(len(pairs), bool)
-        i, batch = 0, min(edge_batch, 256)
-        while i < len(pairs):
-            if time.perf_counter() > deadline:
-                raise BudgetExceeded(f"time limit reached while checking roadmap edges ({i} of {len(pairs)})")
-            P = pairs[i:i + batch]
-            t0 = time.perf_counter()
-            ok[i:i + batch] = checker.motions_valid(V[P[:, 0]], V[P[:, 1]])
-            i += len(P)
-            # batches of about a tenth of a second: large enough to amortise the call, small
-            # enough that the time limit is looked at often (a hard edge may cost milliseconds)
-            per_edge = (time.perf_counter() - t0) / max(len(P), 1)
-            batch = int(min(edge_batch, max(16, 0.1 / max(per_edge, 1e-9))))
-        E = pairs[ok]
+        return cls.from_milestones(robot, checker, bounds, V, neighbors, deadline, edge_batch, drawn)
+
+    @classmethod
+    def from_milestones(cls, robot, checker, bounds, V: np.ndarray, neighbors: int,
+                        deadline: float = float("inf"), edge_batch: int = 4096, drawn: int = 0) -> "Roadmap":
+        """The roadmap of the given free milestones: each linked to its K nearest, every
+        candidate edge certified."""
+        pairs = _candidate_pairs(robot, V, bounds, neighbors, deadline)
+        E = pairs[_certify(checker, V, pairs, deadline, edge_batch)]
         return cls(robot, checker, bounds, V, E, robot.distance(V[E[:, 0]], V[E[:, 1]]), neighbors, drawn)
+
+    def grow(self, more: int, rng: np.random.Generator, deadline: float = float("inf"),
+             edge_batch: int = 4096) -> "Roadmap":
+        """This roadmap with `more` free milestones added, incrementally: the K-nearest pairs of
+        all milestones are formed again, and only those with a new end are certified (a pair of
+        two old milestones that is among the K nearest now was among them before, so it is
+        known).  The result holds every edge of `from_milestones` over the same milestones, and
+        the old edges that new milestones pushed out of the K nearest as well."""
+        Vn, drawn = sample_free(self.robot, self.checker, self.bounds, more, rng, deadline)
+        V = np.vstack([self.V, Vn])
+        pairs = _candidate_pairs(self.robot, V, self.bounds, self.k, deadline)
+        pairs = pairs[pairs.max(1) >= len(self.V)]
+        Enew = pairs[_certify(self.checker, V, pairs, deadline, edge_batch)]
+        E = np.vstack([self.E, Enew])
+        W = np.concatenate([self.W, self.robot.distance(V[Enew[:, 0]], V[Enew[:, 1]])])
+        return Roadmap(self.robot, self.checker, self.bounds, V, E, W, self.k, self.samples_drawn + drawn)
 
     @property
     def components(self) -> np.ndarray:
@@ -105,14 +106,12 @@ class Roadmap:
 CURVE_CANDIDATES = 5
 
 
-def _curve_neighbours(robot, V, tree, X, p, K) -> np.ndarray:
+def _curve_neighbours(robot, V, tree, X, p, K, deadline: float = float("inf")) -> np.ndarray:
     """Directed pairs (i, j) for a car-like car: for each milestone its K nearest successors
     and K nearest predecessors by curve length, chosen among its CURVE_CANDIDATES x K nearest
     by the k-d tree's (x, y, rho heading) distance."""
     n = len(V)
-    k = min(CURVE_CANDIDATES * K + 1, n)
-    _, nb = tree.query(X, k=k, p=p)
-    nb = nb.reshape(n, -1)
+    nb = _knn(tree, X, min(CURVE_CANDIDATES * K + 1, n), p, deadline)
     I = np.repeat(np.arange(n), nb.shape[1])
     J = nb.ravel()
     keep = (I != J) & (J < n)
@@ -126,6 +125,50 @@ def _curve_neighbours(robot, V, tree, X, p, K) -> np.ndarray:
         pick = order[rank < K]
         chosen.append(np.stack([a[pick], b[pick]], 1))
     return np.unique(np.vstack(chosen), axis=0)
+
+
+def _knn(tree, X, k: int, p, deadline: float, chunk: int = 2048) -> np.ndarray:
+    """Indices (n, k) of each point's k nearest in the tree, queried in chunks so that the time
+    limit is looked at between them (in 8 dimensions 32,000 points take seconds)."""
+    out = np.empty((len(X), k), np.int64)
+    for i in range(0, len(X), chunk):
+        if time.perf_counter() > deadline:
+            raise BudgetExceeded(f"time limit reached while finding roadmap neighbours ({i} of {len(X)})")
+        _, nb = tree.query(X[i:i + chunk], k=k, p=p)
+        out[i:i + chunk] = np.asarray(nb).reshape(-1, k)
+    return out
+
+
+def _candidate_pairs(robot, V: np.ndarray, bounds, K: int, deadline: float = float("inf")) -> np.ndarray:
+    """Pairs (i, j) to link: each milestone's K nearest under the robot's metric (unordered,
+    i < j), or for a car-like car the directed pairs of `_curve_neighbours`."""
+    X, box, p = robot.kdtree_coords(V, bounds)
+    tree = cKDTree(X, boxsize=box)
+    if directed(robot):
+        return _curve_neighbours(robot, V, tree, X, p, K, deadline)
+    nb = _knn(tree, X, min(K + 1, len(V)), p, deadline)
+    I = np.repeat(np.arange(len(V)), nb.shape[1])
+    J = nb.ravel()
+    keep = (I != J) & (J < len(V))
+    return np.unique(np.sort(np.stack([I[keep], J[keep]], 1), axis=1), axis=0).reshape(-1, 2)
+
+
+def _certify(checker, V: np.ndarray, pairs: np.ndarray, deadline: float, edge_batch: int) -> np.ndarray:
+    """Which motions V[i] -> V[j] of the pairs are free, checked in batched calls."""
+    ok = np.zeros(len(pairs), bool)
+    i, batch = 0, min(edge_batch, 256)
+    while i < len(pairs):
+        if time.perf_counter() > deadline:
+            raise BudgetExceeded(f"time limit reached while checking roadmap edges ({i} of {len(pairs)})")
+        P = pairs[i:i + batch]
+        t0 = time.perf_counter()
+        ok[i:i + batch] = checker.motions_valid(V[P[:, 0]], V[P[:, 1]])
+        i += len(P)
+        # batches of about a tenth of a second: large enough to amortise the call, small
+        # enough that the time limit is looked at often (a hard edge may cost milliseconds)
+        per_edge = (time.perf_counter() - t0) / max(len(P), 1)
+        batch = int(min(edge_batch, max(16, 0.1 / max(per_edge, 1e-9))))
+    return ok
 
 
 def directed(robot) -> bool:
@@ -183,8 +226,9 @@ MAX_CANDIDATE_EDGES = 20_000_000
     Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
                                "configuration space dimension): the seed's 15 up to 3 joints, more for more",
           lo=0, hi=1000),
-    Param("grow", bool, True, "when the roadmap does not connect start and goal, double N and rebuild "
-                              "(the same first milestones) until it does or the time limit is reached")),
+    Param("grow", bool, True, "when the roadmap does not connect start and goal, double N (new milestones "
+                              "added to the roadmap, their edges checked) until it does or the time limit "
+                              "is reached")),
     "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "
     "certified batched edge checks, Dijkstra query")
 def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int, grow: bool) -> Result:
@@ -194,12 +238,15 @@ def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, n
         raise PlannerError(f"prm: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "
                            f"{MAX_CANDIDATE_EDGES:g} (memory); use fewer samples or neighbors")
     deadline = time.perf_counter() + time_limit
-    n, rounds = samples, 0
+    n, rounds, rm = samples, 0, None
+    rng = np.random.default_rng(seed)
     while True:
         rounds += 1
-        rng = np.random.default_rng(seed)  # each round draws the same first milestones, then more
         try:
-            rm = Roadmap.build(problem.robot, problem.checker, problem.scene.bounds, n, neighbors, rng, deadline)
+            if rm is None:
+                rm = Roadmap.build(problem.robot, problem.checker, problem.scene.bounds, n, neighbors, rng, deadline)
+            else:  # doubled incrementally: only the new milestones' edges are checked
+                rm = rm.grow(n - len(rm.V), rng, deadline)
         except BudgetExceeded as exc:
             return Result.failure("prm", str(exc) + (f" (round {rounds}, N={n})" if rounds > 1 else ""))
         path = rm.query(problem.start, problem.goal.state)
