@@ -215,8 +215,9 @@ def test_prm_grows_its_roadmap_incrementally_with_every_edge_of_a_fresh_one(scen
     """Roadmap.grow adds milestones and checks only the pairs with a new end: the result holds
     every edge a roadmap built at once over the same milestones has (and the old edges besides),
     and every added edge passes the dense shapely check."""
-    from planarmp.planners.prm import Roadmap
     from conftest import dense_states, shapely_state_valid
+
+    from planarmp.planners.prm import Roadmap
     pb = Problem.from_scenario(load_scenario(scenario))
     rng = np.random.default_rng(4)
     small = Roadmap.build(pb.robot, pb.checker, pb.scene.bounds, 150, 10, rng)
