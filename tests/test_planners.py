@@ -141,7 +141,7 @@ def test_kd_tree_nearest_is_exact_with_ties(metric):
                 d = np.abs(Q - t)
                 d = np.where(ang, np.minimum(d, 2 * np.pi - d), d) * w
                 ref = d.sum(1) if p == 1 else (d * d).sum(1)
-                i = nearest(Q, m, t, kd, ang, w, p)
+                i = nearest(m, t, kd, ang, w, p)
                 assert i == int(np.flatnonzero(ref == ref.min())[0])
 
 

@@ -102,6 +102,6 @@ def test_kd_tree_nearest_is_exact_under_ties(data):
         T.kd_append(kd, i, Q[i])
     for _ in range(20):
         tgt = np.round(rng.uniform(-3, 3, dim), 0)
-        i = T.nearest(Q, n, tgt, kd, ang, w, p)
+        i = T.nearest(n, tgt, kd, ang, w, p)
         d = np.array([T._dist(Q[k], tgt, ang, w, p) for k in range(n)])
         assert d[i] == d.min()

@@ -21,11 +21,12 @@ is the octile distance, ties as in every grid search (`_order.before`).  `expans
 `scanned` every cell a jump visited.
 
 Speed: straight scans go 64 cells per word over bit sets of the rows and columns whose stop
-cells (blocked, or beside a forced neighbour) are precomputed per search in one pass over the
-words (the columns' bits by 64 x 64 bit-block transposes of the rows'); diagonal runs expand
-their intermediate jump points on the spot instead of through the open list (Harabor and
-Grastien, ICAPS 2014); a scan whose first step is blocked is not started (a call with this many
-array arguments costs ~0.1 us, as much as a short scan).
+cells (blocked, or beside a forced neighbour) are precomputed in one pass over the words, per
+search or once per map (`JumpPointMap`; the columns' bits by 64 x 64 bit-block transposes of
+the rows'), each word's free and stop bits side by side; diagonal runs expand their
+intermediate jump points on the spot instead of through the open list (Harabor and Grastien,
+ICAPS 2014); the scans and runs are inlined into the search, since numba passes each array
+argument of a call with a reference count (~0.1 us for a scan's, as much as a short scan).
 """
 from __future__ import annotations
 
@@ -337,11 +338,6 @@ def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
-                # the first step checked here: a call costs ~0.1 us (its many array arguments),
-                # as much as the rest of a scan that ends at once, as most do in mazes
-                if not (_free(rows, H, ur + dr, uc + dc) and _free(rows, H, ur + dr, uc) and
-                        _free(rows, H, ur, uc + dc)):
-                    continue
                 n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
                                   heap_v, heap_f, heap_h, scanned)
                 continue

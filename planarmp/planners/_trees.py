@@ -36,6 +36,8 @@ TWO_PI = 2.0 * np.pi
 def leaf_size(dim: int) -> int:
     """Points per k-d leaf: small where boxes prune (up to 3 coordinates), large above."""
     return 12 if dim <= 3 else 256
+
+
 #: clearance evaluations one motion check may spend (as in the validity checkers)
 MAX_EVALS = 100_000
 
@@ -159,8 +161,9 @@ def _leaf_best(S, perm, s0, e0, tgt, ang, w, p, buf, best, near):
 
 
 @njit(cache=True)
-def nearest(Q, n_nodes, tgt, kd, ang, w, p):
-    """Exact nearest node of Q[:n_nodes] to tgt (ties: the lowest index)."""
+def nearest(n_nodes, tgt, kd, ang, w, p):
+    """Exact nearest of the first n_nodes nodes (indexed by `kd_build`, then `kd_append`) to tgt
+    (ties: the lowest index)."""
     perm, lo, hi, left, right, start, end, built, S, buf = kd
     n_built = built[0]
     best, near = np.inf, -1
@@ -290,7 +293,7 @@ def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, 
     (plus a margin): a larger value certifies nothing more, and the cap lets the distance
     loops skip obstacles farther than that."""
     _maybe_rebuild(Q, n, kd)
-    near = nearest(Q, n, tgt, kd, ang, w, p)
+    near = nearest(n, tgt, kd, ang, w, p)
     a = Q[near]
     _steer(a, tgt, h, ang, w, p, q)
     # every attempted extension is one motion check, as OMPL's validator counts it: also one
