@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import os
+import signal
 import sys
 
 from . import _io
@@ -143,6 +145,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if hasattr(faulthandler, "register"):  # `kill -USR1 PID` prints where every thread of a long run is
+        faulthandler.register(signal.SIGUSR1, all_threads=True)
     try:
         rc = args.fn(args)
     except PlanarmpError as exc:

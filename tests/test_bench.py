@@ -230,7 +230,14 @@ def test_ctrl_c_stops_the_sweep_keeps_finished_trials_and_writes_reports(tmp_pat
     time.sleep(1.0)  # test:slow is running now
     t_int = time.time()
     os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C sends: the whole process group
-    _, err = proc.communicate(timeout=60)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.kill(proc.pid, signal.SIGUSR1)  # the CLI dumps every thread's stack: where does it wait?
+        time.sleep(2.0)
+        os.killpg(proc.pid, signal.SIGKILL)
+        _, err = proc.communicate()
+        raise AssertionError(f"the sweep did not stop within 60 s of Ctrl-C; its stderr:\n{err}") from None
     assert proc.returncode == 130, err
     assert time.time() - t_int < 10  # the 30 s trial was killed, the four queued ones never started
     assert "Traceback" not in err and "interrupted: 1 of 6 trials finished" in err
