@@ -145,8 +145,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    if hasattr(faulthandler, "register"):  # `kill -USR1 PID` prints where every thread of a long run is
-        faulthandler.register(signal.SIGUSR1, all_threads=True)
     try:
         rc = args.fn(args)
     except PlanarmpError as exc:
@@ -161,7 +159,9 @@ def main(argv=None) -> int:
 def entry() -> None:
     """The `planarmp` command: `main`, then exit without Python's teardown once OMPL is loaded,
     whose nanobind bindings otherwise print dozens of "leaked ..." lines at every exit (noise:
-    the process is ending; every output file is already complete and closed)."""
+    the process is ending; every output file is already complete and closed).  `kill -USR1 PID`
+    prints every thread's stack to stderr: where a long run is, without stopping it."""
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rc = main()
     if "ompl" in sys.modules:
         sys.stdout.flush()

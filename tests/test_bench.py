@@ -228,6 +228,8 @@ def test_ctrl_c_stops_the_sweep_keeps_finished_trials_and_writes_reports(tmp_pat
     while time.time() - t0 < 120 and not (jsonl.exists() and keys(jsonl)):
         time.sleep(0.1)
     time.sleep(1.0)  # test:slow is running now
+    os.kill(proc.pid, signal.SIGUSR1)  # prints every thread's stack and goes on
+    time.sleep(0.3)
     t_int = time.time()
     os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C sends: the whole process group
     try:
@@ -241,6 +243,7 @@ def test_ctrl_c_stops_the_sweep_keeps_finished_trials_and_writes_reports(tmp_pat
     assert proc.returncode == 130, err
     assert time.time() - t_int < 10  # the 30 s trial was killed, the four queued ones never started
     assert "Traceback" not in err and "interrupted: 1 of 6 trials finished" in err
+    assert "most recent call first" in err and "run_forked" in err  # the stack dump, from the waiting thread
     recs = [json.loads(x) for x in open(jsonl)]
     assert [r["planner"] for r in recs] == ["prm"] and recs[0]["success"]
     assert "| seed-arm#0 | prm | 1 | 100% |" in (out / "summary.md").read_text()
