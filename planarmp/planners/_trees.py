@@ -22,6 +22,7 @@ from numba import njit
 
 from .._compiled import on_warm_up
 from ..validity._single import (
+    _wrap,
     arm_clearance,
     arm_motion,
     arm_motion_known,
@@ -43,11 +44,6 @@ MAX_EVALS = 100_000
 
 
 # ---- metric ------------------------------------------------------------------------------------
-@njit(cache=True, inline="always")
-def _wrap(a):
-    return (a + np.pi) % TWO_PI - np.pi
-
-
 @njit(cache=True, inline="always")
 def _coord_gap(a, b, angular):
     d = abs(a - b)

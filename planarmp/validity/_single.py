@@ -26,7 +26,15 @@ TWO_PI = 2.0 * math.pi
 
 @njit(cache=True, inline="always")
 def _wrap(a):
-    return (a + math.pi) % TWO_PI - math.pi
+    """a in [-pi, pi).  Angles and their differences here lie within (-3 pi, 3 pi), where one
+    add or subtract does it (a float modulo costs ~8 ns more); anything farther takes the modulo."""
+    if a >= math.pi:
+        a -= TWO_PI
+    elif a < -math.pi:
+        a += TWO_PI
+    if a >= math.pi or a < -math.pi:
+        return (a + math.pi) % TWO_PI - math.pi
+    return a
 
 
 # ---- obstacles, packed once -------------------------------------------------------------------
