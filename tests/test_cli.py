@@ -126,3 +126,19 @@ def test_every_output_is_checked_before_planning_and_written_all_or_none(tmp_pat
     assert p.returncode == 1
     d = json.loads(out.read_text())
     assert d["success"] is False and "not reachable" in d["reason"]
+
+
+def test_grid_plan_with_jps_plus_returns_jps_path_and_reports_its_table_reads(tmp_path):
+    maze = tmp_path / "m.txt"
+    maze.write_text("S....#....\n.##..#.##.\n.#.......#\n.#..###...\n....#....G\n")
+    got = {}
+    for alg in ("jps", "jps+"):
+        out = tmp_path / f"{alg}.json"
+        p = cli("grid", "plan", "--map", str(maze), "--algorithm", alg, "--connectivity", "8", "--json", str(out))
+        assert p.returncode == 0, p.stderr
+        got[alg] = json.loads(out.read_text())
+    a, b = got["jps"], got["jps+"]
+    assert b["success"] and (b["cost"], b["path"], b["expansions"]) == (a["cost"], a["path"], a["expansions"])
+    assert b["table_reads"] > 0 and "cells_scanned" in a and b["prep_s"] > 0
+    p = cli("grid", "plan", "--map", str(maze), "--algorithm", "jps+", "--connectivity", "4")
+    assert p.returncode == 2 and "jps+ searches 8-connected grids only" in p.stderr and "Traceback" not in p.stderr

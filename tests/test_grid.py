@@ -55,7 +55,7 @@ def test_costs_match_scipy_oracle(kind, conn):
         assert np.isfinite(ref), "a maze must have a start-goal path"
         gs = GridSearcher(B.shape)
         for alg in ALGORITHMS:
-            if alg == "jps" and conn == 4:
+            if alg in ("jps", "jps+") and conn == 4:
                 with pytest.raises(GridError, match="8-connected"):
                     gs.search(B, s, g, alg, conn)
                 continue
@@ -80,7 +80,7 @@ def test_random_grids_with_unreachable_goals():
         B[14, 0] = B[0, 14] = False
         ref = oracle_cost(B, (14, 0), (0, 14), 4)
         for alg in ALGORITHMS:
-            if alg == "jps":  # 8-connected only: its own test below
+            if alg in ("jps", "jps+"):  # 8-connected only: their own tests below
                 continue
             r = gs.search(B, (14, 0), (0, 14), alg, 4)
             assert r.success == np.isfinite(ref)
@@ -146,6 +146,14 @@ def test_grid_bench_cli(tmp_path):
         assert (tmp_path / f"{f}.png").stat().st_size > 1000
 
 
+def assert_same_search(plus, r):
+    """jps+ reads its jumps from tables but is jps's search: the same jump points expanded, the
+    same path and cost."""
+    assert (plus.algorithm, plus.success, plus.expansions) == ("jps+", r.success, r.expansions)
+    assert np.array_equal(plus.path, r.path) and (plus.cost == r.cost or not r.success)
+    assert plus.scanned > 0 and plus.prep_s > 0
+
+
 @pytest.mark.parametrize("kind", ["seed", "density:0.1", "density:0.3", "perfect", "braided"])
 @pytest.mark.parametrize("n", [10, 33, 64, 127])
 def test_jps_returns_the_oracle_cost_with_legal_moves_and_fewer_expansions(kind, n):
@@ -162,6 +170,7 @@ def test_jps_returns_the_oracle_cost_with_legal_moves_and_fewer_expansions(kind,
             r = gs.search(B, s, g, "jps", 8)
             a = gs.search(B, s, g, "astar-octile", 8)
             assert r.success == np.isfinite(ref)
+            assert_same_search(gs.search(B, s, g, "jps+", 8), r)
             if not r.success:
                 continue
             check_moves(B, r.path, 8, s, g)  # the full cell sequence, every move legal
@@ -185,6 +194,7 @@ def test_jps_on_random_grids_with_unreachable_goals():
         ref = oracle_cost(B, s, g, 8)
         r = gs.search(B, s, g, "jps", 8)
         assert r.success == np.isfinite(ref)
+        assert_same_search(gs.search(B, s, g, "jps+", 8), r)
         if r.success:
             check_moves(B, r.path, 8, s, g)
             assert r.cost == pytest.approx(ref)
@@ -200,8 +210,10 @@ def test_jps_pruning_intermediate_jump_points_keeps_costs_optimal_on_open_grids(
         free = np.argwhere(~B)
         s, g = map(tuple, free[rng.choice(len(free), 2, replace=False)])
         ref = oracle_cost(B, s, g, 8)
-        r = GridSearcher((h, w)).search(B, s, g, "jps", 8)
+        gs = GridSearcher((h, w))
+        r = gs.search(B, s, g, "jps", 8)
         assert r.success == np.isfinite(ref)
+        assert_same_search(gs.search(B, s, g, "jps+", 8), r)
         if r.success:
             check_moves(B, r.path, 8, s, g)
             steps = np.abs(np.diff(r.path, axis=0)).sum(1)
@@ -265,5 +277,71 @@ def test_jps_on_a_prepared_map_searches_exactly_as_with_its_own_preparation():
                 assert on_map.cost == pytest.approx(oracle_cost(B, s, g, 8), abs=1e-9)
         B[:] = True  # the prepared map kept its own copy
         assert not jm.blocked.all()
-    with pytest.raises(GridError, match="prepared for jps"):
+    with pytest.raises(GridError, match="prepared for jps and jps\\+, not astar-octile"):
         GridSearcher((41, 41)).search(jm, (0, 0), (1, 1), "astar-octile", 8)
+
+
+def _naive_straight(free, r, c, dr, dc):
+    """The jump from (r, c) along (dr, 0) or (0, dc), walked cell by cell: +k at the first cell
+    with a forced neighbour (beside it free, the cell behind that one blocked), -k after k free
+    cells before a wall."""
+    H, W = free.shape
+    ok = lambda a, b: 0 <= a < H and 0 <= b < W and free[a, b]
+    k = 0
+    while ok(r + dr, c + dc):
+        r, c, k = r + dr, c + dc, k + 1
+        for side in (-1, 1):
+            sr, sc = (side, 0) if dr == 0 else (0, side)
+            if ok(r + sr, c + sc) and not ok(r + sr - dr, c + sc - dc):
+                return k
+    return -k
+
+
+def _naive_diagonal(free, r, c, dr, dc):
+    H, W = free.shape
+    ok = lambda a, b: 0 <= a < H and 0 <= b < W and free[a, b]
+    k = 0
+    while ok(r + dr, c + dc) and ok(r + dr, c) and ok(r, c + dc):
+        r, c, k = r + dr, c + dc, k + 1
+        if _naive_straight(free, r, c, 0, dc) > 0 or _naive_straight(free, r, c, dr, 0) > 0:
+            return k
+    return -k
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (3, 7), (17, 9), (40, 70), (70, 130)])
+def test_jps_plus_tables_hold_the_jumps_walked_cell_by_cell(shape):
+    from planarmp.grid.jps import JumpPointMap
+    from planarmp.grid.jps_plus import DIRS
+    rng = np.random.default_rng(shape[1])
+    for density in (0.0, 0.1, 0.35):
+        B = rng.random(shape) < density
+        free = ~B
+        J = JumpPointMap.prepare(B, jump_tables=True).jumps
+        assert J.shape == shape + (8,) and J.dtype == np.int16 and not J.flags.writeable
+        for r, c in np.argwhere(free):
+            for d, (dr, dc) in enumerate(DIRS):
+                want = _naive_straight(free, r, c, dr, dc) if dr == 0 or dc == 0 else _naive_diagonal(free, r, c, dr, dc)
+                assert J[r, c, d] == want, (density, r, c, (dr, dc))
+
+
+def test_jps_plus_on_a_prepared_map_is_its_own_search_without_the_preparation():
+    from planarmp.grid.jps import JumpPointMap
+    rng = np.random.default_rng(9)
+    B = make_maze(80, "seed", seed=2)
+    jm = JumpPointMap.prepare(B, jump_tables=True)
+    gs = GridSearcher(B.shape)
+    free = np.argwhere(~B)
+    for _ in range(8):
+        s, g = map(tuple, free[rng.choice(len(free), 2, replace=False)])
+        own, on_map = gs.search(B, s, g, "jps+", 8), gs.search(jm, s, g, "jps+", 8)
+        assert on_map.prep_s == 0.0 and own.prep_s > 0
+        assert (on_map.success, on_map.cost, on_map.expansions, on_map.scanned) == \
+            (own.success, own.cost, own.expansions, own.scanned)
+        assert np.array_equal(on_map.path, own.path)
+        assert on_map.cost == pytest.approx(oracle_cost(B, s, g, 8), abs=1e-9)
+        js = on_map.to_json()
+        assert js["table_reads"] == on_map.scanned and "cells_scanned" not in js
+    with pytest.raises(GridError, match="no jump tables for jps\\+"):
+        gs.search(JumpPointMap.prepare(B), (0, 0), (1, 1), "jps+", 8)
+    with pytest.raises(GridError, match="8-connected"):
+        gs.search(jm, (0, 0), (1, 1), "jps+", 4)

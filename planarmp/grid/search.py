@@ -24,10 +24,13 @@ from numba import njit
 
 from ..errors import GridError
 from . import jps as _jps
+from . import jps_plus as _jps_plus
 from ._order import before as _before
 from ._order import octile
 
-ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra", "jps")
+ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra", "jps", "jps+")
+#: the jump point searches: 8-connected only, given a grid or a prepared `JumpPointMap`
+JUMP = ("jps", "jps+")
 _HEUR = {"dijkstra": 0, "astar-manhattan": 1, "astar-euclidean": 2, "astar-octile": 3}
 SQRT2 = math.sqrt(2.0)
 
@@ -214,10 +217,11 @@ class GridResult:
     time_s: float
     path: np.ndarray = field(repr=False)  # (k, 2) [row, col] from start to goal
     optimal: bool = True
-    #: jps: cells its jumps visited (its `expansions` count jump points only); else None
+    #: jps: cells its jumps visited (its `expansions` count jump points only); jps+: jump-table
+    #: entries it read (its jumps visit no cells); else None
     scanned: int | None = None
-    #: jps: seconds of this search's map preparation (bit sets), part of time_s; 0.0 when the
-    #: search was given a prepared `JumpPointMap`; else None
+    #: jps, jps+: seconds of this search's map preparation (bit sets; jps+ also its jump tables),
+    #: part of time_s; 0.0 when the search was given a prepared `JumpPointMap`; else None
     prep_s: float | None = None
 
     def to_json(self) -> dict:
@@ -225,7 +229,8 @@ class GridResult:
                 "cost": self.cost if self.success else None, "steps": self.steps if self.success else None,
                 "path_length": self.path_length if self.success else None, "expansions": self.expansions,
                 "time_s": self.time_s, "optimal_guaranteed": self.optimal, "path": self.path.tolist(),
-                **({} if self.scanned is None else {"cells_scanned": self.scanned}),
+                **({} if self.scanned is None else
+                   {"table_reads" if self.algorithm == "jps+" else "cells_scanned": self.scanned}),
                 **({} if self.prep_s is None else {"prep_s": self.prep_s}),
                 **({} if self.success else {"reason": f"no path: the goal is not reachable from the start "
                                                       f"({self.expansions} cells expanded)"})}
@@ -258,13 +263,16 @@ class GridSearcher:
             raise GridError(f"unknown algorithm {algorithm!r} (known: {', '.join(ALGORITHMS)})")
         if connectivity not in (4, 8):
             raise GridError(f"connectivity must be 4 or 8, got {connectivity}")
-        if algorithm == "jps" and connectivity != 8:
-            raise GridError("jps searches 8-connected grids only (its jumps and pruning rules are those of "
+        if algorithm in JUMP and connectivity != 8:
+            raise GridError(f"{algorithm} searches 8-connected grids only (its jumps and pruning rules are those of "
                             "diagonal moves); use --connectivity 8, or another algorithm on a 4-connected grid")
         prepared = None
         if isinstance(blocked, _jps.JumpPointMap):
-            if algorithm != "jps":
-                raise GridError(f"a JumpPointMap is prepared for jps, not {algorithm}; pass its .blocked")
+            if algorithm not in JUMP:
+                raise GridError(f"a JumpPointMap is prepared for jps and jps+, not {algorithm}; pass its .blocked")
+            if algorithm == "jps+" and blocked.jumps is None:
+                raise GridError("this JumpPointMap has no jump tables for jps+: prepare it with "
+                                "JumpPointMap.prepare(blocked, jump_tables=True)")
             prepared, blocked = blocked, blocked.blocked
         B = np.ascontiguousarray(blocked, dtype=np.bool_)
         if B.shape != self.shape:
@@ -284,16 +292,21 @@ class GridSearcher:
         self.cur += 1
         t0 = time.perf_counter()
         scanned, prep_s = None, None
-        if algorithm == "jps":
+        if algorithm in JUMP:
             prep_s = 0.0
             cnt = np.zeros(1, np.int64)
             if prepared is not None:
-                rows, cols = prepared.rows, prepared.cols
+                rows, cols, J = prepared.rows, prepared.cols, prepared.jumps
             else:  # inside the timing: this search needs them
                 rows, cols = _jps._prepare_bits(B)
+                J = _jps_plus.jump_tables(rows, cols, H, W) if algorithm == "jps+" else None
                 prep_s = time.perf_counter() - t0
-            found, exp = _jps.jps(rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
-                                  self.closed, self.heap, self.heap_f, self.heap_h, cnt)
+            if algorithm == "jps":
+                found, exp = _jps.jps(rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
+                                      self.closed, self.heap, self.heap_f, self.heap_h, cnt)
+            else:
+                found, exp = _jps_plus.jps_plus(J, rows, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
+                                                self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
             found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
@@ -302,7 +315,7 @@ class GridSearcher:
                                 self.gcost, self.h, self.parent, self.closed, self.heap, self.heap_f, self.heap_h,
                                 self.pos)
         self._last = (algorithm == "dijkstra" and connectivity == 4, int(exp))
-        if found and algorithm == "jps":  # jump points expanded to every cell between them
+        if found and algorithm in JUMP:  # jump points expanded to every cell between them
             idx = self.trace[:_jps.expand(self.parent, g, W, self.trace)].copy()
         elif found:
             n = _trace(self.parent, g, self.trace)
@@ -336,7 +349,7 @@ def warmup() -> None:
     B = np.zeros((2, 2), bool)
     gs = GridSearcher((2, 2))
     for alg in ALGORITHMS:
-        for conn in ((8,) if alg == "jps" else (4, 8)):
+        for conn in ((8,) if alg in JUMP else (4, 8)):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 gs.search(B, (1, 0), (0, 1), alg, conn)
