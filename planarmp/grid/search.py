@@ -353,6 +353,9 @@ def warmup() -> None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 gs.search(B, (1, 0), (0, 1), alg, conn)
+    jm = _jps.JumpPointMap.prepare(B, jump_tables=True)  # its tables are read-only: a compilation of their own
+    for alg in JUMP:
+        gs.search(jm, (1, 0), (0, 1), alg, 8)
 
 
 def search(blocked, start, goal, algorithm="astar-euclidean", connectivity=4) -> GridResult:
