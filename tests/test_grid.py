@@ -297,19 +297,23 @@ def _naive_straight(free, r, c, dr, dc):
     return -k
 
 
-def _naive_diagonal(free, r, c, dr, dc):
+def _naive_diagonal(free, straight, r, c, dr, dc):
+    """The diagonal jump, walked: +k at the first cell whose straight jumps along dc or dr find a
+    jump point (`straight`: the cells' walked straight jumps), -k after k legal moves."""
     H, W = free.shape
     ok = lambda a, b: 0 <= a < H and 0 <= b < W and free[a, b]
     k = 0
     while ok(r + dr, c + dc) and ok(r + dr, c) and ok(r, c + dc):
         r, c, k = r + dr, c + dc, k + 1
-        if _naive_straight(free, r, c, 0, dc) > 0 or _naive_straight(free, r, c, dr, 0) > 0:
+        if straight[(r, c, 0, dc)] > 0 or straight[(r, c, dr, 0)] > 0:
             return k
     return -k
 
 
-@pytest.mark.parametrize("shape", [(1, 1), (3, 7), (17, 9), (40, 70), (70, 130)])
+@pytest.mark.parametrize("shape", [(1, 1), (3, 7), (17, 9), (30, 50), (9, 140)])
 def test_jps_plus_tables_hold_the_jumps_walked_cell_by_cell(shape):
+    """Every entry of the tables against the jump walked cell by cell (rows over 64 cells cross
+    the bit sets' word boundaries)."""
     from planarmp.grid.jps import JumpPointMap
     from planarmp.grid.jps_plus import DIRS
     rng = np.random.default_rng(shape[1])
@@ -318,9 +322,12 @@ def test_jps_plus_tables_hold_the_jumps_walked_cell_by_cell(shape):
         free = ~B
         J = JumpPointMap.prepare(B, jump_tables=True).jumps
         assert J.shape == shape + (8,) and J.dtype == np.int16 and not J.flags.writeable
-        for r, c in np.argwhere(free):
+        cells = [tuple(rc) for rc in np.argwhere(free)]
+        straight = {(r, c, dr, dc): _naive_straight(free, r, c, dr, dc) for r, c in cells
+                    for dr, dc in DIRS if dr == 0 or dc == 0}
+        for r, c in cells:
             for d, (dr, dc) in enumerate(DIRS):
-                want = _naive_straight(free, r, c, dr, dc) if dr == 0 or dc == 0 else _naive_diagonal(free, r, c, dr, dc)
+                want = straight[(r, c, dr, dc)] if dr == 0 or dc == 0 else _naive_diagonal(free, straight, r, c, dr, dc)
                 assert J[r, c, d] == want, (density, r, c, (dr, dc))
 
 
