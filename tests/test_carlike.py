@@ -281,3 +281,19 @@ def test_ompl_planners_on_the_car_like_scenes_checked_from_the_json(tmp_path, sc
     _feasible(sc.robot, D, sc.robot.turning_radius, sc.robot.steering == "dubins")
     assert shapely_state_valid(sc.robot, sc.scene, D).all()
     assert r["stats"]["reproducible_seed"] is True
+
+
+@pytest.mark.parametrize("kind", [0, 1])
+def test_nearest_by_curve_is_the_exact_argmin_of_curve_lengths(kind):
+    """The curve RRT's nearest node skips candidates by their straight distance; it must still
+    pick what an argmin over every candidate's curve length picks (ties: the first)."""
+    rng = np.random.default_rng(kind)
+    for _ in range(200):
+        m = int(rng.integers(1, 60))
+        Q = np.column_stack([rng.uniform(0, 30, m), rng.uniform(0, 10, m), rng.uniform(-np.pi, np.pi, m)])
+        Q[rng.integers(0, m, m // 4)] = Q[0]  # duplicates: ties
+        cand = rng.permutation(m).astype(np.int64)[: int(rng.integers(1, m + 1))]
+        q = Q[cand[-1]] if rng.random() < 0.2 else np.array([rng.uniform(0, 30), rng.uniform(0, 10),
+                                                             rng.uniform(-np.pi, np.pi)])
+        d = C.distances(kind, np.ascontiguousarray(Q[cand]), np.tile(q, (len(cand), 1)), 4.5)
+        assert C.nearest_by_curve(kind, Q, cand, q, 4.5) == cand[int(np.argmin(d))]

@@ -2,11 +2,13 @@
 
 From the tree node nearest a sample (by curve length: the node nearest is chosen among the
 k-d tree's nearest in (x, y, rho heading), which ignores the curves, plus every node added since
-the tree was last rebuilt), the car drives `step` along the shortest curve toward the sample
-(a part of a shortest curve is the shortest curve between its ends, so the edge is that curve
-again); every edge is certified along its curve.  Edges run parent -> child, the way the car
-drives, so the tree is right for forward-only (Dubins) cars too.  Near the goal (within `tol`
-of curve length) the exact goal pose is joined by a certified curve.
+the tree was last rebuilt; `curves.nearest_by_curve` computes a candidate's curve only when its
+straight distance does not already exceed the best curve so far), the car drives `step` along
+the shortest curve toward the sample (a part of a shortest curve is the shortest curve between
+its ends, so the edge is that curve again); every edge is certified along its curve.  Edges run
+parent -> child, the way the car drives, so the tree is right for forward-only (Dubins) cars
+too.  Near the goal (within `tol` of curve length) the exact goal pose is joined by a certified
+curve.
 """
 from __future__ import annotations
 
@@ -15,10 +17,11 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..spaces.curves import nearest_by_curve
 from .base import Problem, Result
 
 #: nodes added between k-d tree rebuilds; candidates taken from the tree per query
-REBUILD, CANDIDATES = 256, 12
+REBUILD, CANDIDATES = 64, 12
 
 
 def curve_rrt(problem: Problem, rng: np.random.Generator, *, step: float, tol: float, goal_bias: float,
@@ -33,13 +36,12 @@ def curve_rrt(problem: Problem, rng: np.random.Generator, *, step: float, tol: f
     it = 0
 
     def nearest(target) -> int:
-        cand = np.arange(built, n)
+        cand = np.arange(built, n, dtype=np.int64)
         if tree is not None:
             X, _, p = robot.kdtree_coords(target[None], bounds)
             _, idx = tree.query(X[0], k=min(CANDIDATES, built), p=p)
-            cand = np.concatenate([np.atleast_1d(idx), cand])
-        d = robot.distance(Q[cand], np.broadcast_to(target, (len(cand), 3)))
-        return int(cand[np.argmin(d)])
+            cand = np.concatenate([np.atleast_1d(idx).astype(np.int64), cand])
+        return int(nearest_by_curve(robot.curve_kind, Q, cand, target, robot.turning_radius))
 
     def graph():
         return {"vertices": Q[:n].copy(), "edges": np.stack([parent[1:n], np.arange(1, n)], 1)}

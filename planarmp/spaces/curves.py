@@ -463,6 +463,27 @@ def pose_along(q0, kinds, lens, R, s, out):
 
 
 @njit(cache=True)
+def nearest_by_curve(kind, Q, cand, q, R):
+    """The row of Q among the indices `cand` whose shortest curve to pose q is shortest (ties:
+    the first in `cand`).  A curve is at least as long as the straight line between its ends, so
+    a candidate farther from q in the plane than the best curve so far is skipped without its
+    curve (~2.5 us for Reeds-Shepp): exact, and most candidates cost a subtraction."""
+    kinds = np.empty(5, np.int64)
+    lens = np.empty(5)
+    best, bi = np.inf, -1
+    for t in range(cand.shape[0]):
+        i = cand[t]
+        dx, dy = Q[i, 0] - q[0], Q[i, 1] - q[1]
+        reach = best * (1.0 + 1e-12)  # the margin keeps a curve equal to its chord (rounded) in play
+        if dx * dx + dy * dy > reach * reach:
+            continue
+        d = word(kind, Q[i], q, R, kinds, lens)
+        if d < best:
+            best, bi = d, i
+    return bi
+
+
+@njit(cache=True)
 def distances(kind, A, B, R):
     """Curve lengths between the pose pairs A[i] -> B[i] (m, 3)."""
     out = np.empty(A.shape[0])
@@ -537,6 +558,7 @@ def _warm_up() -> None:
     out = np.empty((2, 3))
     for kind in (0, 1):
         distances(kind, A, B, 1.5)
+        nearest_by_curve(kind, A, np.arange(2, dtype=np.int64), B[0], 1.5)
         interpolate(kind, A, B, 1.5, np.array([0.3, 0.7]), out)
         c = Curve("dubins" if kind == 0 else "reeds-shepp", A[0], B[0], 1.5)  # word, pose_along from Python
         c.sample(0.5, 0.3)
