@@ -52,7 +52,7 @@ def _coord_gap(a, b, angular):
     return d
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _dist(a, b, ang, w, p):
     acc = 0.0
     for j in range(a.shape[0]):
@@ -185,7 +185,7 @@ def nearest(n_nodes, tgt, kd, ang, w, p):
     return near
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kd_append(kd, i, q):
     """Node i (= the node count) joins the unindexed tail that `nearest` scans."""
     perm, S = kd[0], kd[8]
@@ -194,7 +194,7 @@ def kd_append(kd, i, q):
         S[j, i] = q[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _maybe_rebuild(Q, n, kd):
     if n - kd[7][0] > max(64, kd[7][0] // 16):  # rebuild when the unindexed tail grows
         kd_build(Q, n, kd)
@@ -211,7 +211,7 @@ def kd_arrays(capacity: int, dim: int):
 
 
 # ---- the robot: clearance, sweep bound, certified motion ------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def clearance(kind, q, rb, G, K, lo, hi, W, cnt, cap=np.inf):
     """min(clearance, cap); kind 0 (arm) or 1 (polygon); rb: the robot's packed arrays; W: work arrays."""
     base, L, lever, lever_parts, local, walls, rho, bounds = rb
@@ -221,7 +221,7 @@ def clearance(kind, q, rb, G, K, lo, hi, W, cnt, cap=np.inf):
     return poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, Pp, cnt)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sweep(kind, a, b, rb):
     base, L, lever, lever_parts, local, walls, rho, bounds = rb
     if kind == 0:
@@ -241,7 +241,7 @@ def motion(kind, a, b, rb, G, K, lo, hi, eps, W, cnt):
     return poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack, cnt)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def motion_known(kind, a, b, ca, cb, rb, G, K, lo, hi, eps, W, cnt):
     """`motion` for ends whose clearance rows (see `store_clearance`) are known."""
     base, L, lever, lever_parts, local, walls, rho, bounds = rb
@@ -253,7 +253,7 @@ def motion_known(kind, a, b, ca, cb, rb, G, K, lo, hi, eps, W, cnt):
                              cnt)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def store_clearance(kind, c, W, row):
     """A node's clearance row: [0] the body's clearance c; for the arm [1:] its per-link
     clearances (left in W by the last `clearance` call)."""
@@ -264,7 +264,7 @@ def store_clearance(kind, c, W, row):
             row[1 + i] = parts[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _steer(a, tgt, h, ang, w, p, out):
     """out = the state h along the metric line a -> tgt (tgt itself when closer); returns the
     distance covered."""
