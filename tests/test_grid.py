@@ -352,3 +352,12 @@ def test_jps_plus_on_a_prepared_map_is_its_own_search_without_the_preparation():
         gs.search(JumpPointMap.prepare(B), (0, 0), (1, 1), "jps+", 8)
     with pytest.raises(GridError, match="8-connected"):
         gs.search(jm, (0, 0), (1, 1), "jps+", 4)
+
+
+def test_jps_plus_refuses_tables_past_its_memory_limit(monkeypatch):
+    from planarmp.grid import jps_plus
+    B = np.zeros((40, 40), bool)
+    monkeypatch.setattr(jps_plus, "MAX_TABLE_BYTES", 40 * 40 * 16 - 1)
+    with pytest.raises(GridError, match="jps\\+ jump tables for a 40x40 grid would take .* use jps"):
+        GridSearcher(B.shape).search(B, (0, 0), (39, 39), "jps+", 8)
+    assert GridSearcher(B.shape).search(B, (0, 0), (39, 39), "jps", 8).success

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..errors import GridError
 from .jps import _directions, _free, _octile, _relax, _sift_down
 
 #: table column of each direction (dr, dc)
@@ -100,9 +101,20 @@ def _diagonal_tables(rows, H, W, J):
                     J[r, c, d] = nx + 1 if nx > 0 else nx - 1
 
 
+#: the largest jump tables built [bytes]; beyond it jps+ refuses (jps needs none)
+MAX_TABLE_BYTES = 2**30
+
+
+def table_bytes(H: int, W: int) -> int:
+    return H * W * 8 * (2 if max(H, W) < 32767 else 4)
+
+
 def jump_tables(rows: np.ndarray, cols: np.ndarray, H: int, W: int) -> np.ndarray:
     """(H, W, 8) jump distances per cell and direction (`DIRS` order) from the rows' and columns'
     `line_stops`."""
+    if table_bytes(H, W) > MAX_TABLE_BYTES:
+        raise GridError(f"jps+ jump tables for a {H}x{W} grid would take {table_bytes(H, W) / 2**30:.1f} GiB "
+                        f"(at most {MAX_TABLE_BYTES / 2**30:g} GiB): use jps, which needs none")
     J = np.empty((H, W, 8), np.int16 if max(H, W) < 32767 else np.int32)
     _straight_tables(rows, H, W, J, True)
     _straight_tables(cols, W, H, J, False)
