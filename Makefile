@@ -36,8 +36,10 @@ bench: install
 	$(BIN)/python benchmarks/defaults.py
 	$(BIN)/python benchmarks/compare.py
 	$(BIN)/python benchmarks/grid.py
+	$(BIN)/python benchmarks/jps.py
 	$(BIN)/python benchmarks/needle.py
 	$(BIN)/python benchmarks/car.py
+	$(BIN)/python benchmarks/carlike.py
 	$(BIN)/python benchmarks/arm.py
 
 serve: install
