@@ -264,6 +264,51 @@ def _relax(v, ng, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_
 
 
 @njit(cache=True, inline="always")
+def _open_start(s, g, W, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h):
+    """Start a search at cell s toward g: s's record, and a heap holding s alone (its size)."""
+    stamp[s] = cur
+    gcost[s] = 0.0
+    parent[s] = -1
+    closed[s] = False
+    heap_v[0], heap_h[0] = s, _octile(s // W, s % W, g // W, g % W)
+    heap_f[0] = heap_h[0]
+    return 1
+
+
+@njit(cache=True, inline="always")
+def _pop(n, closed, gcost, heap_v, heap_f, heap_h, W, gr, gc):
+    """Pop the heap's first entry: (its cell, or -1 when stale; the heap's new size)."""
+    u, fu = heap_v[0], heap_f[0]
+    n -= 1
+    if n > 0:  # last entry to the root, sift down
+        _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
+    if closed[u] or fu > gcost[u] + _octile(u // W, u % W, gr, gc) + 1e-9:
+        return -1, n
+    return u, n
+
+
+@njit(cache=True, inline="always")
+def _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                         heap_h, W, gr, gc):
+    """Expand diagonal jump point x = (r, c), reached at cost gx from p, on the spot: record it
+    and push what its straight jumps found (y1, y2; row -1: nothing).  Returns the heap's new
+    size, or -1 when x is known as cheaply (its own expansion covers what lies beyond it)."""
+    if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
+        return -1
+    stamp[x] = cur
+    closed[x] = False  # not in the open list, but open to a cheaper path later
+    gcost[x] = gx
+    parent[x] = p
+    if y1r >= 0:
+        n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                   heap_h, W, gr, gc)
+    if y2r >= 0:
+        n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                   heap_h, W, gr, gc)
+    return n
+
+
+@njit(cache=True, inline="always")
 def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
                   heap_h, scanned):
     """Scan diagonally from jump point u.  Each diagonal jump point x met (a cell whose straight
@@ -290,45 +335,99 @@ def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gc
             else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
-        if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
-            return n  # x is known as cheaply: its own expansion covers what lies beyond it
-        stamp[x] = cur
-        closed[x] = False  # not in the open list, but open to a cheaper path later
-        gcost[x] = gx
-        parent[x] = p
-        if y1r >= 0:
-            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
-                       heap_h, W, gr, gc)
-        if y2r >= 0:
-            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
-                       heap_h, W, gr, gc)
+        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, stamp, cur, closed, gcost, parent, heap_v,
+                                 heap_f, heap_h, W, gr, gc)
+        if m < 0:
+            return n
+        n = m
+        p, gp = x, gx
+
+
+#: the JPS+ tables' column of each direction (dr, dc)
+DIRS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+@njit(cache=True, inline="always")
+def _dir_index(dr, dc):
+    if dr == 0:
+        return 0 if dc > 0 else 1
+    if dc == 0:
+        return 2 if dr > 0 else 3
+    if dr > 0:
+        return 4 if dc > 0 else 5
+    return 6 if dc > 0 else 7
+
+
+@njit(cache=True, inline="always")
+def _table_straight(J, r, c, dr, dc, gr, gc, reads):
+    """JPS+: the jump from (r, c) along (dr, 0) or (0, dc) (its first cell free), read from the
+    tables J: the goal if within its reach, else its jump point, else (-1, -1)."""
+    reads[0] += 1
+    t = J[r, c, _dir_index(dr, dc)]
+    dg = (gc - c) * dc if (dc != 0 and r == gr) else ((gr - r) * dr if (dr != 0 and c == gc) else 0)
+    if dg > 0 and dg <= (t if t > 0 else -t):
+        return gr, gc
+    if t > 0:
+        return r + t * dr, c + t * dc
+    return -1, -1
+
+
+@njit(cache=True, inline="always")
+def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h,
+                  reads):
+    """JPS+: `_diagonal_run` by table, from one diagonal jump point (or the cell where the
+    diagonal crosses the goal's row or column) to the next: the same pushes in the same order."""
+    d = _dir_index(dr, dc)
+    sr = 2 if dr > 0 else 3
+    sc = 0 if dc > 0 else 1
+    r, c = u // W, u % W
+    p, gp = u, gcost[u]
+    while True:
+        reads[0] += 1
+        t = J[r, c, d]
+        reach = t if t > 0 else -t
+        a, b = (gr - r) * dr, (gc - c) * dc  # steps to the goal's row, column
+        kg = min(a, b)
+        if kg >= 1 and kg <= reach:
+            k = kg
+        elif t > 0:
+            k = t
+        else:
+            return n
+        r += k * dr
+        c += k * dc
+        x = r * W + c
+        gx = gp + _octile(p // W, p % W, r, c)
+        if r == gr and c == gc:
+            return _relax(x, gx, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc)
+        y1r, y1c = _table_straight(J, r, c, 0, dc, gr, gc, reads) if J[r, c, sc] != 0 else (-1, -1)
+        y2r, y2c = _table_straight(J, r, c, dr, 0, gr, gc, reads) if J[r, c, sr] != 0 else (-1, -1)
+        if y1r < 0 and y2r < 0:
+            continue
+        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, stamp, cur, closed, gcost, parent, heap_v,
+                                 heap_f, heap_h, W, gr, gc)
+        if m < 0:
+            return n
+        n = m
         p, gp = x, gx
 
 
 @njit(cache=True)
-def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
-    """A* over jump points from cell s to g of the H x W grid whose rows' and columns' bits are
-    `rows` and `cols` (`line_stops`).  Returns
-    (found, expansions); gcost / parent (the previous jump point) valid where stamp == cur.
-    The heap is lazy (a cell may be in it more than once; stale entries are skipped)."""
+def _search(plus, J, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, counter):
+    """A* over jump points from cell s to g of the H x W grid: its jumps scanned over the rows'
+    and columns' bits (`line_stops`), or with `plus` read from the JPS+ tables J (`counter`:
+    cells scanned, or table entries read).  Returns (found, expansions); gcost / parent (the
+    previous jump point) valid where stamp == cur.  The heap is lazy (a cell may be in it more
+    than once; stale entries are skipped)."""
     gr, gc = g // W, g % W
-    stamp[s] = cur
-    gcost[s] = 0.0
-    parent[s] = -1
-    closed[s] = False
-    n = 1
-    heap_v[0], heap_h[0] = s, _octile(s // W, s % W, gr, gc)
-    heap_f[0] = heap_h[0]
+    n = _open_start(s, g, W, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h)
     dirs = np.empty((8, 2), np.int64)
     exp = 0
     while n > 0:
-        u, fu = heap_v[0], heap_f[0]
-        n -= 1
-        if n > 0:  # pop: last entry to the root, sift down
-            _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
-        ur, uc = u // W, u % W
-        if closed[u] or fu > gcost[u] + _octile(ur, uc, gr, gc) + 1e-9:
+        u, n = _pop(n, closed, gcost, heap_v, heap_f, heap_h, W, gr, gc)
+        if u < 0:
             continue  # stale
+        ur, uc = u // W, u % W
         closed[u] = True
         exp += 1
         if u == g:
@@ -338,16 +437,40 @@ def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
-                n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
-                                  heap_v, heap_f, heap_h, scanned)
+                if plus:
+                    n = _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                                            heap_v, heap_f, heap_h, counter)
+                else:
+                    n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                                      heap_v, heap_f, heap_h, counter)
                 continue
-            if not _free(rows, H, ur + dr, uc + dc):
-                continue
-            jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, scanned)
+            if plus:
+                if J[ur, uc, _dir_index(dr, dc)] == 0:  # the first cell is blocked
+                    continue
+                jr, jc = _table_straight(J, ur, uc, dr, dc, gr, gc, counter)
+            else:
+                if not _free(rows, H, ur + dr, uc + dc):
+                    continue
+                jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, counter)
             if jr >= 0:
                 n = _relax(jr * W + jc, gcost[u] + abs(jr - ur) + abs(jc - uc), u, n, stamp, cur, closed, gcost,
                            parent, heap_v, heap_f, heap_h, W, gr, gc)
     return False, exp
+
+
+_NO_TABLES = np.zeros((1, 1, 8), np.int16)
+
+
+def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
+    """Jump Point Search with scanned jumps (`_search`); `scanned` counts the cells scanned."""
+    return _search(False, _NO_TABLES, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f,
+                   heap_h, scanned)
+
+
+def jps_plus(J, rows, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, reads):
+    """JPS+: the same search with its jumps read from the tables J (`jps_plus.jump_tables`);
+    `reads` counts the table entries read."""
+    return _search(True, J, rows, rows, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, reads)
 
 
 @njit(cache=True)

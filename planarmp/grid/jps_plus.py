@@ -10,9 +10,10 @@ The goal is the one thing the tables cannot know: a jump toward it checks whethe
 within its reach (straight), or stops where the diagonal crosses the goal's row or column
 (diagonal), exactly where `jps`'s scans would notice it.
 
-The search is `jps`'s own, in the same order (the same pruning, forced neighbours, and pruning
-of intermediate diagonal jump points): it expands the same jump points and returns the same
-path and cost (tested), while a jump costs one table read instead of a scan.  `scanned` counts
+This module builds the tables; the search is `jps`'s own (`jps._search`, whose table branch
+`jps.jps_plus` takes), in the same order (the same pruning, forced neighbours, and pruning of
+intermediate diagonal jump points): it expands the same jump points and returns the same path
+and cost (tested), while a jump costs one table read instead of a scan.  `scanned` counts
 those reads.  The price is the tables: 8 entries per cell (int16 up to 32,767 cells a side, else
 int32: 105 MB at 2560^2) and one pass over the map per direction, reported as `prep_s`; it pays
 when a static map is queried more than once (`JumpPointMap.prepare(blocked, jump_tables=True)`).
@@ -23,26 +24,29 @@ import numpy as np
 from numba import njit
 
 from ..errors import GridError
-from .jps import _directions, _free, _octile, _relax, _sift_down
-
-#: table column of each direction (dr, dc)
-DIRS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
-
-
-@njit(cache=True, inline="always")
-def _dir_index(dr, dc):
-    if dr == 0:
-        return 0 if dc > 0 else 1
-    if dc == 0:
-        return 2 if dr > 0 else 3
-    if dr > 0:
-        return 4 if dc > 0 else 5
-    return 6 if dc > 0 else 7
+from .jps import DIRS, _free  # noqa: F401  (DIRS: the tables' column order)
 
 
 @njit(cache=True, inline="always")
 def _bit(L, line, pos, plane):
     return (L[line, pos >> 6, plane] >> np.uint64(pos & 63)) & np.uint64(1) != 0
+
+
+@njit(cache=True, inline="always")
+def _line_jumps(L, line, length, d, plane, J, along_rows, col):
+    """One line's straight jump distances along d (+1 / -1; `plane`: its stop bits) into
+    J[..., col]: swept against d, so that the nearest stop ahead of each cell is known."""
+    nxt = length if d > 0 else -1  # past the end, the padding (blocked); before the start, the edge
+    for t in range(length):
+        pos = length - 1 - t if d > 0 else t
+        ahead = (nxt - pos) * d
+        v = ahead if 0 <= nxt < length and _bit(L, line, nxt, 0) else -(ahead - 1)
+        if along_rows:
+            J[line, pos, col] = v
+        else:
+            J[pos, line, col] = v
+        if _bit(L, line, pos, plane):
+            nxt = pos
 
 
 @njit(cache=True)
@@ -51,30 +55,8 @@ def _straight_tables(L, nlines, length, J, along_rows):
     into J[..., 0 / 1] (rows: +dc / -dc) or J[..., 2 / 3] (columns: +dr / -dr)."""
     fwd, back = (0, 1) if along_rows else (2, 3)
     for line in range(nlines):
-        nxt = length  # +1: the nearest stop ahead; past the end, the padding (blocked)
-        for pos in range(length - 1, -1, -1):
-            if nxt < length and _bit(L, line, nxt, 0):
-                v = nxt - pos
-            else:
-                v = -(nxt - pos - 1)
-            if along_rows:
-                J[line, pos, fwd] = v
-            else:
-                J[pos, line, fwd] = v
-            if _bit(L, line, pos, 1):
-                nxt = pos
-        nxt = -1  # -1: the nearest stop behind; before the start, the edge
-        for pos in range(length):
-            if nxt >= 0 and _bit(L, line, nxt, 0):
-                v = pos - nxt
-            else:
-                v = -(pos - nxt - 1)
-            if along_rows:
-                J[line, pos, back] = v
-            else:
-                J[pos, line, back] = v
-            if _bit(L, line, pos, 2):
-                nxt = pos
+        _line_jumps(L, line, length, 1, 1, J, along_rows, fwd)
+        _line_jumps(L, line, length, -1, 2, J, along_rows, back)
 
 
 @njit(cache=True)
@@ -120,107 +102,3 @@ def jump_tables(rows: np.ndarray, cols: np.ndarray, H: int, W: int) -> np.ndarra
     _straight_tables(cols, W, H, J, False)
     _diagonal_tables(rows, H, W, J)
     return J
-
-
-@njit(cache=True, inline="always")
-def _straight(J, r, c, dr, dc, gr, gc, reads):
-    """The jump from (r, c) along (dr, 0) or (0, dc) (its first cell free): the goal if within
-    its reach, else its jump point, else (-1, -1)."""
-    reads[0] += 1
-    t = J[r, c, _dir_index(dr, dc)]
-    dg = (gc - c) * dc if (dc != 0 and r == gr) else ((gr - r) * dr if (dr != 0 and c == gc) else 0)
-    if dg > 0 and dg <= (t if t > 0 else -t):
-        return gr, gc
-    if t > 0:
-        return r + t * dr, c + t * dc
-    return -1, -1
-
-
-@njit(cache=True, inline="always")
-def _diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h,
-                  reads):
-    """`jps._diagonal_run` by table: from one diagonal jump point (or the cell where the
-    diagonal crosses the goal's row or column) to the next, the same pushes in the same order."""
-    d = _dir_index(dr, dc)
-    sr = 2 if dr > 0 else 3
-    sc = 0 if dc > 0 else 1
-    r, c = u // W, u % W
-    p, gp = u, gcost[u]
-    while True:
-        reads[0] += 1
-        t = J[r, c, d]
-        reach = t if t > 0 else -t
-        a, b = (gr - r) * dr, (gc - c) * dc  # steps to the goal's row, column
-        kg = min(a, b)
-        if kg >= 1 and kg <= reach:
-            k = kg
-        elif t > 0:
-            k = t
-        else:
-            return n
-        r += k * dr
-        c += k * dc
-        x = r * W + c
-        gx = gp + _octile(p // W, p % W, r, c)
-        if r == gr and c == gc:
-            return _relax(x, gx, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc)
-        y1r, y1c = _straight(J, r, c, 0, dc, gr, gc, reads) if J[r, c, sc] != 0 else (-1, -1)
-        y2r, y2c = _straight(J, r, c, dr, 0, gr, gc, reads) if J[r, c, sr] != 0 else (-1, -1)
-        if y1r < 0 and y2r < 0:
-            continue
-        if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
-            return n
-        stamp[x] = cur
-        closed[x] = False
-        gcost[x] = gx
-        parent[x] = p
-        if y1r >= 0:
-            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
-                       heap_h, W, gr, gc)
-        if y2r >= 0:
-            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
-                       heap_h, W, gr, gc)
-        p, gp = x, gx
-
-
-@njit(cache=True)
-def jps_plus(J, rows, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, reads):
-    """`jps.jps` with its jumps read from the tables J (`jump_tables`); rows: the rows'
-    `line_stops` (forced-neighbour tests).  Returns (found, expansions)."""
-    gr, gc = g // W, g % W
-    stamp[s] = cur
-    gcost[s] = 0.0
-    parent[s] = -1
-    closed[s] = False
-    n = 1
-    heap_v[0], heap_h[0] = s, _octile(s // W, s % W, gr, gc)
-    heap_f[0] = heap_h[0]
-    dirs = np.empty((8, 2), np.int64)
-    exp = 0
-    while n > 0:
-        u, fu = heap_v[0], heap_f[0]
-        n -= 1
-        if n > 0:
-            _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
-        ur, uc = u // W, u % W
-        if closed[u] or fu > gcost[u] + _octile(ur, uc, gr, gc) + 1e-9:
-            continue
-        closed[u] = True
-        exp += 1
-        if u == g:
-            return True, exp
-        p = parent[u]
-        k = _directions(rows, H, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
-        for i in range(k):
-            dr, dc = dirs[i, 0], dirs[i, 1]
-            if dr != 0 and dc != 0:
-                n = _diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
-                                  heap_v, heap_f, heap_h, reads)
-                continue
-            if J[ur, uc, _dir_index(dr, dc)] == 0:  # the first cell is blocked
-                continue
-            jr, jc = _straight(J, ur, uc, dr, dc, gr, gc, reads)
-            if jr >= 0:
-                n = _relax(jr * W + jc, gcost[u] + abs(jr - ur) + abs(jc - uc), u, n, stamp, cur, closed, gcost,
-                           parent, heap_v, heap_f, heap_h, W, gr, gc)
-    return False, exp

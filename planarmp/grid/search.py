@@ -305,7 +305,7 @@ class GridSearcher:
                 found, exp = _jps.jps(rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
                                       self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             else:
-                found, exp = _jps_plus.jps_plus(J, rows, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
+                found, exp = _jps.jps_plus(J, rows, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
                                                 self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
