@@ -335,11 +335,18 @@ def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gc
             else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
-        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, stamp, cur, closed, gcost, parent, heap_v,
-                                 heap_f, heap_h, W, gr, gc)
-        if m < 0:
-            return n
-        n = m
+        if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
+            return n  # x is known as cheaply: its own expansion covers what lies beyond it
+        stamp[x] = cur
+        closed[x] = False  # not in the open list, but open to a cheaper path later
+        gcost[x] = gx
+        parent[x] = p
+        if y1r >= 0:
+            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                       heap_h, W, gr, gc)
+        if y2r >= 0:
+            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+                       heap_h, W, gr, gc)
         p, gp = x, gx
 
 
@@ -413,12 +420,56 @@ def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
 
 
 @njit(cache=True)
-def _search(plus, J, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, counter):
-    """A* over jump points from cell s to g of the H x W grid: its jumps scanned over the rows'
-    and columns' bits (`line_stops`), or with `plus` read from the JPS+ tables J (`counter`:
-    cells scanned, or table entries read).  Returns (found, expansions); gcost / parent (the
-    previous jump point) valid where stamp == cur.  The heap is lazy (a cell may be in it more
-    than once; stale entries are skipped)."""
+def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
+    """A* over jump points from cell s to g of the H x W grid whose rows' and columns' bits are
+    `rows` and `cols` (`line_stops`).  Returns
+    (found, expansions); gcost / parent (the previous jump point) valid where stamp == cur.
+    The heap is lazy (a cell may be in it more than once; stale entries are skipped).
+    `jps_plus` is this loop with table jumps; this one keeps its code inline (shared start, pop
+    and jump-point helpers ran density 0.1 ~15% slower here, in interleaved runs)."""
+    gr, gc = g // W, g % W
+    stamp[s] = cur
+    gcost[s] = 0.0
+    parent[s] = -1
+    closed[s] = False
+    n = 1
+    heap_v[0], heap_h[0] = s, _octile(s // W, s % W, gr, gc)
+    heap_f[0] = heap_h[0]
+    dirs = np.empty((8, 2), np.int64)
+    exp = 0
+    while n > 0:
+        u, fu = heap_v[0], heap_f[0]
+        n -= 1
+        if n > 0:  # pop: last entry to the root, sift down
+            _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
+        ur, uc = u // W, u % W
+        if closed[u] or fu > gcost[u] + _octile(ur, uc, gr, gc) + 1e-9:
+            continue  # stale
+        closed[u] = True
+        exp += 1
+        if u == g:
+            return True, exp
+        p = parent[u]
+        k = _directions(rows, H, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
+        for d in range(k):
+            dr, dc = dirs[d, 0], dirs[d, 1]
+            if dr != 0 and dc != 0:
+                n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                                  heap_v, heap_f, heap_h, scanned)
+                continue
+            if not _free(rows, H, ur + dr, uc + dc):
+                continue
+            jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, scanned)
+            if jr >= 0:
+                n = _relax(jr * W + jc, gcost[u] + abs(jr - ur) + abs(jc - uc), u, n, stamp, cur, closed, gcost,
+                           parent, heap_v, heap_f, heap_h, W, gr, gc)
+    return False, exp
+
+
+@njit(cache=True)
+def jps_plus(J, rows, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, reads):
+    """JPS+: `jps` with its jumps read from the tables J (`jps_plus.jump_tables`; `reads` counts
+    the entries read); rows: the rows' `line_stops`, for the forced-neighbour tests."""
     gr, gc = g // W, g % W
     n = _open_start(s, g, W, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h)
     dirs = np.empty((8, 2), np.int64)
@@ -437,40 +488,16 @@ def _search(plus, J, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, 
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
-                if plus:
-                    n = _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
-                                            heap_v, heap_f, heap_h, counter)
-                else:
-                    n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
-                                      heap_v, heap_f, heap_h, counter)
+                n = _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                                        heap_v, heap_f, heap_h, reads)
                 continue
-            if plus:
-                if J[ur, uc, _dir_index(dr, dc)] == 0:  # the first cell is blocked
-                    continue
-                jr, jc = _table_straight(J, ur, uc, dr, dc, gr, gc, counter)
-            else:
-                if not _free(rows, H, ur + dr, uc + dc):
-                    continue
-                jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, counter)
+            if J[ur, uc, _dir_index(dr, dc)] == 0:  # the first cell is blocked
+                continue
+            jr, jc = _table_straight(J, ur, uc, dr, dc, gr, gc, reads)
             if jr >= 0:
                 n = _relax(jr * W + jc, gcost[u] + abs(jr - ur) + abs(jc - uc), u, n, stamp, cur, closed, gcost,
                            parent, heap_v, heap_f, heap_h, W, gr, gc)
     return False, exp
-
-
-_NO_TABLES = np.zeros((1, 1, 8), np.int16)
-
-
-def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
-    """Jump Point Search with scanned jumps (`_search`); `scanned` counts the cells scanned."""
-    return _search(False, _NO_TABLES, rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f,
-                   heap_h, scanned)
-
-
-def jps_plus(J, rows, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, reads):
-    """JPS+: the same search with its jumps read from the tables J (`jps_plus.jump_tables`);
-    `reads` counts the table entries read."""
-    return _search(True, J, rows, rows, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, reads)
 
 
 @njit(cache=True)

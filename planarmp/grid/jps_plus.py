@@ -10,8 +10,8 @@ The goal is the one thing the tables cannot know: a jump toward it checks whethe
 within its reach (straight), or stops where the diagonal crosses the goal's row or column
 (diagonal), exactly where `jps`'s scans would notice it.
 
-This module builds the tables; the search is `jps`'s own (`jps._search`, whose table branch
-`jps.jps_plus` takes), in the same order (the same pruning, forced neighbours, and pruning of
+This module builds the tables; the search is `jps`'s own (`jps.jps_plus`, `jps.jps`'s loop with
+table jumps), in the same order (the same pruning, forced neighbours, and pruning of
 intermediate diagonal jump points): it expands the same jump points and returns the same path
 and cost (tested), while a jump costs one table read instead of a scan.  `scanned` counts
 those reads.  The price is the tables: 8 entries per cell (int16 up to 32,767 cells a side, else
