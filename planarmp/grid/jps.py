@@ -27,6 +27,9 @@ the rows'), each word's free and stop bits side by side; diagonal runs expand th
 intermediate jump points on the spot instead of through the open list (Harabor and Grastien,
 ICAPS 2014); the scans and runs are inlined into the search, since numba passes each array
 argument of a call with a reference count (~0.1 us for a scan's, as much as a short scan).
+
+`jps_plus` is the same search with every jump read from JPS+ tables instead of scanned
+(`jps_plus.py` builds the tables and says what they hold).
 """
 from __future__ import annotations
 
