@@ -151,6 +151,10 @@ def test_grid_plan_returns_the_path_and_the_expanded_cells(client):
     assert d["success"] and d["cost"] == pytest.approx(want.cost) and len(d["expanded"]) == want.expansions
     cells = np.asarray(d["expanded"])
     assert not B[cells[:, 0], cells[:, 1]].any()
+    plus = client.post("/api/grid/plan", json={"kind": "perfect", "size": 31, "seed": 2, "algorithm": "jps+",
+                                               "connectivity": 8}).json()
+    assert plus["success"] and plus["cost"] == d["cost"] and sorted(map(tuple, plus["expanded"])) == \
+        sorted(map(tuple, d["expanded"]))  # jps+ is jps's search: the same jump points
     r = client.post("/api/grid/plan", json={"size": 5000})
     assert r.status_code == 400 and "size" in r.json()["error"]
     r = client.post("/api/grid/plan", json={"kind": "weird"})
