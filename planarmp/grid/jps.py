@@ -384,7 +384,7 @@ def _table_straight(J, r, c, dr, dc, gr, gc, reads):
 
 @njit(cache=True, inline="always")
 def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h,
-                  reads):
+                        reads):
     """JPS+: `_diagonal_run` by table, from one diagonal jump point (or the cell where the
     diagonal crosses the goal's row or column) to the next: the same pushes in the same order."""
     d = _dir_index(dr, dc)

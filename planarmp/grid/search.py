@@ -306,7 +306,7 @@ class GridSearcher:
                                       self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             else:
                 found, exp = _jps.jps_plus(J, rows, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
-                                                self.closed, self.heap, self.heap_f, self.heap_h, cnt)
+                                           self.closed, self.heap, self.heap_f, self.heap_h, cnt)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
             found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
