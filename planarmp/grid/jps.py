@@ -206,6 +206,36 @@ def _directions(rows, H, r, c, pr, pc, out):
     return n
 
 
+#: The search's record of a cell: its cost, its parent (the previous jump point, -1 at the
+#: start) and its stamp (the search's number `cur` while open, -cur once closed; anything else:
+#: not reached by this search).  One 16-byte record per cell, not four arrays: a jump lands far
+#: from the last cell touched, and one cache line per landing instead of four is most of the
+#: time of a search whose jumps are long.
+CELL = np.dtype([("g", np.float64), ("parent", np.int32), ("stamp", np.int32)])
+
+
+def cell_records(n: int) -> np.ndarray:
+    """Records for an n-cell grid, none reached (stamps 0; searches number themselves from 1)."""
+    if n >= 2**31:
+        raise ValueError(f"jump point search indexes cells with 32 bits; {n} cells are too many")
+    return np.zeros(n, CELL)
+
+
+@njit(cache=True, inline="always")
+def _known(S, v, cur, g):
+    """Is cell v closed, or open at a cost <= g, in search cur?"""
+    st = S[v].stamp
+    return st == -cur or (st == cur and g >= S[v].g)
+
+
+@njit(cache=True, inline="always")
+def _record(S, v, cur, g, p):
+    """Record cell v as open in search cur, at cost g from p."""
+    S[v].g = g
+    S[v].parent = p
+    S[v].stamp = cur
+
+
 @njit(cache=True, inline="always")
 def _sift_down(heap_v, heap_f, heap_h, i, n, x, fx, hx):
     """Place the entry (x, fx, hx) at slot i of the n-entry heap, moving it down into order."""
@@ -225,13 +255,13 @@ def _sift_down(heap_v, heap_f, heap_h, i, n, x, fx, hx):
 
 
 @njit(cache=True)
-def _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc):
+def _compact(heap_v, heap_f, heap_h, n, S, cur, W, gr, gc):
     """Drop stale heap entries (closed cells, superseded costs), then rebuild the heap order;
     returns the new size (at most one entry per open cell, so it fits)."""
     m = 0
     for i in range(n):
         v = heap_v[i]
-        if not closed[v] and heap_f[i] <= gcost[v] + _octile(v // W, v % W, gr, gc) + 1e-9:
+        if S[v].stamp != -cur and heap_f[i] <= S[v].g + _octile(v // W, v % W, gr, gc) + 1e-9:
             heap_v[m], heap_f[m], heap_h[m] = v, heap_f[i], heap_h[i]
             m += 1
     for start in range(m // 2 - 1, -1, -1):
@@ -240,19 +270,16 @@ def _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc):
 
 
 @njit(cache=True, inline="always")
-def _relax(v, ng, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc):
+def _relax(v, ng, p, n, S, cur, heap_v, heap_f, heap_h, W, gr, gc):
     """Reach cell v at cost ng from jump point p: record it and push it unless it is known
     as cheaply; returns the heap's new size."""
-    if stamp[v] == cur and (closed[v] or ng >= gcost[v]):
+    if _known(S, v, cur, ng):
         return n
-    stamp[v] = cur
-    closed[v] = False
-    gcost[v] = ng
-    parent[v] = p
+    _record(S, v, cur, ng, p)
     hv = _octile(v // W, v % W, gr, gc)
     fv = ng + hv
     if n >= heap_v.shape[0]:  # full of stale entries: keep each open cell's current one, re-heapify
-        n = _compact(heap_v, heap_f, heap_h, n, closed, gcost, W, gr, gc)
+        n = _compact(heap_v, heap_f, heap_h, n, S, cur, W, gr, gc)
     i = n
     n += 1
     while i > 0:  # push: sift up
@@ -267,52 +294,46 @@ def _relax(v, ng, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_
 
 
 @njit(cache=True, inline="always")
-def _open_start(s, g, W, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h):
+def _open_start(s, g, W, S, cur, heap_v, heap_f, heap_h):
     """Start a search at cell s toward g: s's record, and a heap holding s alone (its size)."""
-    stamp[s] = cur
-    gcost[s] = 0.0
-    parent[s] = -1
-    closed[s] = False
+    _record(S, s, cur, 0.0, -1)
     heap_v[0], heap_h[0] = s, _octile(s // W, s % W, g // W, g % W)
     heap_f[0] = heap_h[0]
     return 1
 
 
 @njit(cache=True, inline="always")
-def _pop(n, closed, gcost, heap_v, heap_f, heap_h, W, gr, gc):
+def _pop(n, S, cur, heap_v, heap_f, heap_h, W, gr, gc):
     """Pop the heap's first entry: (its cell, or -1 when stale; the heap's new size)."""
     u, fu = heap_v[0], heap_f[0]
     n -= 1
     if n > 0:  # last entry to the root, sift down
         _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
-    if closed[u] or fu > gcost[u] + _octile(u // W, u % W, gr, gc) + 1e-9:
+    if S[u].stamp == -cur or fu > S[u].g + _octile(u // W, u % W, gr, gc) + 1e-9:
         return -1, n
     return u, n
 
 
 @njit(cache=True, inline="always")
-def _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+def _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, heap_v, heap_f,
                          heap_h, W, gr, gc):
     """Expand diagonal jump point x = (r, c), reached at cost gx from p, on the spot: record it
     and push what its straight jumps found (y1, y2; row -1: nothing).  Returns the heap's new
     size, or -1 when x is known as cheaply (its own expansion covers what lies beyond it)."""
-    if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
+    if _known(S, x, cur, gx):
         return -1
-    stamp[x] = cur
-    closed[x] = False  # not in the open list, but open to a cheaper path later
-    gcost[x] = gx
-    parent[x] = p
+    _record(S, x, cur, gx, p)  # open, though not in the open list: open to a cheaper path later
     if y1r >= 0:
-        n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+        n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, S, cur, heap_v, heap_f,
                    heap_h, W, gr, gc)
     if y2r >= 0:
-        n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+        n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, S, cur, heap_v, heap_f,
                    heap_h, W, gr, gc)
     return n
 
 
 @njit(cache=True, inline="always")
-def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, heap_f,
                   heap_h, scanned):
     """Scan diagonally from jump point u.  Each diagonal jump point x met (a cell whose straight
     scans find jump points) is expanded on the spot instead of entering the open list (pruning
@@ -321,7 +342,7 @@ def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gc
     scan goes on diagonally, as x's own expansion would.  If x is later reached more cheaply it
     enters the open list then and is expanded again.  Returns the heap's new size."""
     r, c = u // W, u % W
-    p, gp = u, gcost[u]
+    p, gp = u, S[u].g
     while True:
         if not (_free(rows, H, r + dr, c + dc) and _free(rows, H, r + dr, c) and _free(rows, H, r, c + dc)):
             return n
@@ -331,24 +352,21 @@ def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gc
         x = r * W + c
         gx = gp + _octile(p // W, p % W, r, c)
         if r == gr and c == gc:
-            return _relax(x, gx, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc)
+            return _relax(x, gx, p, n, S, cur, heap_v, heap_f, heap_h, W, gr, gc)
         y1r, y1c = _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned) if _free(rows, H, r, c + dc) \
             else (-1, -1)
         y2r, y2c = _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned) if _free(rows, H, r + dr, c) \
             else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
-        if stamp[x] == cur and (closed[x] or gx >= gcost[x]):
+        if _known(S, x, cur, gx):
             return n  # x is known as cheaply: its own expansion covers what lies beyond it
-        stamp[x] = cur
-        closed[x] = False  # not in the open list, but open to a cheaper path later
-        gcost[x] = gx
-        parent[x] = p
+        _record(S, x, cur, gx, p)  # open, though not in the open list: open to a cheaper path later
         if y1r >= 0:
-            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, S, cur, heap_v, heap_f,
                        heap_h, W, gr, gc)
         if y2r >= 0:
-            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, stamp, cur, closed, gcost, parent, heap_v, heap_f,
+            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, S, cur, heap_v, heap_f,
                        heap_h, W, gr, gc)
         p, gp = x, gx
 
@@ -383,7 +401,7 @@ def _table_straight(J, r, c, dr, dc, gr, gc, reads):
 
 
 @njit(cache=True, inline="always")
-def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h,
+def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, heap_f, heap_h,
                         reads):
     """JPS+: `_diagonal_run` by table, from one diagonal jump point (or the cell where the
     diagonal crosses the goal's row or column) to the next: the same pushes in the same order."""
@@ -391,7 +409,7 @@ def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
     sr = 2 if dr > 0 else 3
     sc = 0 if dc > 0 else 1
     r, c = u // W, u % W
-    p, gp = u, gcost[u]
+    p, gp = u, S[u].g
     while True:
         reads[0] += 1
         t = J[r, c, d]
@@ -409,12 +427,12 @@ def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
         x = r * W + c
         gx = gp + _octile(p // W, p % W, r, c)
         if r == gr and c == gc:
-            return _relax(x, gx, p, n, stamp, cur, closed, gcost, parent, heap_v, heap_f, heap_h, W, gr, gc)
+            return _relax(x, gx, p, n, S, cur, heap_v, heap_f, heap_h, W, gr, gc)
         y1r, y1c = _table_straight(J, r, c, 0, dc, gr, gc, reads) if J[r, c, sc] != 0 else (-1, -1)
         y2r, y2c = _table_straight(J, r, c, dr, 0, gr, gc, reads) if J[r, c, sr] != 0 else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
-        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, stamp, cur, closed, gcost, parent, heap_v,
+        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, heap_v,
                                  heap_f, heap_h, W, gr, gc)
         if m < 0:
             return n
@@ -423,18 +441,15 @@ def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed,
 
 
 @njit(cache=True)
-def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, scanned):
+def jps(rows, cols, H, W, s, g, S, cur, heap_v, heap_f, heap_h, scanned):
     """A* over jump points from cell s to g of the H x W grid whose rows' and columns' bits are
     `rows` and `cols` (`line_stops`).  Returns
-    (found, expansions); gcost / parent (the previous jump point) valid where stamp == cur.
+    (found, expansions); S: the cells' records (`CELL`), valid where stamp is +-cur.
     The heap is lazy (a cell may be in it more than once; stale entries are skipped).
     `jps_plus` is this loop with table jumps; this one keeps its code inline (shared start, pop
     and jump-point helpers ran density 0.1 ~15% slower here, in interleaved runs)."""
     gr, gc = g // W, g % W
-    stamp[s] = cur
-    gcost[s] = 0.0
-    parent[s] = -1
-    closed[s] = False
+    _record(S, s, cur, 0.0, -1)
     n = 1
     heap_v[0], heap_h[0] = s, _octile(s // W, s % W, gr, gc)
     heap_f[0] = heap_h[0]
@@ -446,60 +461,60 @@ def jps(rows, cols, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_
         if n > 0:  # pop: last entry to the root, sift down
             _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
         ur, uc = u // W, u % W
-        if closed[u] or fu > gcost[u] + _octile(ur, uc, gr, gc) + 1e-9:
+        if S[u].stamp == -cur or fu > S[u].g + _octile(ur, uc, gr, gc) + 1e-9:
             continue  # stale
-        closed[u] = True
+        S[u].stamp = -cur
         exp += 1
         if u == g:
             return True, exp
-        p = parent[u]
+        p = S[u].parent
         k = _directions(rows, H, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
-                n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur,
                                   heap_v, heap_f, heap_h, scanned)
                 continue
             if not _free(rows, H, ur + dr, uc + dc):
                 continue
             jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, scanned)
             if jr >= 0:
-                n = _relax(jr * W + jc, gcost[u] + abs(jr - ur) + abs(jc - uc), u, n, stamp, cur, closed, gcost,
-                           parent, heap_v, heap_f, heap_h, W, gr, gc)
+                n = _relax(jr * W + jc, S[u].g + abs(jr - ur) + abs(jc - uc), u, n, S, cur, heap_v, heap_f, heap_h,
+                           W, gr, gc)
     return False, exp
 
 
 @njit(cache=True)
-def jps_plus(J, rows, H, W, s, g, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h, reads):
+def jps_plus(J, rows, H, W, s, g, S, cur, heap_v, heap_f, heap_h, reads):
     """JPS+: `jps` with its jumps read from the tables J (`jps_plus.jump_tables`; `reads` counts
     the entries read); rows: the rows' `line_stops`, for the forced-neighbour tests."""
     gr, gc = g // W, g % W
-    n = _open_start(s, g, W, stamp, cur, gcost, parent, closed, heap_v, heap_f, heap_h)
+    n = _open_start(s, g, W, S, cur, heap_v, heap_f, heap_h)
     dirs = np.empty((8, 2), np.int64)
     exp = 0
     while n > 0:
-        u, n = _pop(n, closed, gcost, heap_v, heap_f, heap_h, W, gr, gc)
+        u, n = _pop(n, S, cur, heap_v, heap_f, heap_h, W, gr, gc)
         if u < 0:
             continue  # stale
         ur, uc = u // W, u % W
-        closed[u] = True
+        S[u].stamp = -cur
         exp += 1
         if u == g:
             return True, exp
-        p = parent[u]
+        p = S[u].parent
         k = _directions(rows, H, ur, uc, p // W if p >= 0 else -1, p % W if p >= 0 else -1, dirs)
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
-                n = _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, stamp, cur, closed, gcost, parent,
+                n = _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur,
                                         heap_v, heap_f, heap_h, reads)
                 continue
             if J[ur, uc, _dir_index(dr, dc)] == 0:  # the first cell is blocked
                 continue
             jr, jc = _table_straight(J, ur, uc, dr, dc, gr, gc, reads)
             if jr >= 0:
-                n = _relax(jr * W + jc, gcost[u] + abs(jr - ur) + abs(jc - uc), u, n, stamp, cur, closed, gcost,
-                           parent, heap_v, heap_f, heap_h, W, gr, gc)
+                n = _relax(jr * W + jc, S[u].g + abs(jr - ur) + abs(jc - uc), u, n, S, cur, heap_v, heap_f, heap_h,
+                           W, gr, gc)
     return False, exp
 
 

@@ -254,6 +254,7 @@ class GridSearcher:
         self.heap = np.empty(N, np.int64)
         self.pos = np.empty(N, np.int64)
         self.trace = np.empty(N, np.int64)
+        self.cells = None  # jump point searches' per-cell records (`jps.CELL`), made on first use
 
     def search(self, blocked: "np.ndarray | _jps.JumpPointMap", start, goal, algorithm: str = "astar-euclidean",
                connectivity: int = 4) -> GridResult:
@@ -301,12 +302,17 @@ class GridSearcher:
                 rows, cols = _jps._prepare_bits(B)
                 J = _jps_plus.jump_tables(rows, cols, H, W) if algorithm == "jps+" else None
                 prep_s = time.perf_counter() - t0
+            if self.cells is None:
+                try:
+                    self.cells = _jps.cell_records(H * W)
+                except ValueError as e:
+                    raise GridError(str(e)) from None
+            S = self.cells
             if algorithm == "jps":
-                found, exp = _jps.jps(rows, cols, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
-                                      self.closed, self.heap, self.heap_f, self.heap_h, cnt)
+                found, exp = _jps.jps(rows, cols, H, W, s, g, S, self.cur, self.heap, self.heap_f, self.heap_h, cnt)
             else:
-                found, exp = _jps.jps_plus(J, rows, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent,
-                                           self.closed, self.heap, self.heap_f, self.heap_h, cnt)
+                found, exp = _jps.jps_plus(J, rows, H, W, s, g, S, self.cur, self.heap, self.heap_f, self.heap_h,
+                                           cnt)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
             found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
@@ -314,9 +320,10 @@ class GridSearcher:
             found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.stamp, self.cur,
                                 self.gcost, self.h, self.parent, self.closed, self.heap, self.heap_f, self.heap_h,
                                 self.pos)
-        self._last = (algorithm == "dijkstra" and connectivity == 4, int(exp))
+        self._last = ("bfs" if algorithm == "dijkstra" and connectivity == 4 else
+                      "jump" if algorithm in JUMP else "astar", int(exp))
         if found and algorithm in JUMP:  # jump points expanded to every cell between them
-            idx = self.trace[:_jps.expand(self.parent, g, W, self.trace)].copy()
+            idx = self.trace[:_jps.expand(self.cells["parent"], g, W, self.trace)].copy()
         elif found:
             n = _trace(self.parent, g, self.trace)
             idx = self.trace[:n][::-1]
@@ -324,11 +331,12 @@ class GridSearcher:
         if not found:
             return GridResult(algorithm, connectivity, False, math.inf, 0, math.inf, int(exp), t,
                               np.zeros((0, 2), int), optimal, scanned, prep_s)
+        cost = float(self.cells[g]["g"] if algorithm in JUMP else self.gcost[g])
         P = np.stack([idx // W, idx % W], 1)
         d = np.abs(np.diff(P, axis=0))
         steps = len(P) - 1
         length = float(np.hypot(d[:, 0], d[:, 1]).sum())
-        return GridResult(algorithm, connectivity, True, float(self.gcost[g]), steps, length, int(exp), t, P, optimal,
+        return GridResult(algorithm, connectivity, True, cost, steps, length, int(exp), t, P, optimal,
                           scanned, prep_s)
 
 
@@ -336,9 +344,11 @@ class GridSearcher:
         """Cells (k, 2) [row, col] the last search expanded (for jps: its jump points), in no
         particular order; for drawing what a search explored."""
         H, W = self.shape
-        bfs, exp = getattr(self, "_last", (False, 0))
-        if bfs:  # breadth-first: the first `exp` cells of its queue
+        kind, exp = getattr(self, "_last", ("astar", 0))
+        if kind == "bfs":  # breadth-first: the first `exp` cells of its queue
             idx = self.heap[:exp]
+        elif kind == "jump":
+            idx = np.flatnonzero(self.cells["stamp"] == -self.cur)
         else:
             idx = np.flatnonzero((self.stamp == self.cur) & self.closed)
         return np.stack([idx // W, idx % W], 1)
