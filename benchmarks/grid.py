@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from planarmp.grid._order import cell_records
 from planarmp.grid.mazes import make_maze
 from planarmp.grid.search import GridSearcher, warmup
 
@@ -38,7 +39,7 @@ def build_c():
     P = ctypes.c_void_p
     so.astar.restype = ctypes.c_int64
     so.astar.argtypes = [P, ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.c_int, ctypes.c_int,
-                         P, ctypes.c_int64, P, P, P, P, P, P, P, P, P]
+                         P, ctypes.c_int64, P, P, P, P, P]
     return so
 
 
@@ -46,8 +47,7 @@ class CSearcher:
     def __init__(self, so, shape):
         N = shape[0] * shape[1]
         self.so, self.shape, self.cur = so, shape, 0
-        self.stamp = np.zeros(N, np.int64); self.g = np.empty(N); self.h = np.empty(N)
-        self.parent = np.empty(N, np.int64); self.closed = np.zeros(N, np.uint8)
+        self.cells = cell_records(N)  # the same 16-byte records as planarmp's search (C struct cell)
         self.heap = np.empty(N, np.int64); self.hf = np.empty(N); self.hh = np.empty(N)
         self.pos = np.empty(N, np.int64); self.cost = np.zeros(1)
 
@@ -55,9 +55,8 @@ class CSearcher:
         self.cur += 1
         H, W = self.shape
         p = lambda a: a.ctypes.data
-        exp = self.so.astar(p(flat_u8), H, W, s, g, kind, 1, p(self.stamp), self.cur, p(self.g), p(self.h),
-                            p(self.parent), p(self.closed), p(self.heap), p(self.hf), p(self.hh), p(self.pos),
-                            p(self.cost))
+        exp = self.so.astar(p(flat_u8), H, W, s, g, kind, 1, p(self.cells), self.cur, p(self.heap), p(self.hf),
+                            p(self.hh), p(self.pos), p(self.cost))
         return float(self.cost[0]), int(exp)
 
 

@@ -1,7 +1,8 @@
 /* Reference for benchmarks/grid.py: the same A-star and Dijkstra as planarmp/planners/grid.py, in C.
  * Indexed binary heap with decrease-key; each slot holds its cell and key (f, h), ordered by
  * (f, h, cell index); 8- or 4-connected, diagonal cost sqrt(2), no corner cutting; work
- * buffers reused between searches via a stamp. */
+ * buffers reused between searches via a stamp; each cell's cost, parent and stamp in one 16-byte
+ * record (planarmp/grid/_order.py's CELL; the stamp is -cur once the cell is closed). */
 #include <math.h>
 #include <stdint.h>
 
@@ -13,18 +14,20 @@ static double heur(int kind, int64_t r, int64_t c, int64_t gr, int64_t gc) {
     return 0.0;
 }
 
+typedef struct { double g; int32_t parent; int32_t stamp; } cell;
+
 static inline int before(double fa, double ha, int64_t a, double fb, double hb, int64_t b) {
     return fa < fb || (fa == fb && (ha < hb || (ha == hb && a < b)));
 }
 
 /* returns expansions (negative if the goal was not reached); cost in *cost */
 int64_t astar(const uint8_t *blocked, int64_t H, int64_t W, int64_t s, int64_t g, int kind, int conn8,
-              int64_t *stamp, int64_t cur, double *gcost, double *h, int64_t *parent, uint8_t *closed,
-              int64_t *heap, double *hf, double *hh, int64_t *pos, double *cost) {
+              cell *S, int64_t cur, int64_t *heap, double *hf, double *hh, int64_t *pos, double *cost) {
     int64_t gr = g / W, gc = g % W, n = 1, exp = 0;
     int nm = conn8 ? 8 : 4;
-    stamp[s] = cur; gcost[s] = 0.0; h[s] = heur(kind, s / W, s % W, gr, gc);
-    parent[s] = -1; closed[s] = 0; heap[0] = s; hf[0] = h[s]; hh[0] = h[s]; pos[s] = 0;
+    double hs = heur(kind, s / W, s % W, gr, gc);
+    S[s].stamp = (int32_t)cur; S[s].g = 0.0; S[s].parent = -1;
+    heap[0] = s; hf[0] = hs; hh[0] = hs; pos[s] = 0;
     while (n > 0) {
         int64_t u = heap[0];
         n--;
@@ -41,10 +44,10 @@ int64_t astar(const uint8_t *blocked, int64_t H, int64_t W, int64_t s, int64_t g
             }
             heap[i] = x; hf[i] = fx; hh[i] = hx; pos[x] = i;
         }
-        pos[u] = -1; closed[u] = 1; exp++;
-        if (u == g) { *cost = gcost[g]; return exp; }
+        pos[u] = -1; S[u].stamp = (int32_t)-cur; exp++;
+        if (u == g) { *cost = S[g].g; return exp; }
         int64_t ur = u / W, uc = u % W;
-        double gu = gcost[u];
+        double gu = S[u].g;
         for (int k = 0; k < nm; k++) {
             static const int dr8[8] = {-1, 1, 0, 0, -1, -1, 1, 1}, dc8[8] = {0, 0, -1, 1, -1, 1, -1, 1};
             int64_t vr = ur + dr8[k], vc = uc + dc8[k], i;
@@ -57,12 +60,13 @@ int64_t astar(const uint8_t *blocked, int64_t H, int64_t W, int64_t s, int64_t g
                 w = 1.4142135623730951;
             }
             double ng = gu + w;
-            if (stamp[v] != cur) {
-                stamp[v] = cur; closed[v] = 0; gcost[v] = ng; hv = heur(kind, vr, vc, gr, gc); h[v] = hv;
-                parent[v] = u; i = n++;
-            } else if (ng < gcost[v]) {
-                gcost[v] = ng; parent[v] = u; hv = h[v];
-                if (closed[v]) { closed[v] = 0; i = n++; } else i = pos[v];
+            int32_t st = S[v].stamp;
+            if (st != cur && st != -cur) {
+                S[v].stamp = (int32_t)cur; S[v].g = ng; S[v].parent = (int32_t)u; hv = heur(kind, vr, vc, gr, gc);
+                i = n++;
+            } else if (ng < S[v].g) {
+                S[v].g = ng; S[v].parent = (int32_t)u; hv = heur(kind, vr, vc, gr, gc);
+                if (st == -cur) { S[v].stamp = (int32_t)cur; i = n++; } else i = pos[v];
             } else continue;
             double fv = ng + hv;
             while (i > 0) {

@@ -206,21 +206,6 @@ def _directions(rows, H, r, c, pr, pc, out):
     return n
 
 
-#: The search's record of a cell: its cost, its parent (the previous jump point, -1 at the
-#: start) and its stamp (the search's number `cur` while open, -cur once closed; anything else:
-#: not reached by this search).  One 16-byte record per cell, not four arrays: a jump lands far
-#: from the last cell touched, and one cache line per landing instead of four is most of the
-#: time of a search whose jumps are long.
-CELL = np.dtype([("g", np.float64), ("parent", np.int32), ("stamp", np.int32)])
-
-
-def cell_records(n: int) -> np.ndarray:
-    """Records for an n-cell grid, none reached (stamps 0; searches number themselves from 1)."""
-    if n >= 2**31:
-        raise ValueError(f"jump point search indexes cells with 32 bits; {n} cells are too many")
-    return np.zeros(n, CELL)
-
-
 @njit(cache=True, inline="always")
 def _known(S, v, cur, g):
     """Is cell v closed, or open at a cost <= g, in search cur?"""
@@ -444,7 +429,7 @@ def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, hea
 def jps(rows, cols, H, W, s, g, S, cur, heap_v, heap_f, heap_h, scanned):
     """A* over jump points from cell s to g of the H x W grid whose rows' and columns' bits are
     `rows` and `cols` (`line_stops`).  Returns
-    (found, expansions); S: the cells' records (`CELL`), valid where stamp is +-cur.
+    (found, expansions); S: the cells' records (`_order.CELL`), valid where stamp is +-cur.
     The heap is lazy (a cell may be in it more than once; stale entries are skipped).
     `jps_plus` is this loop with table jumps; this one keeps its code inline (shared start, pop
     and jump-point helpers ran density 0.1 ~15% slower here, in interleaved runs)."""

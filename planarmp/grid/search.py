@@ -10,7 +10,8 @@
 * Manhattan is inadmissible with diagonal moves: such results carry optimal=False and a
   warning.  Every other combination returns a cost-optimal path.
 * Work buffers belong to a `GridSearcher` for one grid shape and are reused between searches
-  (cells are reset lazily with a search stamp, so a search that expands few nodes costs little).
+  (cells are reset lazily with a search stamp, so a search that expands few nodes costs little);
+  each cell's cost, parent and stamp share one 16-byte record (`_order.CELL`).
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ from ..errors import GridError
 from . import jps as _jps
 from . import jps_plus as _jps_plus
 from ._order import before as _before
-from ._order import octile
+from ._order import cell_records, octile
 
 ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra", "jps", "jps+")
 #: the jump point searches: 8-connected only, given a grid or a prepared `JumpPointMap`
@@ -49,8 +50,8 @@ def _h(kind, r, c, gr, gc):
 
 
 @njit(cache=True, error_model="numpy")
-def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, closed, heap, hf, hh, pos):
-    """Returns (found, expansions).  gcost/parent valid where stamp == cur.
+def _astar(blocked, H, W, s, g, kind, conn8, S, cur, heap, hf, hh, pos):
+    """Returns (found, expansions); S: the cells' records (`_order.CELL`), valid where stamp is +-cur.
 
     The heap keeps each entry's key (f, h) beside its cell in slot-indexed arrays (heap, hf,
     hh), so sifting reads contiguous memory instead of gathering keys per cell; pos[v] is the
@@ -60,13 +61,12 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, close
     comparison `_before` is a helper.
     """
     gr, gc = g // W, g % W
-    stamp[s] = cur
-    gcost[s] = 0.0
-    h[s] = _h(kind, s // W, s % W, gr, gc)
-    parent[s] = -1
-    closed[s] = False
+    S[s].stamp = cur
+    S[s].g = 0.0
+    S[s].parent = -1
+    hs = _h(kind, s // W, s % W, gr, gc)
     n = 1
-    heap[0], hf[0], hh[0] = s, h[s], h[s]
+    heap[0], hf[0], hh[0] = s, hs, hs
     pos[s] = 0
     exp = 0
     nmoves = 8 if conn8 else 4
@@ -93,12 +93,12 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, close
             heap[i], hf[i], hh[i] = x, fx, hx
             pos[x] = i
         pos[u] = -1
-        closed[u] = True
+        S[u].stamp = -cur  # closed
         exp += 1
         if u == g:
             return True, exp
         ur, uc = u // W, u % W
-        gu = gcost[u]
+        gu = S[u].g
         for k in range(nmoves):
             if k == 0:
                 vr, vc = ur - 1, uc
@@ -127,21 +127,20 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, close
                     continue  # no corner cutting
                 w = 1.4142135623730951
             ng = gu + w
-            if stamp[v] != cur:
-                stamp[v] = cur
-                closed[v] = False
-                gcost[v] = ng
+            st = S[v].stamp
+            if st != cur and st != -cur:  # not reached yet
+                S[v].stamp = cur
+                S[v].g = ng
+                S[v].parent = u
                 hv = _h(kind, vr, vc, gr, gc)
-                h[v] = hv
-                parent[v] = u
                 i = n
                 n += 1
-            elif ng < gcost[v]:
-                gcost[v] = ng
-                parent[v] = u
-                hv = h[v]
-                if closed[v]:  # only with an inconsistent heuristic (Manhattan, 8-connected)
-                    closed[v] = False
+            elif ng < S[v].g:
+                S[v].g = ng
+                S[v].parent = u
+                hv = _h(kind, vr, vc, gr, gc)
+                if st == -cur:  # closed: only with an inconsistent heuristic (Manhattan, 8-connected)
+                    S[v].stamp = cur
                     i = n
                     n += 1
                 else:
@@ -163,10 +162,10 @@ def _astar(blocked, H, W, s, g, kind, conn8, stamp, cur, gcost, h, parent, close
 
 
 @njit(cache=True)
-def _bfs(blocked, H, W, s, g, stamp, cur, gcost, parent, queue):
-    stamp[s] = cur
-    gcost[s] = 0.0
-    parent[s] = -1
+def _bfs(blocked, H, W, s, g, S, cur, queue):
+    S[s].stamp = cur
+    S[s].g = 0.0
+    S[s].parent = -1
     head, tail = 0, 1
     queue[0] = s
     exp = 0
@@ -184,11 +183,11 @@ def _bfs(blocked, H, W, s, g, stamp, cur, gcost, parent, queue):
             if vr < 0 or vr >= H or vc < 0 or vc >= W:
                 continue
             v = vr * W + vc
-            if blocked[v] or stamp[v] == cur:
+            if blocked[v] or S[v].stamp == cur:
                 continue
-            stamp[v] = cur
-            gcost[v] = gcost[u] + 1.0
-            parent[v] = u
+            S[v].stamp = cur
+            S[v].g = S[u].g + 1.0
+            S[v].parent = u
             queue[tail] = v
             tail += 1
     return False, exp
@@ -243,18 +242,16 @@ class GridSearcher:
         H, W = shape
         N = H * W
         self.shape = (H, W)
-        self.stamp = np.zeros(N, np.int64)
+        try:
+            self.cells = cell_records(N)  # each cell's cost, parent and stamp (`_order.CELL`)
+        except ValueError as e:
+            raise GridError(str(e)) from None
         self.cur = 0
-        self.gcost = np.empty(N)
-        self.h = np.empty(N)
         self.heap_f = np.empty(N)  # keys of the heap slots
         self.heap_h = np.empty(N)
-        self.parent = np.empty(N, np.int64)
-        self.closed = np.zeros(N, np.bool_)
         self.heap = np.empty(N, np.int64)
         self.pos = np.empty(N, np.int64)
         self.trace = np.empty(N, np.int64)
-        self.cells = None  # jump point searches' per-cell records (`jps.CELL`), made on first use
 
     def search(self, blocked: "np.ndarray | _jps.JumpPointMap", start, goal, algorithm: str = "astar-euclidean",
                connectivity: int = 4) -> GridResult:
@@ -302,36 +299,28 @@ class GridSearcher:
                 rows, cols = _jps._prepare_bits(B)
                 J = _jps_plus.jump_tables(rows, cols, H, W) if algorithm == "jps+" else None
                 prep_s = time.perf_counter() - t0
-            if self.cells is None:
-                try:
-                    self.cells = _jps.cell_records(H * W)
-                except ValueError as e:
-                    raise GridError(str(e)) from None
-            S = self.cells
+            work = (self.cells, self.cur, self.heap, self.heap_f, self.heap_h, cnt)
             if algorithm == "jps":
-                found, exp = _jps.jps(rows, cols, H, W, s, g, S, self.cur, self.heap, self.heap_f, self.heap_h, cnt)
+                found, exp = _jps.jps(rows, cols, H, W, s, g, *work)
             else:
-                found, exp = _jps.jps_plus(J, rows, H, W, s, g, S, self.cur, self.heap, self.heap_f, self.heap_h,
-                                           cnt)
+                found, exp = _jps.jps_plus(J, rows, H, W, s, g, *work)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
-            found, exp = _bfs(flat, H, W, s, g, self.stamp, self.cur, self.gcost, self.parent, self.heap)
+            found, exp = _bfs(flat, H, W, s, g, self.cells, self.cur, self.heap)
         else:
-            found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.stamp, self.cur,
-                                self.gcost, self.h, self.parent, self.closed, self.heap, self.heap_f, self.heap_h,
-                                self.pos)
-        self._last = ("bfs" if algorithm == "dijkstra" and connectivity == 4 else
-                      "jump" if algorithm in JUMP else "astar", int(exp))
+            found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.cells, self.cur,
+                                self.heap, self.heap_f, self.heap_h, self.pos)
+        self._last = ("bfs" if algorithm == "dijkstra" and connectivity == 4 else "heap", int(exp))
         if found and algorithm in JUMP:  # jump points expanded to every cell between them
             idx = self.trace[:_jps.expand(self.cells["parent"], g, W, self.trace)].copy()
         elif found:
-            n = _trace(self.parent, g, self.trace)
+            n = _trace(self.cells["parent"], g, self.trace)
             idx = self.trace[:n][::-1]
         t = time.perf_counter() - t0
         if not found:
             return GridResult(algorithm, connectivity, False, math.inf, 0, math.inf, int(exp), t,
                               np.zeros((0, 2), int), optimal, scanned, prep_s)
-        cost = float(self.cells[g]["g"] if algorithm in JUMP else self.gcost[g])
+        cost = float(self.cells[g]["g"])
         P = np.stack([idx // W, idx % W], 1)
         d = np.abs(np.diff(P, axis=0))
         steps = len(P) - 1
@@ -344,13 +333,11 @@ class GridSearcher:
         """Cells (k, 2) [row, col] the last search expanded (for jps: its jump points), in no
         particular order; for drawing what a search explored."""
         H, W = self.shape
-        kind, exp = getattr(self, "_last", ("astar", 0))
+        kind, exp = getattr(self, "_last", ("heap", 0))
         if kind == "bfs":  # breadth-first: the first `exp` cells of its queue
             idx = self.heap[:exp]
-        elif kind == "jump":
-            idx = np.flatnonzero(self.cells["stamp"] == -self.cur)
         else:
-            idx = np.flatnonzero((self.stamp == self.cur) & self.closed)
+            idx = np.flatnonzero(self.cells["stamp"] == -self.cur)
         return np.stack([idx // W, idx % W], 1)
 
 
