@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from planarmp.grid._order import cell_records
+from planarmp.grid._order import OPEN, cell_records
 from planarmp.grid.mazes import make_maze
 from planarmp.grid.search import GridSearcher, warmup
 
@@ -39,7 +39,7 @@ def build_c():
     P = ctypes.c_void_p
     so.astar.restype = ctypes.c_int64
     so.astar.argtypes = [P, ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.c_int, ctypes.c_int,
-                         P, ctypes.c_int64, P, P, P, P, P]
+                         P, ctypes.c_int64, P, P, P]
     return so
 
 
@@ -48,15 +48,15 @@ class CSearcher:
         N = shape[0] * shape[1]
         self.so, self.shape, self.cur = so, shape, 0
         self.cells = cell_records(N)  # the same 16-byte records as planarmp's search (C struct cell)
-        self.heap = np.empty(N, np.int64); self.hf = np.empty(N); self.hh = np.empty(N)
+        self.open = np.empty(N, OPEN)  # the same open-list slots as planarmp's (C struct slot)
         self.pos = np.empty(N, np.int64); self.cost = np.zeros(1)
 
     def search(self, flat_u8, s, g, kind):
         self.cur += 1
         H, W = self.shape
         p = lambda a: a.ctypes.data
-        exp = self.so.astar(p(flat_u8), H, W, s, g, kind, 1, p(self.cells), self.cur, p(self.heap), p(self.hf),
-                            p(self.hh), p(self.pos), p(self.cost))
+        exp = self.so.astar(p(flat_u8), H, W, s, g, kind, 1, p(self.cells), self.cur, p(self.open), p(self.pos),
+                            p(self.cost))
         return float(self.cost[0]), int(exp)
 
 

@@ -1,5 +1,5 @@
 /* Reference for benchmarks/grid.py: the same A-star and Dijkstra as planarmp/planners/grid.py, in C.
- * Indexed binary heap with decrease-key; each slot holds its cell and key (f, h), ordered by
+ * Indexed binary heap with decrease-key; each slot holds its cell and key (f, h) in one struct, ordered by
  * (f, h, cell index); 8- or 4-connected, diagonal cost sqrt(2), no corner cutting; work
  * buffers reused between searches via a stamp; each cell's cost, parent and stamp in one 16-byte
  * record (planarmp/grid/_order.py's CELL; the stamp is -cur once the cell is closed). */
@@ -15,6 +15,7 @@ static double heur(int kind, int64_t r, int64_t c, int64_t gr, int64_t gc) {
 }
 
 typedef struct { double g; int32_t parent; int32_t stamp; } cell;
+typedef struct { double f, h; int64_t v; } slot;  /* planarmp/grid/_order.py's OPEN */
 
 static inline int before(double fa, double ha, int64_t a, double fb, double hb, int64_t b) {
     return fa < fb || (fa == fb && (ha < hb || (ha == hb && a < b)));
@@ -22,27 +23,27 @@ static inline int before(double fa, double ha, int64_t a, double fb, double hb, 
 
 /* returns expansions (negative if the goal was not reached); cost in *cost */
 int64_t astar(const uint8_t *blocked, int64_t H, int64_t W, int64_t s, int64_t g, int kind, int conn8,
-              cell *S, int64_t cur, int64_t *heap, double *hf, double *hh, int64_t *pos, double *cost) {
+              cell *S, int64_t cur, slot *hp, int64_t *pos, double *cost) {
     int64_t gr = g / W, gc = g % W, n = 1, exp = 0;
     int nm = conn8 ? 8 : 4;
     double hs = heur(kind, s / W, s % W, gr, gc);
     S[s].stamp = (int32_t)cur; S[s].g = 0.0; S[s].parent = -1;
-    heap[0] = s; hf[0] = hs; hh[0] = hs; pos[s] = 0;
+    hp[0].v = s; hp[0].f = hs; hp[0].h = hs; pos[s] = 0;
     while (n > 0) {
-        int64_t u = heap[0];
+        int64_t u = hp[0].v;
         n--;
         if (n > 0) {
-            int64_t x = heap[n], i = 0;
-            double fx = hf[n], hx = hh[n];
+            int64_t x = hp[n].v, i = 0;
+            double fx = hp[n].f, hx = hp[n].h;
             for (;;) {
                 int64_t c = 2 * i + 1;
                 if (c >= n) break;
-                if (c + 1 < n && before(hf[c + 1], hh[c + 1], heap[c + 1], hf[c], hh[c], heap[c])) c++;
-                if (before(hf[c], hh[c], heap[c], fx, hx, x)) {
-                    heap[i] = heap[c]; hf[i] = hf[c]; hh[i] = hh[c]; pos[heap[i]] = i; i = c;
+                if (c + 1 < n && before(hp[c + 1].f, hp[c + 1].h, hp[c + 1].v, hp[c].f, hp[c].h, hp[c].v)) c++;
+                if (before(hp[c].f, hp[c].h, hp[c].v, fx, hx, x)) {
+                    hp[i] = hp[c]; pos[hp[i].v] = i; i = c;
                 } else break;
             }
-            heap[i] = x; hf[i] = fx; hh[i] = hx; pos[x] = i;
+            hp[i].v = x; hp[i].f = fx; hp[i].h = hx; pos[x] = i;
         }
         pos[u] = -1; S[u].stamp = (int32_t)-cur; exp++;
         if (u == g) { *cost = S[g].g; return exp; }
@@ -71,11 +72,11 @@ int64_t astar(const uint8_t *blocked, int64_t H, int64_t W, int64_t s, int64_t g
             double fv = ng + hv;
             while (i > 0) {
                 int64_t p = (i - 1) >> 1;
-                if (before(fv, hv, v, hf[p], hh[p], heap[p])) {
-                    heap[i] = heap[p]; hf[i] = hf[p]; hh[i] = hh[p]; pos[heap[i]] = i; i = p;
+                if (before(fv, hv, v, hp[p].f, hp[p].h, hp[p].v)) {
+                    hp[i] = hp[p]; pos[hp[i].v] = i; i = p;
                 } else break;
             }
-            heap[i] = v; hf[i] = fv; hh[i] = hv; pos[v] = i;
+            hp[i].v = v; hp[i].f = fv; hp[i].h = hv; pos[v] = i;
         }
     }
     *cost = INFINITY;

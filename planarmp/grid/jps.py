@@ -222,40 +222,47 @@ def _record(S, v, cur, g, p):
 
 
 @njit(cache=True, inline="always")
-def _sift_down(heap_v, heap_f, heap_h, i, n, x, fx, hx):
+def _put(Hp, i, v, f, h):
+    """Heap slot i := cell v with keys (f, h)."""
+    Hp[i].v = v
+    Hp[i].f = f
+    Hp[i].h = h
+
+
+@njit(cache=True, inline="always")
+def _sift_down(Hp, i, n, x, fx, hx):
     """Place the entry (x, fx, hx) at slot i of the n-entry heap, moving it down into order."""
     while True:
         ch = 2 * i + 1
         if ch >= n:
             break
-        if ch + 1 < n and _before(heap_f[ch + 1], heap_h[ch + 1], heap_v[ch + 1], heap_f[ch], heap_h[ch],
-                                  heap_v[ch]):
+        if ch + 1 < n and _before(Hp[ch + 1].f, Hp[ch + 1].h, Hp[ch + 1].v, Hp[ch].f, Hp[ch].h, Hp[ch].v):
             ch += 1
-        if _before(heap_f[ch], heap_h[ch], heap_v[ch], fx, hx, x):
-            heap_v[i], heap_f[i], heap_h[i] = heap_v[ch], heap_f[ch], heap_h[ch]
+        if _before(Hp[ch].f, Hp[ch].h, Hp[ch].v, fx, hx, x):
+            Hp[i] = Hp[ch]
             i = ch
         else:
             break
-    heap_v[i], heap_f[i], heap_h[i] = x, fx, hx
+    _put(Hp, i, x, fx, hx)
 
 
 @njit(cache=True)
-def _compact(heap_v, heap_f, heap_h, n, S, cur, W, gr, gc):
+def _compact(Hp, n, S, cur, W, gr, gc):
     """Drop stale heap entries (closed cells, superseded costs), then rebuild the heap order;
     returns the new size (at most one entry per open cell, so it fits)."""
     m = 0
     for i in range(n):
-        v = heap_v[i]
-        if S[v].stamp != -cur and heap_f[i] <= S[v].g + _octile(v // W, v % W, gr, gc) + 1e-9:
-            heap_v[m], heap_f[m], heap_h[m] = v, heap_f[i], heap_h[i]
+        v = Hp[i].v
+        if S[v].stamp != -cur and Hp[i].f <= S[v].g + _octile(v // W, v % W, gr, gc) + 1e-9:
+            Hp[m] = Hp[i]
             m += 1
     for start in range(m // 2 - 1, -1, -1):
-        _sift_down(heap_v, heap_f, heap_h, start, m, heap_v[start], heap_f[start], heap_h[start])
+        _sift_down(Hp, start, m, Hp[start].v, Hp[start].f, Hp[start].h)
     return m
 
 
 @njit(cache=True, inline="always")
-def _relax(v, ng, p, n, S, cur, heap_v, heap_f, heap_h, W, gr, gc):
+def _relax(v, ng, p, n, S, cur, Hp, W, gr, gc):
     """Reach cell v at cost ng from jump point p: record it and push it unless it is known
     as cheaply; returns the heap's new size."""
     if _known(S, v, cur, ng):
@@ -263,45 +270,44 @@ def _relax(v, ng, p, n, S, cur, heap_v, heap_f, heap_h, W, gr, gc):
     _record(S, v, cur, ng, p)
     hv = _octile(v // W, v % W, gr, gc)
     fv = ng + hv
-    if n >= heap_v.shape[0]:  # full of stale entries: keep each open cell's current one, re-heapify
-        n = _compact(heap_v, heap_f, heap_h, n, S, cur, W, gr, gc)
+    if n >= Hp.shape[0]:  # full of stale entries: keep each open cell's current one, re-heapify
+        n = _compact(Hp, n, S, cur, W, gr, gc)
     i = n
     n += 1
     while i > 0:  # push: sift up
         q = (i - 1) >> 1
-        if _before(fv, hv, v, heap_f[q], heap_h[q], heap_v[q]):
-            heap_v[i], heap_f[i], heap_h[i] = heap_v[q], heap_f[q], heap_h[q]
+        if _before(fv, hv, v, Hp[q].f, Hp[q].h, Hp[q].v):
+            Hp[i] = Hp[q]
             i = q
         else:
             break
-    heap_v[i], heap_f[i], heap_h[i] = v, fv, hv
+    _put(Hp, i, v, fv, hv)
     return n
 
 
 @njit(cache=True, inline="always")
-def _open_start(s, g, W, S, cur, heap_v, heap_f, heap_h):
+def _open_start(s, g, W, S, cur, Hp):
     """Start a search at cell s toward g: s's record, and a heap holding s alone (its size)."""
     _record(S, s, cur, 0.0, -1)
-    heap_v[0], heap_h[0] = s, _octile(s // W, s % W, g // W, g % W)
-    heap_f[0] = heap_h[0]
+    hs = _octile(s // W, s % W, g // W, g % W)
+    _put(Hp, 0, s, hs, hs)
     return 1
 
 
 @njit(cache=True, inline="always")
-def _pop(n, S, cur, heap_v, heap_f, heap_h, W, gr, gc):
+def _pop(n, S, cur, Hp, W, gr, gc):
     """Pop the heap's first entry: (its cell, or -1 when stale; the heap's new size)."""
-    u, fu = heap_v[0], heap_f[0]
+    u, fu = Hp[0].v, Hp[0].f
     n -= 1
     if n > 0:  # last entry to the root, sift down
-        _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
+        _sift_down(Hp, 0, n, Hp[n].v, Hp[n].f, Hp[n].h)
     if S[u].stamp == -cur or fu > S[u].g + _octile(u // W, u % W, gr, gc) + 1e-9:
         return -1, n
     return u, n
 
 
 @njit(cache=True, inline="always")
-def _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, heap_v, heap_f,
-                         heap_h, W, gr, gc):
+def _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, Hp, W, gr, gc):
     """Expand diagonal jump point x = (r, c), reached at cost gx from p, on the spot: record it
     and push what its straight jumps found (y1, y2; row -1: nothing).  Returns the heap's new
     size, or -1 when x is known as cheaply (its own expansion covers what lies beyond it)."""
@@ -309,17 +315,14 @@ def _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, heap_v, 
         return -1
     _record(S, x, cur, gx, p)  # open, though not in the open list: open to a cheaper path later
     if y1r >= 0:
-        n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, S, cur, heap_v, heap_f,
-                   heap_h, W, gr, gc)
+        n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, S, cur, Hp, W, gr, gc)
     if y2r >= 0:
-        n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, S, cur, heap_v, heap_f,
-                   heap_h, W, gr, gc)
+        n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, S, cur, Hp, W, gr, gc)
     return n
 
 
 @njit(cache=True, inline="always")
-def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, heap_f,
-                  heap_h, scanned):
+def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur, Hp, scanned):
     """Scan diagonally from jump point u.  Each diagonal jump point x met (a cell whose straight
     scans find jump points) is expanded on the spot instead of entering the open list (pruning
     intermediate jump points, Harabor and Grastien 2014): x is recorded with its cost and
@@ -337,7 +340,7 @@ def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, heap_f
         x = r * W + c
         gx = gp + _octile(p // W, p % W, r, c)
         if r == gr and c == gc:
-            return _relax(x, gx, p, n, S, cur, heap_v, heap_f, heap_h, W, gr, gc)
+            return _relax(x, gx, p, n, S, cur, Hp, W, gr, gc)
         y1r, y1c = _straight_bits(rows, cols, H, W, r, c, 0, dc, gr, gc, scanned) if _free(rows, H, r, c + dc) \
             else (-1, -1)
         y2r, y2c = _straight_bits(rows, cols, H, W, r, c, dr, 0, gr, gc, scanned) if _free(rows, H, r + dr, c) \
@@ -348,11 +351,9 @@ def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, heap_f
             return n  # x is known as cheaply: its own expansion covers what lies beyond it
         _record(S, x, cur, gx, p)  # open, though not in the open list: open to a cheaper path later
         if y1r >= 0:
-            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, S, cur, heap_v, heap_f,
-                       heap_h, W, gr, gc)
+            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, S, cur, Hp, W, gr, gc)
         if y2r >= 0:
-            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, S, cur, heap_v, heap_f,
-                       heap_h, W, gr, gc)
+            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, S, cur, Hp, W, gr, gc)
         p, gp = x, gx
 
 
@@ -386,8 +387,7 @@ def _table_straight(J, r, c, dr, dc, gr, gc, reads):
 
 
 @njit(cache=True, inline="always")
-def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, heap_f, heap_h,
-                        reads):
+def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur, Hp, reads):
     """JPS+: `_diagonal_run` by table, from one diagonal jump point (or the cell where the
     diagonal crosses the goal's row or column) to the next: the same pushes in the same order."""
     d = _dir_index(dr, dc)
@@ -412,13 +412,12 @@ def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, hea
         x = r * W + c
         gx = gp + _octile(p // W, p % W, r, c)
         if r == gr and c == gc:
-            return _relax(x, gx, p, n, S, cur, heap_v, heap_f, heap_h, W, gr, gc)
+            return _relax(x, gx, p, n, S, cur, Hp, W, gr, gc)
         y1r, y1c = _table_straight(J, r, c, 0, dc, gr, gc, reads) if J[r, c, sc] != 0 else (-1, -1)
         y2r, y2c = _table_straight(J, r, c, dr, 0, gr, gc, reads) if J[r, c, sr] != 0 else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
-        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, heap_v,
-                                 heap_f, heap_h, W, gr, gc)
+        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, Hp, W, gr, gc)
         if m < 0:
             return n
         n = m
@@ -426,7 +425,7 @@ def _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur, heap_v, hea
 
 
 @njit(cache=True)
-def jps(rows, cols, H, W, s, g, S, cur, heap_v, heap_f, heap_h, scanned):
+def jps(rows, cols, H, W, s, g, S, cur, Hp, scanned):
     """A* over jump points from cell s to g of the H x W grid whose rows' and columns' bits are
     `rows` and `cols` (`line_stops`).  Returns
     (found, expansions); S: the cells' records (`_order.CELL`), valid where stamp is +-cur.
@@ -436,15 +435,15 @@ def jps(rows, cols, H, W, s, g, S, cur, heap_v, heap_f, heap_h, scanned):
     gr, gc = g // W, g % W
     _record(S, s, cur, 0.0, -1)
     n = 1
-    heap_v[0], heap_h[0] = s, _octile(s // W, s % W, gr, gc)
-    heap_f[0] = heap_h[0]
+    hs = _octile(s // W, s % W, gr, gc)
+    _put(Hp, 0, s, hs, hs)
     dirs = np.empty((8, 2), np.int64)
     exp = 0
     while n > 0:
-        u, fu = heap_v[0], heap_f[0]
+        u, fu = Hp[0].v, Hp[0].f
         n -= 1
         if n > 0:  # pop: last entry to the root, sift down
-            _sift_down(heap_v, heap_f, heap_h, 0, n, heap_v[n], heap_f[n], heap_h[n])
+            _sift_down(Hp, 0, n, Hp[n].v, Hp[n].f, Hp[n].h)
         ur, uc = u // W, u % W
         if S[u].stamp == -cur or fu > S[u].g + _octile(ur, uc, gr, gc) + 1e-9:
             continue  # stale
@@ -457,28 +456,26 @@ def jps(rows, cols, H, W, s, g, S, cur, heap_v, heap_f, heap_h, scanned):
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
-                n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur,
-                                  heap_v, heap_f, heap_h, scanned)
+                n = _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur, Hp, scanned)
                 continue
             if not _free(rows, H, ur + dr, uc + dc):
                 continue
             jr, jc = _straight_bits(rows, cols, H, W, ur, uc, dr, dc, gr, gc, scanned)
             if jr >= 0:
-                n = _relax(jr * W + jc, S[u].g + abs(jr - ur) + abs(jc - uc), u, n, S, cur, heap_v, heap_f, heap_h,
-                           W, gr, gc)
+                n = _relax(jr * W + jc, S[u].g + abs(jr - ur) + abs(jc - uc), u, n, S, cur, Hp, W, gr, gc)
     return False, exp
 
 
 @njit(cache=True)
-def jps_plus(J, rows, H, W, s, g, S, cur, heap_v, heap_f, heap_h, reads):
+def jps_plus(J, rows, H, W, s, g, S, cur, Hp, reads):
     """JPS+: `jps` with its jumps read from the tables J (`jps_plus.jump_tables`; `reads` counts
     the entries read); rows: the rows' `line_stops`, for the forced-neighbour tests."""
     gr, gc = g // W, g % W
-    n = _open_start(s, g, W, S, cur, heap_v, heap_f, heap_h)
+    n = _open_start(s, g, W, S, cur, Hp)
     dirs = np.empty((8, 2), np.int64)
     exp = 0
     while n > 0:
-        u, n = _pop(n, S, cur, heap_v, heap_f, heap_h, W, gr, gc)
+        u, n = _pop(n, S, cur, Hp, W, gr, gc)
         if u < 0:
             continue  # stale
         ur, uc = u // W, u % W
@@ -491,15 +488,13 @@ def jps_plus(J, rows, H, W, s, g, S, cur, heap_v, heap_f, heap_h, reads):
         for d in range(k):
             dr, dc = dirs[d, 0], dirs[d, 1]
             if dr != 0 and dc != 0:
-                n = _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur,
-                                        heap_v, heap_f, heap_h, reads)
+                n = _table_diagonal_run(J, rows, H, W, u, dr, dc, gr, gc, n, S, cur, Hp, reads)
                 continue
             if J[ur, uc, _dir_index(dr, dc)] == 0:  # the first cell is blocked
                 continue
             jr, jc = _table_straight(J, ur, uc, dr, dc, gr, gc, reads)
             if jr >= 0:
-                n = _relax(jr * W + jc, S[u].g + abs(jr - ur) + abs(jc - uc), u, n, S, cur, heap_v, heap_f, heap_h,
-                           W, gr, gc)
+                n = _relax(jr * W + jc, S[u].g + abs(jr - ur) + abs(jc - uc), u, n, S, cur, Hp, W, gr, gc)
     return False, exp
 
 

@@ -2,7 +2,7 @@
 
 * 4-connected: unit moves.  8-connected: diagonal moves cost sqrt(2) and may not cut corners
   (both orthogonal neighbours of a diagonal move must be free).
-* Open list: an indexed binary heap on flat arrays with decrease-key, keys stored in the slots.  Tie-breaking rule: the
+* Open list: an indexed binary heap with decrease-key, keys stored in the slots.  Tie-breaking rule: the
   smaller f first; on equal f the smaller h (that is, the larger g: deeper nodes first); then
   the smaller cell index.  Every expansion is counted.
 * Dijkstra on a 4-connected grid has unit costs, so it runs as breadth-first search (same
@@ -26,8 +26,8 @@ from numba import njit
 from ..errors import GridError
 from . import jps as _jps
 from . import jps_plus as _jps_plus
+from ._order import OPEN, cell_records, octile
 from ._order import before as _before
-from ._order import cell_records, octile
 
 ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra", "jps", "jps+")
 #: the jump point searches: 8-connected only, given a grid or a prepared `JumpPointMap`
@@ -50,11 +50,11 @@ def _h(kind, r, c, gr, gc):
 
 
 @njit(cache=True, error_model="numpy")
-def _astar(blocked, H, W, s, g, kind, conn8, S, cur, heap, hf, hh, pos):
+def _astar(blocked, H, W, s, g, kind, conn8, S, cur, Hp, pos):
     """Returns (found, expansions); S: the cells' records (`_order.CELL`), valid where stamp is +-cur.
 
-    The heap keeps each entry's key (f, h) beside its cell in slot-indexed arrays (heap, hf,
-    hh), so sifting reads contiguous memory instead of gathering keys per cell; pos[v] is the
+    The heap keeps each entry's key (f, h) beside its cell in one slot record (`_order.OPEN`),
+    so sifting reads one cache line per slot instead of gathering keys per cell; pos[v] is the
     slot of cell v (decrease-key).  Order: `_before`.  Sift-down and
     sift-up are written out in the loop: as separate numba functions taking arrays they cost
     reference-count calls on every push and pop (about 30% of the time); only the scalar
@@ -66,15 +66,17 @@ def _astar(blocked, H, W, s, g, kind, conn8, S, cur, heap, hf, hh, pos):
     S[s].parent = -1
     hs = _h(kind, s // W, s % W, gr, gc)
     n = 1
-    heap[0], hf[0], hh[0] = s, hs, hs
+    Hp[0].v = s
+    Hp[0].f = hs
+    Hp[0].h = hs
     pos[s] = 0
     exp = 0
     nmoves = 8 if conn8 else 4
     while n > 0:
-        u = heap[0]
+        u = Hp[0].v
         n -= 1
         if n > 0:  # move the last entry to the root and sift it down
-            x, fx, hx = heap[n], hf[n], hh[n]
+            x, fx, hx = Hp[n].v, Hp[n].f, Hp[n].h
             i = 0
             while True:
                 c = 2 * i + 1
@@ -82,15 +84,17 @@ def _astar(blocked, H, W, s, g, kind, conn8, S, cur, heap, hf, hh, pos):
                     break
                 if c + 1 < n:
                     d = c + 1
-                    if _before(hf[d], hh[d], heap[d], hf[c], hh[c], heap[c]):
+                    if _before(Hp[d].f, Hp[d].h, Hp[d].v, Hp[c].f, Hp[c].h, Hp[c].v):
                         c = d
-                if _before(hf[c], hh[c], heap[c], fx, hx, x):
-                    heap[i], hf[i], hh[i] = heap[c], hf[c], hh[c]
-                    pos[heap[i]] = i
+                if _before(Hp[c].f, Hp[c].h, Hp[c].v, fx, hx, x):
+                    Hp[i] = Hp[c]
+                    pos[Hp[i].v] = i
                     i = c
                 else:
                     break
-            heap[i], hf[i], hh[i] = x, fx, hx
+            Hp[i].v = x
+            Hp[i].f = fx
+            Hp[i].h = hx
             pos[x] = i
         pos[u] = -1
         S[u].stamp = -cur  # closed
@@ -150,13 +154,15 @@ def _astar(blocked, H, W, s, g, kind, conn8, S, cur, heap, hf, hh, pos):
             fv = ng + hv
             while i > 0:  # sift up from slot i
                 p = (i - 1) >> 1
-                if _before(fv, hv, v, hf[p], hh[p], heap[p]):
-                    heap[i], hf[i], hh[i] = heap[p], hf[p], hh[p]
-                    pos[heap[i]] = i
+                if _before(fv, hv, v, Hp[p].f, Hp[p].h, Hp[p].v):
+                    Hp[i] = Hp[p]
+                    pos[Hp[i].v] = i
                     i = p
                 else:
                     break
-            heap[i], hf[i], hh[i] = v, fv, hv
+            Hp[i].v = v
+            Hp[i].f = fv
+            Hp[i].h = hv
             pos[v] = i
     return False, exp
 
@@ -247,9 +253,8 @@ class GridSearcher:
         except ValueError as e:
             raise GridError(str(e)) from None
         self.cur = 0
-        self.heap_f = np.empty(N)  # keys of the heap slots
-        self.heap_h = np.empty(N)
-        self.heap = np.empty(N, np.int64)
+        self.open = np.empty(N, OPEN)  # the open list's slots: cell and keys
+        self.queue = np.empty(N, np.int64)  # breadth-first search's queue
         self.pos = np.empty(N, np.int64)
         self.trace = np.empty(N, np.int64)
 
@@ -299,17 +304,17 @@ class GridSearcher:
                 rows, cols = _jps._prepare_bits(B)
                 J = _jps_plus.jump_tables(rows, cols, H, W) if algorithm == "jps+" else None
                 prep_s = time.perf_counter() - t0
-            work = (self.cells, self.cur, self.heap, self.heap_f, self.heap_h, cnt)
+            work = (self.cells, self.cur, self.open, cnt)
             if algorithm == "jps":
                 found, exp = _jps.jps(rows, cols, H, W, s, g, *work)
             else:
                 found, exp = _jps.jps_plus(J, rows, H, W, s, g, *work)
             scanned = int(cnt[0])
         elif algorithm == "dijkstra" and connectivity == 4:
-            found, exp = _bfs(flat, H, W, s, g, self.cells, self.cur, self.heap)
+            found, exp = _bfs(flat, H, W, s, g, self.cells, self.cur, self.queue)
         else:
             found, exp = _astar(flat, H, W, s, g, _HEUR[algorithm], connectivity == 8, self.cells, self.cur,
-                                self.heap, self.heap_f, self.heap_h, self.pos)
+                                self.open, self.pos)
         self._last = ("bfs" if algorithm == "dijkstra" and connectivity == 4 else "heap", int(exp))
         if found and algorithm in JUMP:  # jump points expanded to every cell between them
             idx = self.trace[:_jps.expand(self.cells["parent"], g, W, self.trace)].copy()
@@ -335,7 +340,7 @@ class GridSearcher:
         H, W = self.shape
         kind, exp = getattr(self, "_last", ("heap", 0))
         if kind == "bfs":  # breadth-first: the first `exp` cells of its queue
-            idx = self.heap[:exp]
+            idx = self.queue[:exp]
         else:
             idx = np.flatnonzero(self.cells["stamp"] == -self.cur)
         return np.stack([idx // W, idx % W], 1)
