@@ -361,3 +361,8 @@ def test_jps_plus_refuses_tables_past_its_memory_limit(monkeypatch):
     with pytest.raises(GridError, match="jps\\+ jump tables for a 40x40 grid would take .* use jps"):
         GridSearcher(B.shape).search(B, (0, 0), (39, 39), "jps+", 8)
     assert GridSearcher(B.shape).search(B, (0, 0), (39, 39), "jps", 8).success
+
+
+def test_a_grid_too_large_for_32_bit_cell_indices_is_refused_before_any_allocation():
+    with pytest.raises(GridError, match="32 bits; 2500000000 cells are too many"):
+        GridSearcher((50000, 50000))  # 2.5 G cells: the records would take 40 GB; refused at once
