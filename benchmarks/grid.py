@@ -4,6 +4,7 @@ tuned pure-Python heapq version, on the same grids, medians of interleaved repea
 Grids: density:0.3 mazes (30% blocked, a random-walk start-goal path kept free), 8-connected,
 at 640^2 and 2560^2.  Checks that all three return the same optimal cost (and numba and C the
 same expansions).  Targets: numba within 1.25x of C, and >= 10x faster than pure Python.
+Writes benchmarks/results/grid-speed.md (--results).
 Usage: python benchmarks/grid.py [--sizes 640,2560] [--repeats 5] [--python-repeats 3]
 """
 import argparse
@@ -114,7 +115,7 @@ def main():
     ap.add_argument("--sizes", default="640,2560")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--python-repeats", type=int, default=3)
-    ap.add_argument("--out", default="out/bench-grid")
+    ap.add_argument("--results", default=os.path.join(HERE, "results", "grid-speed.md"))
     args = ap.parse_args()
     so = build_c()
     warmup()
@@ -144,8 +145,8 @@ def main():
             print(lines[-1], flush=True)
     text = "\n".join(lines)
     print("\n" + text)
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "grid-speed.md"), "w") as f:
+    os.makedirs(os.path.dirname(os.path.abspath(args.results)), exist_ok=True)
+    with open(args.results, "w") as f:
         f.write(text + "\n")
 
 
