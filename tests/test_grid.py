@@ -366,3 +366,20 @@ def test_jps_plus_refuses_tables_past_its_memory_limit(monkeypatch):
 def test_a_grid_too_large_for_32_bit_cell_indices_is_refused_before_any_allocation():
     with pytest.raises(GridError, match="32 bits; 2500000000 cells are too many"):
         GridSearcher((50000, 50000))  # 2.5 G cells: the records would take 40 GB; refused at once
+
+
+def test_search_numbers_wrap_before_the_32_bit_stamps_do():
+    """A searcher numbers its searches in its cells' 32-bit stamps; at the last number it forgets
+    every earlier search instead of wrapping into stamps that would mark cells as reached."""
+    from planarmp.grid import search as S
+    B = make_maze(30, "density:0.3", seed=2)
+    s, g = (29, 0), (0, 29)
+    ref = {a: GridSearcher(B.shape).search(B, s, g, a, 8) for a in ("astar-octile", "jps", "dijkstra")}
+    gs = GridSearcher(B.shape)
+    gs.search(B, s, g, "astar-octile", 8)
+    gs.cur = S._LAST_STAMP - 1  # the next search is the last one a stamp can hold
+    for a, r in ref.items():
+        got = gs.search(B, s, g, a, 8)
+        assert (got.cost, got.expansions, got.path.tolist()) == (r.cost, r.expansions, r.path.tolist()), a
+        assert 1 <= gs.cur <= S._LAST_STAMP
+    assert gs.cur == 2  # the last number was used once, then the numbering started over

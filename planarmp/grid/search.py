@@ -241,6 +241,10 @@ class GridResult:
                                                       f"({self.expansions} cells expanded)"})}
 
 
+#: the last search number a cell's 32-bit stamp can hold (as +cur and -cur)
+_LAST_STAMP = 2**31 - 1
+
+
 class GridSearcher:
     """Searches on grids of one shape, with reusable work buffers."""
 
@@ -292,6 +296,9 @@ class GridSearcher:
                           "guaranteed optimal", stacklevel=2)
         flat = B.ravel()
         s, g = start[0] * W + start[1], goal[0] * W + goal[1]
+        if self.cur >= _LAST_STAMP:  # the 32-bit stamps would wrap: forget every earlier search
+            self.cells["stamp"] = 0
+            self.cur = 0
         self.cur += 1
         t0 = time.perf_counter()
         scanned, prep_s = None, None
