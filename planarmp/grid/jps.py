@@ -26,7 +26,9 @@ search or once per map (`JumpPointMap`; the columns' bits by 64 x 64 bit-block t
 the rows'), each word's free and stop bits side by side; diagonal runs expand their
 intermediate jump points on the spot instead of through the open list (Harabor and Grastien,
 ICAPS 2014); the scans and runs are inlined into the search, since numba passes each array
-argument of a call with a reference count (~0.1 us for a scan's, as much as a short scan).
+argument of a call with a reference count (~0.1 us for a scan's, as much as a short scan); a
+cell's cost, parent and stamp share one record and an open-list slot is one record
+(`_order.CELL`, `_order.OPEN`), since a jump lands far from the last cell touched.
 
 `jps_plus` is the same search with every jump read from JPS+ tables instead of scanned
 (`jps_plus.py` builds the tables and says what they hold).
