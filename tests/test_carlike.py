@@ -116,6 +116,34 @@ def test_sampled_curves_are_kinematically_feasible_and_include_the_cusps(kind):
         assert cusps > 50
 
 
+def test_an_arc_with_rounding_noise_has_no_cusp():
+    """A hybrid-astar path on parking-garage (turning radius 4.5): between these states the
+    shortest Reeds-Shepp word is one forward arc of 0.85 plus, at the last bits of the floats, a
+    reverse segment of ~4e-16, which once counted as a cusp (5 where the path has 1).  Segments
+    of rounding-error length are no motion: no cusp, and sampling still ends at the end pose."""
+    robot = CarLike(4.4, 1.8, "reeds-shepp", 4.5)
+    pairs = [([8.010947933954586, 5.675030923828968, 0.1885618083164127],
+              [8.824554024001989, 5.911493021626499, 0.3771236166328254]),
+             ([10.334275666150708, 6.681049606327004, 0.37712361663282545],
+              [11.14788175619811, 6.917511704124536, 0.18856180831641275])]
+    for a, b in pairs:
+        c = robot.curve(np.array(a), np.array(b))
+        assert c.lens[:np.count_nonzero(c.kinds != C.N_)].min() < 1e-12 * 4.5  # the noise is there
+        assert len(c.segments) == 1 and c.segments[0][1] == pytest.approx(0.8485, abs=1e-3)
+        assert c.cusps() == [] and robot.cusps(np.array([a, b])) == 0
+        assert np.allclose(c.sample(0.05, math.radians(3))[-1], c.pose_at(c.length), atol=1e-12)
+    rng = np.random.default_rng(3)  # arcs of either turn and direction, ends nudged by a few ulps
+    for _ in range(200):
+        a = rng.uniform(-5, 5, 3)
+        d = rng.choice([-1.0, 1.0]) * rng.uniform(0.3, 3.0)  # signed arc length
+        turn = rng.choice([-1.0, 1.0])
+        b = np.array([a[0] + 4.5 * turn * (math.sin(a[2] + turn * d / 4.5) - math.sin(a[2])),
+                      a[1] - 4.5 * turn * (math.cos(a[2] + turn * d / 4.5) - math.cos(a[2])),
+                      a[2] + turn * d / 4.5])
+        b = b + rng.integers(-4, 5, 3) * np.spacing(np.abs(b))
+        assert robot.cusps(np.array([a, b])) == 0, (a, b)
+
+
 @pytest.mark.parametrize("kind", ["dubins", "reeds-shepp"])
 def test_certified_curve_motions_agree_with_a_dense_shapely_check(kind):
     rng = np.random.default_rng(2)

@@ -32,6 +32,8 @@ L_, S_, R_, N_ = 0, 1, 2, 3  # segment kinds: left, straight, right, none
 INF = math.inf
 #: words shorter than this (in units of R) are "already there"
 _EPS = 1e-10
+#: a segment at most this many turning radii long is rounding error, not motion (see `Curve.segments`)
+NEGLIGIBLE = 1e-9
 
 
 @njit(cache=True, inline="always")
@@ -519,8 +521,11 @@ class Curve:
 
     @property
     def segments(self) -> list[tuple[str, float]]:
-        """[(kind 'L' | 'S' | 'R', signed length in world units), ...]."""
-        return [("LSR"[k], float(v) * self.R) for k, v in zip(self.kinds, self.lens) if k != N_ and v != 0.0]
+        """[(kind 'L' | 'S' | 'R', signed length in world units), ...], without the segments of
+        rounding-error length (at most `NEGLIGIBLE` turning radii): a word may end an arc with
+        one of ~1e-16 driven the other way, which is no cusp."""
+        return [("LSR"[k], float(v) * self.R) for k, v in zip(self.kinds, self.lens)
+                if k != N_ and abs(v) > NEGLIGIBLE]
 
     def pose_at(self, s: float) -> np.ndarray:
         out = np.empty(3)
@@ -548,6 +553,7 @@ class Curve:
                 n = max(n, int(math.ceil(abs(v) / self.R / dtheta)))
             ss.extend(s + abs(v) * np.arange(1, n + 1) / n)
             s += abs(v)
+        ss[-1] = self.length  # the end pose itself, negligible segments included
         return np.array([self.pose_at(t) for t in ss])
 
 
