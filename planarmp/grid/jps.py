@@ -349,13 +349,10 @@ def _diagonal_run(rows, cols, H, W, u, dr, dc, gr, gc, n, S, cur, Hp, scanned):
             else (-1, -1)
         if y1r < 0 and y2r < 0:
             continue
-        if _known(S, x, cur, gx):
+        m = _diagonal_jump_point(x, gx, p, r, c, y1r, y1c, y2r, y2c, n, S, cur, Hp, W, gr, gc)
+        if m < 0:
             return n  # x is known as cheaply: its own expansion covers what lies beyond it
-        _record(S, x, cur, gx, p)  # open, though not in the open list: open to a cheaper path later
-        if y1r >= 0:
-            n = _relax(y1r * W + y1c, gx + abs(y1c - c), x, n, S, cur, Hp, W, gr, gc)
-        if y2r >= 0:
-            n = _relax(y2r * W + y2c, gx + abs(y2r - r), x, n, S, cur, Hp, W, gr, gc)
+        n = m
         p, gp = x, gx
 
 
@@ -432,23 +429,16 @@ def jps(rows, cols, H, W, s, g, S, cur, Hp, scanned):
     `rows` and `cols` (`line_stops`).  Returns
     (found, expansions); S: the cells' records (`_order.CELL`), valid where stamp is +-cur.
     The heap is lazy (a cell may be in it more than once; stale entries are skipped).
-    `jps_plus` is this loop with table jumps; this one keeps its code inline (shared start, pop
-    and jump-point helpers ran density 0.1 ~15% slower here, in interleaved runs)."""
+    `jps_plus` is this loop with table jumps."""
     gr, gc = g // W, g % W
-    _record(S, s, cur, 0.0, -1)
-    n = 1
-    hs = _octile(s // W, s % W, gr, gc)
-    _put(Hp, 0, s, hs, hs)
+    n = _open_start(s, g, W, S, cur, Hp)
     dirs = np.empty((8, 2), np.int64)
     exp = 0
     while n > 0:
-        u, fu = Hp[0].v, Hp[0].f
-        n -= 1
-        if n > 0:  # pop: last entry to the root, sift down
-            _sift_down(Hp, 0, n, Hp[n].v, Hp[n].f, Hp[n].h)
-        ur, uc = u // W, u % W
-        if S[u].stamp == -cur or fu > S[u].g + _octile(ur, uc, gr, gc) + 1e-9:
+        u, n = _pop(n, S, cur, Hp, W, gr, gc)
+        if u < 0:
             continue  # stale
+        ur, uc = u // W, u % W
         S[u].stamp = -cur
         exp += 1
         if u == g:
