@@ -104,6 +104,34 @@ def test_potential_defaults_pass_the_slots(scenario):
         assert_path_valid(pb, run(pb, "potential", seed=seed, time_limit=30))
 
 
+
+def test_compiled_walk_keeps_exactly_the_certified_steps():
+    """The potential planner's compiled random walk against a step-by-step walk in Python on
+    the same checker (one clearance when it exceeds the sweep, else the certified motion), and
+    every kept step re-checked by the independent numpy checker."""
+    from planarmp.planners._walk import walk
+    from planarmp.validity.single import CompiledChecker
+    sc = load_scenario("car-trap")
+    chk = CompiledChecker(sc.robot, sc.scene)
+    rho = sc.robot.rho
+    q0 = np.asarray(sc.start, float)
+    steps = np.random.default_rng(4).normal(0.0, [0.6, 0.6, 0.5], (3000, 3))  # large: many are refused
+    kept = np.empty_like(steps)
+    k = walk(q0, steps, kept, *chk.polygon_kernel_args())
+    ref, q = [], q0.copy()
+    for d in steps:
+        nq = q + d
+        nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
+        c = chk.clearance(q)
+        sweep = math.hypot(nq[0] - q[0], nq[1] - q[1]) + rho * abs((nq[2] - q[2] + math.pi) % (2 * math.pi) - math.pi)
+        if c - chk.eps > sweep or (c > chk.eps and chk.motion_valid(q, nq)):
+            q = nq
+            ref.append(q)
+    assert 100 < k < len(steps)  # the walk both moves and meets obstacles
+    np.testing.assert_array_equal(kept[:k], np.array(ref))
+    Q = np.vstack([q0, kept[:k]])
+    assert NumpyChecker(sc.robot, sc.scene).motions_valid(Q[:-1], Q[1:]).all()
+
 def test_navigation_field_is_the_grid_geodesic_and_has_no_local_minima():
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra

@@ -29,12 +29,15 @@ import numpy as np
 
 from ..navigation import NavigationGrid
 from ..potential import CarPotential, FieldParams
+from . import _walk
 from .base import Param, Problem, Result
 from .registry import register
 from .shortcut import shortcut, thin
 
 HEADING_WEIGHT = np.array([1.0, 1.0, 3.0])
 WALK_SIGMA = np.array([0.1, 0.1, 0.19])
+#: walk steps per compiled call (the budget and the time limit are checked between calls)
+WALK_CHUNK = 4096
 
 
 class _Stuck(Exception):
@@ -141,16 +144,23 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
                 if old - U < stall_drop * min(1.0, max(old, 1e-12)) or np.linalg.norm(g) < 1e-3:
                     return out, q, U, False
 
+    kernel_args = chk.polygon_kernel_args()
+
     def walk(q, n):
-        out = []
-        for _ in range(n):
+        """n Gaussian steps from q (compiled, in chunks between budget checks); returns the kept
+        states and the end."""
+        out, done = [], 0
+        while done < n:
             budget()
-            nq = q + rng.normal(0.0, WALK_SIGMA)
-            nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
-            counts["walk_steps"] += 1
-            if step_ok(q, nq):
-                q = nq
-                out.append(q)
+            m = min(n - done, WALK_CHUNK, max_iters - counts["descent_steps"] - counts["walk_steps"])
+            steps = rng.normal(0.0, WALK_SIGMA, (m, 3))
+            kept = np.empty((m, 3))
+            k = _walk.walk(np.asarray(q, float), steps, kept, *kernel_args)
+            if k:
+                out.extend(kept[:k])
+                q = kept[k - 1]
+            counts["walk_steps"] += m
+            done += m
         return out, q
 
     path = [np.asarray(problem.start, float)]

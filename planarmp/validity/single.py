@@ -66,6 +66,15 @@ class CompiledChecker:
     def motion_checks(self) -> int:
         return int(self._cnt[1])
 
+    def polygon_kernel_args(self) -> tuple:
+        """The compiled polygon kernels' scene and robot arguments, for a compiled planner loop
+        that checks on this checker's counters: (rho, local, walls, bounds, V, K, lo, hi, eps,
+        max_evals, P, stack, cnt).  Rigid polygons moving in straight lines only."""
+        if self.kind != "car" or self._curve >= 0:
+            raise TypeError(f"polygon kernel arguments are for the car, not the {self.kind}")
+        return (self._rho, self._local, self._walls, self._bounds, self._V, self._K, self._lo, self._hi, self.eps,
+                self.max_evals, self._P, self._stack, self._cnt)
+
     # ---- states --------------------------------------------------------------------------------
     def is_valid(self, q) -> bool:
         """Inside the bounds and touching no obstacle."""

@@ -1,0 +1,49 @@
+"""The potential field planner's random walk, compiled (numba): Barraquand and Latombe's escape
+from a local minimum, one Gaussian step at a time, each step kept only when its motion is
+certified.  The steps are drawn by the planner's Generator before the call, so a seed gives the
+walk the Python loop gave."""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .._compiled import on_warm_up
+from ..validity._single import poly_clearance, poly_motion
+
+TWO_PI = 2.0 * np.pi
+
+
+@njit(cache=True)
+def walk(q0, steps, out, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt):
+    """Walk from q0 by the rows of `steps` (dx, dy, dtheta; heading wrapped to [-pi, pi)): a
+    step is kept when the start's clearance exceeds the body's sweep (|dxy| + rho |dtheta|) by
+    eps, or else the certified motion check passes.  Writes the kept states to out[:k] and
+    returns k (the walk ends at out[k - 1], or at q0 when k = 0)."""
+    q = q0.copy()
+    nq = np.empty(3)
+    k = 0
+    for i in range(steps.shape[0]):
+        nq[0] = q[0] + steps[i, 0]
+        nq[1] = q[1] + steps[i, 1]
+        nq[2] = (q[2] + steps[i, 2] + np.pi) % TWO_PI - np.pi
+        c = poly_clearance(q, np.inf, local, walls, bounds, V, K, lo, hi, P, cnt)
+        dth = abs((nq[2] - q[2] + np.pi) % TWO_PI - np.pi)
+        ok = c - eps > np.hypot(nq[0] - q[0], nq[1] - q[1]) + rho * dth
+        if not ok:
+            ok = c > eps and poly_motion(q, nq, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack,
+                                         cnt)
+        if ok:
+            q[:] = nq
+            out[k] = q
+            k += 1
+    return k
+
+
+@on_warm_up
+def _warm_up() -> None:
+    from ..scene import Scene
+    from ..spaces import Car
+    from ..validity.single import CompiledChecker
+    chk = CompiledChecker(Car(1.0, 0.5), Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]]))
+    steps = np.random.default_rng(0).normal(0.0, 0.3, (8, 3))
+    walk(np.array([2.0, 2.0, 0.0]), steps, np.empty((8, 3)), *chk.polygon_kernel_args())
