@@ -340,3 +340,35 @@ def test_a_warm_run_gets_its_own_time_limit_before_the_hard_timeout():
     assert cold.hard_timeout() == 30 + 15 + 15
     assert warm.hard_timeout() == 60 + 30 + 15 and warm.hard_timeout() > 2 * 30 + 15
     assert Trial("seed-arm", 0, "rrt", 0, 0, 30.0, {}, kill_after=7.0, warm_run=True).hard_timeout() == 7.0
+
+
+def _kernel_has_populate() -> bool:
+    try:
+        major, minor = (int(x) for x in os.uname().release.split(".")[:2])
+    except ValueError:
+        return False
+    return sys.platform.startswith("linux") and (major, minor) >= (5, 14)
+
+
+@pytest.mark.skipif(not _kernel_has_populate(), reason="skipped, because MADV_POPULATE needs Linux 5.14 or later")
+def test_prefault_takes_a_forked_childs_own_pages_before_the_clock(monkeypatch):
+    """A forked child pre-faults its parent's resident pages (then writing to them costs no
+    copy-on-write fault); PLANARMP_BENCH_PREFAULT=0 turns it off."""
+    import numpy as np
+
+    from planarmp.bench.prefault import prefault
+    big = np.ones(8 << 20, np.uint8)  # 8 MB, resident in the parent
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: report what it populated and whether the parent's data survived
+        try:
+            n = prefault()
+            os.write(w, f"{n} {int(big.sum())}".encode())
+        finally:
+            os._exit(0)
+    os.close(w)
+    out = os.read(r, 100).decode().split()
+    os.waitpid(pid, 0)
+    assert int(out[0]) >= big.nbytes and int(out[1]) == big.nbytes
+    monkeypatch.setenv("PLANARMP_BENCH_PREFAULT", "0")
+    assert prefault() == 0

@@ -157,6 +157,8 @@ _POLL = 0.2
 
 def _forked_child(t: Trial, conn) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the sweep decides what a Ctrl-C stops
+    from .prefault import prefault
+    prefault()  # the fork's copy-on-write faults are paid here, before any clock starts
     conn.send(run_one(t))
     conn.close()
 
