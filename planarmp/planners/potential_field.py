@@ -8,13 +8,14 @@ attraction.
 Descent: q <- q - alpha W grad U (W weights the heading 3x, so heading and position converge
 together), with the step scaled so that no control point moves more than `max_step`
 workspace units; alpha grows 10% after a step that lowers U and halves after one that does
-not.  Every step is a certified motion (one FCL clearance certifies it when the clearance
+not.  Every step is a certified motion (one clearance certifies it when the clearance
 exceeds the step's body sweep, else the full conservative-advancement check).
 
 Local minima: a stall is declared when U drops by less than `stall_drop` (relative once U < 1)
 over `stall_window` steps, or when |grad U| < 1e-3 away from the goal.  Escape in the manner of
 Barraquand and Latombe's randomized potential field planner: a random walk (Gaussian steps,
-each certified) of 200, 400, ... steps (doubling, at most `escape_walks` per minimum), then
+each certified; compiled in `_walk`) of 200, 400, ... steps (doubling, at most `escape_walks`
+per minimum), then
 descent again; the walk is kept if that reaches the goal or a minimum lower by `accept_drop`,
 otherwise it is undone.  The goal is reached within `goal_tolerance` (position) and
 `goal_heading_tol_deg`; the exact goal pose is then joined by a certified motion.  The path is
