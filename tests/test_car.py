@@ -104,7 +104,6 @@ def test_potential_defaults_pass_the_slots(scenario):
         assert_path_valid(pb, run(pb, "potential", seed=seed, time_limit=30))
 
 
-
 def test_compiled_walk_keeps_exactly_the_certified_steps():
     """The potential planner's compiled random walk against a step-by-step walk in Python on
     the same checker (one clearance when it exceeds the sweep, else the certified motion), and
@@ -131,6 +130,7 @@ def test_compiled_walk_keeps_exactly_the_certified_steps():
     np.testing.assert_array_equal(kept[:k], np.array(ref))
     Q = np.vstack([q0, kept[:k]])
     assert NumpyChecker(sc.robot, sc.scene).motions_valid(Q[:-1], Q[1:]).all()
+
 
 def test_navigation_field_is_the_grid_geodesic_and_has_no_local_minima():
     from scipy.sparse import coo_matrix

@@ -14,11 +14,21 @@ TWO_PI = 2.0 * np.pi
 
 
 @njit(cache=True)
+def step_ok(a, b, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt):
+    """Certified straight motion a -> b of the car: free when a's clearance exceeds the body's
+    sweep (|dxy| + rho |dtheta|, heading the short way) by eps, else the full cover decides."""
+    c = poly_clearance(a, np.inf, local, walls, bounds, V, K, lo, hi, P, cnt)
+    dth = abs((b[2] - a[2] + np.pi) % TWO_PI - np.pi)
+    if c - eps > np.hypot(b[0] - a[0], b[1] - a[1]) + rho * dth:
+        return True
+    return c > eps and poly_motion(a, b, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt)
+
+
+@njit(cache=True)
 def walk(q0, steps, out, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt):
-    """Walk from q0 by the rows of `steps` (dx, dy, dtheta; heading wrapped to [-pi, pi)): a
-    step is kept when the start's clearance exceeds the body's sweep (|dxy| + rho |dtheta|) by
-    eps, or else the certified motion check passes.  Writes the kept states to out[:k] and
-    returns k (the walk ends at out[k - 1], or at q0 when k = 0)."""
+    """Walk from q0 by the rows of `steps` (dx, dy, dtheta; heading wrapped to [-pi, pi)), each
+    step kept when `step_ok`.  Writes the kept states to out[:k] and returns k (the walk ends at
+    out[k - 1], or at q0 when k = 0)."""
     q = q0.copy()
     nq = np.empty(3)
     k = 0
@@ -26,13 +36,7 @@ def walk(q0, steps, out, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals
         nq[0] = q[0] + steps[i, 0]
         nq[1] = q[1] + steps[i, 1]
         nq[2] = (q[2] + steps[i, 2] + np.pi) % TWO_PI - np.pi
-        c = poly_clearance(q, np.inf, local, walls, bounds, V, K, lo, hi, P, cnt)
-        dth = abs((nq[2] - q[2] + np.pi) % TWO_PI - np.pi)
-        ok = c - eps > np.hypot(nq[0] - q[0], nq[1] - q[1]) + rho * dth
-        if not ok:
-            ok = c > eps and poly_motion(q, nq, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack,
-                                         cnt)
-        if ok:
+        if step_ok(q, nq, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt):
             q[:] = nq
             out[k] = q
             k += 1

@@ -96,13 +96,11 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
 
     rho = robot.rho
 
+    kernel_args = chk.polygon_kernel_args()
+
     def step_ok(a, b) -> bool:
-        """Certified motion a -> b: one clearance suffices when it exceeds the body sweep."""
-        c = chk.clearance(a)
-        dth = abs((b[2] - a[2] + math.pi) % (2 * math.pi) - math.pi)
-        if c - chk.eps > math.hypot(b[0] - a[0], b[1] - a[1]) + rho * dth:
-            return True
-        return c > chk.eps and chk.motion_valid(a, b)
+        """Certified motion a -> b (compiled, on the planner's checker and its counters)."""
+        return _walk.step_ok(np.asarray(a, float), np.asarray(b, float), *kernel_args)
 
     def budget():
         if counts["descent_steps"] + counts["walk_steps"] >= max_iters:
@@ -144,8 +142,6 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
                 old = hist[-stall_window - 1]
                 if old - U < stall_drop * min(1.0, max(old, 1e-12)) or np.linalg.norm(g) < 1e-3:
                     return out, q, U, False
-
-    kernel_args = chk.polygon_kernel_args()
 
     def walk(q, n):
         """n Gaussian steps from q (compiled, in chunks between budget checks); returns the kept
