@@ -1,7 +1,8 @@
 """The potential field planner's certified step and random walk, compiled (numba): every
 descent step and every step of Barraquand and Latombe's escape walk from a local minimum (one
-Gaussian step at a time) is kept only when its motion is certified.  The steps are drawn by the planner's Generator before the call, so a seed gives the
-walk the Python loop gave."""
+Gaussian step at a time) is kept only when its motion is certified.  The walk's steps are
+drawn by the planner's Generator before the call, so a seed gives the walk the Python loop
+gave."""
 from __future__ import annotations
 
 import numpy as np
