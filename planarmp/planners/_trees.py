@@ -8,10 +8,9 @@ drawn by the caller's numpy Generator, so results depend only on the seed.
 
 Nearest neighbours are exact: a k-d tree over each tree's older nodes (branch and bound on box
 distances under the same metric) plus a scan of the nodes added since its last rebuild.  Its
-points are kept coordinate-major, so that a leaf is one vectorised loop, and its leaves grow
-with the dimension (`leaf_size`): in 7 or 8 joints a tree's nodes prune badly (random targets
-lie far from them), and a scan at ~0.4 ns a coordinate beats deeper branching; in SE(2)
-branching wins.
+points are kept coordinate-major, so that a leaf is one vectorised loop, and its leaves are
+large (`leaf_size`): a scan at ~0.4 ns a coordinate beats deeper branching, most of all in 7 or
+8 joints, where a tree's nodes prune badly (random targets lie far from them).
 Extensions are certified as everywhere in planarmp: an extension whose sweep bound is below the
 larger end clearance (minus eps) is free; otherwise the bisection cover (`_single`) decides.
 """
@@ -35,8 +34,10 @@ TWO_PI = 2.0 * np.pi
 
 
 def leaf_size(dim: int) -> int:
-    """Points per k-d leaf: small where boxes prune (up to 3 coordinates), large above."""
-    return 12 if dim <= 3 else 256
+    """Points per k-d leaf: 128 up to 3 coordinates, 256 above (measured, `nearest` on uniform
+    trees of 362 to 20,000 nodes: in SE(2) leaves of 128 took 0.6-1.2 us a query, leaves of 12
+    1.1-1.7 us; in 4 joints 256 and 128 tie, smaller leaves are slower)."""
+    return 128 if dim <= 3 else 256
 
 
 #: clearance evaluations one motion check may spend (as in the validity checkers)
@@ -66,7 +67,7 @@ def _dist(a, b, ang, w, p):
 def kd_build(Q, n, kd):
     """Static k-d tree over Q[:n] (boxes in raw coordinates); its points are also copied
     coordinate-major in leaf order (S), so that a leaf's distances are one vectorised loop."""
-    perm, lo, hi, left, right, start, end, built, S, buf = kd
+    perm, lo, hi, left, right, start, end, built, S, buf = kd[:10]
     dim = Q.shape[1]
     leaf = buf.shape[0]
     for i in range(n):
@@ -159,27 +160,31 @@ def _leaf_best(S, perm, s0, e0, tgt, ang, w, p, buf, best, near):
 @njit(cache=True)
 def nearest(n_nodes, tgt, kd, ang, w, p):
     """Exact nearest of the first n_nodes nodes (indexed by `kd_build`, then `kd_append`) to tgt
-    (ties: the lowest index)."""
-    perm, lo, hi, left, right, start, end, built, S, buf = kd
+    (ties: the lowest index).  Each box's bound is computed once, when it is pushed with it."""
+    perm, lo, hi, left, right, start, end, built, S, buf, stack, sb = kd
     n_built = built[0]
     best, near = np.inf, -1
     if n_built > 0:
-        stack = np.empty(256, np.int64)
-        stack[0] = 0
+        stack[0], sb[0] = 0, 0.0
         top = 1
         while top > 0:
             top -= 1
-            k = stack[top]
-            if _box_bound(tgt, lo, hi, k, ang, w, p) > best:
+            if sb[top] > best:
                 continue
+            k = stack[top]
             if left[k] < 0:
                 best, near = _leaf_best(S, perm, start[k], end[k], tgt, ang, w, p, buf, best, near)
                 continue
             a, b = left[k], right[k]
-            if _box_bound(tgt, lo, hi, a, ang, w, p) < _box_bound(tgt, lo, hi, b, ang, w, p):
-                a, b = b, a
-            stack[top], stack[top + 1] = a, b  # the nearer child is popped first
-            top += 2
+            ba, bb = _box_bound(tgt, lo, hi, a, ang, w, p), _box_bound(tgt, lo, hi, b, ang, w, p)
+            if ba < bb:
+                a, b, ba, bb = b, a, bb, ba
+            if ba <= best:  # the farther child below, the nearer on top (popped first)
+                stack[top], sb[top] = a, ba
+                top += 1
+            if bb <= best:
+                stack[top], sb[top] = b, bb
+                top += 1
     for t in range(n_built, n_nodes, buf.shape[0]):  # the nodes added since (`kd_append`), in order
         best, near = _leaf_best(S, perm, t, min(t + buf.shape[0], n_nodes), tgt, ang, w, p, buf, best, near)
     return near
@@ -201,13 +206,13 @@ def _maybe_rebuild(Q, n, kd):
 
 
 def kd_arrays(capacity: int, dim: int):
-    """Work arrays of a k-d tree over up to `capacity` nodes (the last: one leaf's distances, its
-    length the leaf size)."""
+    """Work arrays of a k-d tree over up to `capacity` nodes (then: one leaf's distances, its
+    length the leaf size; the search stack of boxes and their bounds)."""
     leaf = leaf_size(dim)
     m = 4 * (capacity // leaf + 2)
     return (np.empty(capacity, np.int64), np.empty((m, dim)), np.empty((m, dim)), np.full(m, -1, np.int64),
             np.full(m, -1, np.int64), np.zeros(m, np.int64), np.zeros(m, np.int64), np.zeros(1, np.int64),
-            np.empty((dim, capacity)), np.empty(leaf))
+            np.empty((dim, capacity)), np.empty(leaf), np.empty(256, np.int64), np.empty(256))
 
 
 # ---- the robot: clearance, sweep bound, certified motion ------------------------------------------
