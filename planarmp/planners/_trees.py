@@ -64,6 +64,34 @@ def _dist(a, b, ang, w, p):
 
 # ---- k-d tree ----------------------------------------------------------------------------------
 @njit(cache=True)
+def _select(key, perm, s0, e0, kth):
+    """Reorder key[s0:e0] (and perm with it) so that key[kth] is the value a sort would put
+    there, no key before it larger and none after it smaller (Hoare's selection, O(e0 - s0))."""
+    a, b = s0, e0 - 1
+    while a < b:
+        m = (a + b) // 2  # median-of-three pivot
+        x, y, z = key[a], key[m], key[b]
+        pivot = max(min(x, y), min(max(x, y), z))
+        i, j = a, b
+        while i <= j:
+            while key[i] < pivot:
+                i += 1
+            while key[j] > pivot:
+                j -= 1
+            if i <= j:
+                key[i], key[j] = key[j], key[i]
+                perm[i], perm[j] = perm[j], perm[i]
+                i += 1
+                j -= 1
+        if kth <= j:
+            b = j
+        elif kth >= i:
+            a = i
+        else:
+            return
+
+
+@njit(cache=True)
 def kd_build(Q, n, kd):
     """Static k-d tree over Q[:n] (boxes in raw coordinates); its points are also copied
     coordinate-major in leaf order (S), so that a leaf's distances are one vectorised loop."""
@@ -72,6 +100,7 @@ def kd_build(Q, n, kd):
     leaf = buf.shape[0]
     for i in range(n):
         perm[i] = i
+    key = np.empty(n)
     stack = np.empty(128, np.int64)
     count = 1
     start[0], end[0] = 0, n
@@ -95,11 +124,10 @@ def kd_build(Q, n, kd):
         for j in range(dim):
             if hi[k, j] - lo[k, j] > spread:
                 sd, spread = j, hi[k, j] - lo[k, j]
-        seg = perm[s0:e0].copy()
-        order = np.argsort(Q[seg, sd])
-        for t in range(e0 - s0):
-            perm[s0 + t] = seg[order[t]]
         mid = (s0 + e0) // 2
+        for t in range(s0, e0):
+            key[t] = Q[perm[t], sd]
+        _select(key, perm, s0, e0, mid)
         left[k], right[k] = count, count + 1
         start[count], end[count] = s0, mid
         start[count + 1], end[count + 1] = mid, e0
@@ -287,7 +315,7 @@ def _steer(a, tgt, h, ang, w, p, out):
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
     """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1.
     Node clearances are stored capped at `ccap`, the most any motion of one step can sweep
@@ -338,7 +366,7 @@ def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, ccap, tol, ma
     return n, -1, False, targets.shape[0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, ccap, max_nodes, kind, rb, G, K, lo, hi, eps,
                    ang, w, p, W, q, qn, cnt):
     """One RRT-Connect round: extend tree X one step toward tgt, then extend tree Y greedily
