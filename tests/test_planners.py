@@ -114,6 +114,11 @@ def test_the_seeds_literal_rrt_settings_fail_and_the_shipped_ones_work(seed_arm)
     literal = run(pb, "rrt", seed=0, params={"max_nodes": 5000, "step_deg": 1, "goal_tolerance_deg": 3})
     assert not literal.success and "node budget exhausted" in literal.reason
     assert literal.stats["nodes"] == 5000
+    # the failure says how near the tree came: the closest of its nodes, outside the tolerance
+    V = literal.graph["vertices"]
+    closest = float(np.min(np.abs((V - pb.goal.state + np.pi) % (2 * np.pi) - np.pi).sum(1)))
+    assert literal.stats["closest_to_goal"] == pytest.approx(closest, abs=1e-9)
+    assert closest > np.radians(3) and f"closest node is {closest:.3g} rad" in literal.reason
     shipped = run(pb, "rrt", seed=0, scenario_params=seed_arm.planner_params)
     assert_path_valid(pb, shipped)
 
@@ -157,6 +162,10 @@ def test_compiled_arm_rrt_is_deterministic_and_the_numpy_loop_still_plans(seed_a
                   checker=NumpyChecker(seed_arm.robot, seed_arm.scene, method="resolution"))
     c = run(pb2, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})
     assert_path_valid(pb2, c)
+    short = run(pb2, "rrt", seed=7, params={"step_deg": 1, "max_nodes": 50})
+    assert not short.success and short.stats["nodes"] == 50
+    V = short.graph["vertices"]
+    assert short.stats["closest_to_goal"] == pytest.approx(float(pb2.robot.distance(V, pb2.goal.state).min()))
 
 
 @pytest.mark.parametrize("planner", ["ompl:BITstar", "ompl:RRTstar", "ompl:PRMstar"])

@@ -135,9 +135,9 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
     while tree.n < max_nodes:
         it += 1
         if it % 64 == 0 and time.perf_counter() > deadline:
-            return Result.failure("rrt", f"time limit reached with {tree.n} nodes",
-                                  stats={"nodes": tree.n, "iterations": it},
-                                  graph={"vertices": tree.Q[:tree.n], "edges": tree.edges()})
+            stats = {"nodes": tree.n, "iterations": it}
+            why = _with_closest(problem, tree.Q[:tree.n], f"time limit reached with {tree.n} nodes", stats)
+            return Result.failure("rrt", why, stats=stats, graph={"vertices": tree.Q[:tree.n], "edges": tree.edges()})
         if rng.random() < goal_bias:
             target = goal
         else:
@@ -160,14 +160,25 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
             return Result(planner="rrt", success=True, states=path,
                           stats={"nodes": tree.n, "iterations": it},
                           graph={"vertices": tree.Q[:tree.n].copy(), "edges": tree.edges()})
-    return Result.failure("rrt", f"node budget exhausted: {max_nodes} nodes without reaching the goal tolerance",
-                          stats={"nodes": tree.n, "iterations": it},
-                          graph={"vertices": tree.Q[:tree.n].copy(), "edges": tree.edges()})
+    stats = {"nodes": tree.n, "iterations": it}
+    why = _with_closest(problem, tree.Q[:tree.n],
+                        f"node budget exhausted: {max_nodes} nodes without reaching the goal tolerance", stats)
+    return Result.failure("rrt", why, stats=stats, graph={"vertices": tree.Q[:tree.n].copy(), "edges": tree.edges()})
 
 
 def _kernel(problem: Problem):
     from .tree_planning import TreeKernel
     return TreeKernel(problem.robot, problem.scene, problem.checker.eps, problem.checker.packed)
+
+
+def _with_closest(problem: Problem, vertices: np.ndarray, why: str, stats: dict) -> str:
+    """A failed single tree's reason, with its closest approach to the goal (kept in stats as
+    `closest_to_goal`, in the robot's metric): a distance that stops shrinking as the tree grows
+    says the goal lies beyond a passage the tree does not find, which more time rarely fixes."""
+    d = float(np.min(problem.robot.distance(vertices, problem.goal.state[None])))
+    stats["closest_to_goal"] = d
+    unit = " rad (joint-space L1)" if problem.robot.kind == "arm" else ""
+    return f"{why}; its closest node is {d:.3g}{unit} from the goal"
 
 
 def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:
@@ -181,6 +192,8 @@ def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:
     if not run.success:
         why = f"time limit reached with {n} nodes" if run.timed_out else \
             f"node budget exhausted: {max_nodes} nodes without reaching the goal"
+        if name == "rrt":
+            why = _with_closest(problem, run.vertices, why, stats)
         return Result.failure(name, why, stats=stats, graph=graph)
     return Result(planner=name, success=True, states=run.path, stats=stats, graph=graph)
 
