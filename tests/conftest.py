@@ -74,6 +74,16 @@ def assert_path_valid(problem, result, rel_step: float = 2e-4):
     assert ok.all(), f"{(~ok).sum()} of {len(D)} dense states collide"
 
 
+def shipped_by_robot() -> list[tuple[str, str, int]]:
+    """(scenario, robot kind, goal index) for every goal of every shipped scenario."""
+    from planarmp.scene import shipped_scenarios
+    out = []
+    for name in shipped_scenarios():
+        sc = load_scenario(name)
+        out += [(name, sc.robot.kind, g) for g in range(len(sc.goals))]
+    return out
+
+
 @pytest.fixture(scope="session")
 def seed_arm():
     return load_scenario("seed-arm")

@@ -4,7 +4,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid
+from conftest import assert_path_valid, shipped_by_robot
 
 from planarmp.errors import PlannerError
 from planarmp.planners import Problem, run
@@ -246,21 +246,13 @@ def test_prm_grows_its_roadmap_incrementally_with_every_edge_of_a_fresh_one(scen
         assert shapely_state_valid(pb.robot, pb.scene, D).all()
 
 
-def _shipped_arm_and_car():
-    from planarmp.scene import shipped_scenarios
-    out = []
-    for name in shipped_scenarios():
-        kind = load_scenario(name).robot.kind
-        if kind in ("arm", "car"):
-            out += [(name, p) for p in ("prm", "rrt", "rrt-connect") + (("potential",) if kind == "car" else ())]
-    return out
-
-
-@pytest.mark.parametrize("name,planner", _shipped_arm_and_car())
-def test_hand_planners_at_their_defaults_solve_every_shipped_arm_and_car_scenario(name, planner):
+@pytest.mark.parametrize("name,goal,planner", [
+    (name, g, p) for name, kind, g in shipped_by_robot() if kind in ("arm", "car")
+    for p in ("prm", "rrt", "rrt-connect") + (("potential",) if kind == "car" else ())])
+def test_hand_planners_at_their_defaults_solve_every_shipped_arm_and_car_scenario(name, goal, planner):
     """Defaults plus the scenario's own tables, one fixed seed: a path, and it passes the
     independent dense check (shapely, 2e-4 of the scene per step)."""
     sc = load_scenario(name)
-    pb = Problem.from_scenario(sc)
+    pb = Problem.from_scenario(sc, goal)
     res = run(pb, planner, seed=0, time_limit=30, scenario_params=sc.planner_params)
     assert_path_valid(pb, res)

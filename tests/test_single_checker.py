@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid, dense_states, shapely_state_valid
+from conftest import assert_path_valid, dense_states, shapely_state_valid, shipped_by_robot
 from test_geometry import ROBOTS
 
 from planarmp.planners import Problem, run
@@ -180,21 +180,11 @@ def test_warm_up_runs_before_the_timer(monkeypatch):
     assert res.stats["load_s"] > 0
 
 
-def _shipped_by_robot():
-    from planarmp.scene import shipped_scenarios
-    out = []
-    for name in shipped_scenarios():
-        sc = load_scenario(name)
-        for g in range(len(sc.goals)):
-            out.append((name, sc.robot.kind, g))
-    return out
-
-
 OMPL_GEOMETRIC = ["ompl:PRM", "ompl:RRT", "ompl:RRTConnect", "ompl:RRTstar", "ompl:BITstar", "ompl:PRMstar"]
 OMPL_CONTROL = ["ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]
 
 
-@pytest.mark.parametrize("name,kind,goal", _shipped_by_robot())
+@pytest.mark.parametrize("name,kind,goal", shipped_by_robot())
 def test_every_ompl_planner_on_every_shipped_scenario_passes_the_dense_check(name, kind, goal):
     sc = load_scenario(name)
     planners = OMPL_CONTROL if kind == "needle" else OMPL_GEOMETRIC
