@@ -124,7 +124,10 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
     if chk.method == "advance":
         run = _kernel(problem).rrt(problem.start, goal, rng, step=h, tol=tol, max_nodes=max_nodes,
                                    goal_bias=goal_bias, deadline=time.perf_counter() + time_limit)
-        return _tree_result(problem, "rrt", run, max_nodes)
+        res = _tree_result(problem, "rrt", run, max_nodes)
+        if not res.success:
+            res.reason = _with_closest(problem, run.vertices, res.reason, res.stats)
+        return res
     ext = Extender(problem, h)
     c0 = float(chk.clearance(problem.start[None])[0])
     tree = Tree(problem.start, c0, max_nodes + 1)
@@ -192,8 +195,6 @@ def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:
     if not run.success:
         why = f"time limit reached with {n} nodes" if run.timed_out else \
             f"node budget exhausted: {max_nodes} nodes without reaching the goal"
-        if name == "rrt":
-            why = _with_closest(problem, run.vertices, why, stats)
         return Result.failure(name, why, stats=stats, graph=graph)
     return Result(planner=name, success=True, states=run.path, stats=stats, graph=graph)
 
