@@ -1,29 +1,239 @@
-"""Loading compiled (numba) kernels before any timer starts.
+"""Compiled (numba) kernels: where their machine code is cached, and loading it before a timer starts.
 
-numba loads a kernel from its on-disk cache (or compiles it) on its first call, which costs
-~0.2 s in a fresh process.  Modules with kernels register a function that calls each kernel
-once on a tiny input; `warm_up` runs those not yet run, so that `run` can time planners
-without it (and report it as `load_s`), for hand-written and OMPL planners alike.
+**The cache.**  numba keys a cached kernel on its own source file only, so a kernel that calls
+code in another file would run stale machine code after that file changed.  planarmp's kernels
+are cached instead in one directory per *key*: the package version, numba's version and a hash
+of every kernel module's source.  An edit, a pull or an upgrade changes the key, and every
+kernel is compiled anew; an unchanged tree finds its kernels again.  The directory lives in the
+user's cache (`$PLANARMP_CACHE_DIR`, else `$XDG_CACHE_HOME/planarmp` or `~/.cache/planarmp`),
+never in the package, so a read-only site-packages works.
+
+**Warm-up units.**  numba compiles (or loads from the cache) a kernel on its first call.  Each
+kernel module registers *units*: a function that calls its kernels once on a tiny input for one
+robot kind.  `warm_up(units)` runs the units a planner needs for a robot (see `units_for`),
+outside any timer, so that a command compiles only what it uses and every planner of a
+comparison starts warm.
 """
 from __future__ import annotations
 
+import hashlib
+import os
+import sys
+import tempfile
 import time
-from typing import Callable
+from pathlib import Path
+from typing import Callable, Iterable
 
-_pending: list[Callable[[], None]] = []
+from . import __version__
+
+_PACKAGE = Path(__file__).resolve().parent
+#: a unit name and the robot kind it is warmed for ("any" for kind-free units)
+Unit = tuple[str, str]
+_UNITS: dict[str, tuple[Callable[[str], None], tuple[str, ...]]] = {}
+_done: set[Unit] = set()
+_installed = False
+
+#: measured compile seconds of each unit on a 2-core machine (the compile notice's estimate)
+ESTIMATE_S: dict[str, float] = {
+    "batch-checker": 9.0, "state-checker": 8.0, "curves": 12.0, "trees.rrt": 8.0, "trees.connect": 9.0,
+    "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 25.0,
+}
 
 
-def on_warm_up(fn: Callable[[], None]) -> Callable[[], None]:
-    """Decorator: `fn` calls the module's kernels once; it runs at the next `warm_up`."""
-    _pending.append(fn)
-    return fn
+# ---- the cache ------------------------------------------------------------------------------
+def _kernel_sources() -> list[Path]:
+    """Every module of the package that defines compiled kernels (they import `njit` from here)."""
+    out = []
+    for path in sorted(_PACKAGE.rglob("*.py")):
+        text = path.read_bytes()
+        if b"_compiled import" in text and b"njit" in text or path.name == "_compiled.py":
+            out.append(path)
+    return out
 
 
-def warm_up() -> float:
-    """Run every registered warm-up not yet run; return the seconds spent (0 when none)."""
+def cache_key() -> str:
+    """The package version, numba's, and a hash of every kernel module's source."""
+    import numba
+    h = hashlib.sha256()
+    for path in _kernel_sources():
+        h.update(str(path.relative_to(_PACKAGE)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return f"{__version__}-numba{numba.__version__}-{h.hexdigest()[:16]}"
+
+
+def _cache_base() -> Path:
+    env = os.environ.get("PLANARMP_CACHE_DIR")
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return Path(xdg) / "planarmp" if xdg else Path.home() / ".cache" / "planarmp"
+
+
+def _writable(path: Path) -> bool:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=path).close()
+        return True
+    except OSError:
+        return False
+
+
+def cache_dir() -> Path:
+    """This tree's kernel cache directory (created; a temporary one when no cache is writable)."""
+    global _cache_dir
+    if _cache_dir is None:
+        d = _cache_base() / f"kernels-{cache_key()}"
+        if not _writable(d):
+            d = Path(tempfile.gettempdir()) / f"planarmp-{os.getuid() if hasattr(os, 'getuid') else 0}" / d.name
+            _writable(d)
+        _cache_dir = d
+    return _cache_dir
+
+
+_cache_dir: Path | None = None
+
+
+def _install_locator() -> None:
+    """Put planarmp's kernels (and only them) into `cache_dir()`, before numba's own locators."""
+    global _installed
+    if _installed:
+        return
+    _installed = True
+    from numba.core import caching
+
+    class KeyedLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+        def __init__(self, py_func, py_file):
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+            rel = Path(py_file).resolve().parent.relative_to(_PACKAGE)
+            self._cache_path = str(cache_dir() / (str(rel).replace(os.sep, "_") if str(rel) != "." else "_root"))
+
+        def get_cache_path(self):
+            return self._cache_path
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            try:
+                Path(py_file).resolve().relative_to(_PACKAGE)
+            except ValueError:
+                return None  # not planarmp's: numba's own locators decide
+            return super().from_function(py_func, py_file)
+
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # renamed in numba 0.62
+    impl._locator_classes = [KeyedLocator, *impl._locator_classes]
+
+
+def njit(*args, **kwargs):
+    """numba.njit with planarmp's cache (`cache=True` unless said otherwise)."""
+    import numba
+    _install_locator()
+    kwargs.setdefault("cache", True)
+    return numba.njit(*args, **kwargs)
+
+
+# ---- warm-up units --------------------------------------------------------------------------
+def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
+    """Decorator: `fn(kind)` calls the kernels of `unit` once for a robot kind of `kinds`."""
+    def deco(fn: Callable[[str], None]) -> Callable[[str], None]:
+        _UNITS[unit] = (fn, tuple(kinds))
+        return fn
+    return deco
+
+
+#: the module that registers each unit (imported when the unit is first needed)
+_UNIT_MODULES = {
+    "batch-checker": "planarmp.validity.batch", "state-checker": "planarmp.validity.single",
+    "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners._trees",
+    "trees.connect": "planarmp.planners._trees", "metric": "planarmp.spaces._metric",
+    "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners._walk",
+    "grid": "planarmp.grid.search",
+}
+
+
+def robot_kind(robot) -> str:
+    """The kind the units are warmed for: arm, car, carlike or needle."""
+    return robot.kind
+
+
+def units_for(kernels: Iterable[str], robot=None) -> list[Unit]:
+    """The units a planner declaring `kernels` needs for `robot` (every run also verifies its
+    path with the batch checker, and a car-like car's path is sampled along its curves).  An
+    entry "unit@kind1,kind2" is needed for those robot kinds only."""
+    kind = robot_kind(robot) if robot is not None else "any"
+    names = ["batch-checker", *kernels]
+    if kind == "carlike":
+        names.insert(0, "curves")
+    out: list[Unit] = []
+    for entry in dict.fromkeys(names):
+        name, _, only = entry.partition("@")  # "unit@kind1,kind2": for those robot kinds only
+        if only and kind not in only.split(","):
+            continue
+        fn_kinds = unit_kinds(name)
+        k = "any" if fn_kinds == ("any",) else kind
+        if k == "any" or k in fn_kinds:
+            out.append((name, k))
+    return out
+
+
+def unit_kinds(name: str) -> tuple[str, ...]:
+    if name not in _UNITS:
+        import importlib
+        if name not in _UNIT_MODULES:
+            raise KeyError(f"unknown kernel unit {name!r}")
+        importlib.import_module(_UNIT_MODULES[name])
+    return _UNITS[name][1]
+
+
+def all_units() -> list[Unit]:
+    """Every unit for every robot kind it serves."""
+    out = []
+    for name in _UNIT_MODULES:
+        out += [(name, k) for k in unit_kinds(name)]
+    return out
+
+
+def _marker(unit: Unit) -> Path:
+    return cache_dir() / "built" / f"{unit[0]}.{unit[1]}"
+
+
+def is_built(unit: Unit) -> bool:
+    """True when this unit's kernels were compiled into this tree's cache on this machine."""
+    return _marker(unit).exists()
+
+
+def pending(units: Iterable[Unit]) -> list[Unit]:
+    """The units not yet loaded in this process."""
+    return [u for u in units if u not in _done]
+
+
+def estimate_s(units: Iterable[Unit]) -> float:
+    """Seconds a compile of these units takes (measured estimates), 0 for those already built."""
+    return sum(ESTIMATE_S.get(u[0], 3.0) for u in units if not is_built(u))
+
+
+def warm_up(units: Iterable[Unit] | None = None, report: Callable[[Unit, float, bool], None] | None = None) -> float:
+    """Load (compiling where needed) the kernels of `units` (default: every unit already
+    registered) not yet loaded in this process; return the seconds spent.  `report(unit,
+    seconds, compiled)` is called after each unit."""
+    if units is None:
+        units = [(name, k) for name, (_, kinds) in list(_UNITS.items()) for k in kinds]
     t0 = time.perf_counter()
-    ran = False
-    while _pending:
-        _pending.pop(0)()
-        ran = True
-    return time.perf_counter() - t0 if ran else 0.0
+    for unit in pending(units):
+        unit_kinds(unit[0])
+        built = is_built(unit)
+        t = time.perf_counter()
+        _UNITS[unit[0]][0](unit[1])
+        _done.add(unit)
+        if not built:
+            try:
+                _marker(unit).parent.mkdir(parents=True, exist_ok=True)
+                _marker(unit).touch()
+            except OSError:
+                pass
+        if report is not None:
+            report(unit, time.perf_counter() - t, not built)
+    return time.perf_counter() - t0
+
+
+def numba_loaded() -> bool:
+    """Whether numba is imported in this process (the light commands never import it)."""
+    return "numba" in sys.modules

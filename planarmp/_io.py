@@ -14,6 +14,8 @@ import tempfile
 from contextlib import contextmanager
 from typing import Iterator
 
+from .errors import OutputError
+
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -25,17 +27,29 @@ def _umask() -> int:
 def atomic_output(path: str) -> Iterator[str]:
     """Yield a temporary path beside `path` (same extension); on success it replaces `path`,
     on an exception it is removed and `path` is left as it was."""
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".planarmp-", suffix=os.path.splitext(path)[1])
-    os.close(fd)
+    tmp = _temporary(path)
     try:
-        yield tmp
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
+        try:
+            yield tmp
+            os.chmod(tmp, 0o666 & ~_umask())
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from None
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def _temporary(path: str) -> str:
+    """A new empty temporary file beside `path`; OutputError when it cannot be made."""
+    try:
+        d = os.path.dirname(os.path.abspath(path))
+        os.makedirs(d, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=d, prefix=".planarmp-", suffix=os.path.splitext(path)[1])
+        os.close(fd)
+        return tmp
+    except OSError as exc:
+        raise OutputError(f"cannot create {path}: {exc.strerror or exc}") from None
 
 
 def write_text(path: str, text: str) -> None:
@@ -56,7 +70,7 @@ def write_csv(path: str, fieldnames, rows, **kw) -> None:
 
 
 #: output kinds -> the extensions planarmp writes
-OUTPUT_SUFFIXES = {"json": (".json",), "plot": (".png", ".pdf", ".svg", ".jpg", ".jpeg"),
+OUTPUT_SUFFIXES = {"json": (".json",), "scenario": (".toml",), "plot": (".png", ".pdf", ".svg", ".jpg", ".jpeg"),
                    "animation": (".mp4", ".gif")}
 
 
@@ -103,10 +117,7 @@ class OutputSet:
         self._tmps: dict[str, str] = {}  # temporary -> target
 
     def tmp(self, target: str) -> str:
-        d = os.path.dirname(os.path.abspath(target))
-        os.makedirs(d, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=d, prefix=".planarmp-", suffix=os.path.splitext(target)[1])
-        os.close(fd)
+        tmp = _temporary(target)
         self._tmps[tmp] = target
         return tmp
 
@@ -127,8 +138,13 @@ class OutputSet:
         try:
             if exc_type is None:
                 for tmp, target in self._tmps.items():
-                    os.chmod(tmp, 0o666 & ~_umask())
-                    os.replace(tmp, target)
+                    try:
+                        os.chmod(tmp, 0o666 & ~_umask())
+                        os.replace(tmp, target)
+                    except OSError as e:
+                        raise OutputError(f"cannot write {target}: {e.strerror or e}") from None
+            elif issubclass(exc_type, OSError) and not issubclass(exc_type, OutputError):
+                raise OutputError(f"cannot write an output file: {exc.strerror or exc}") from None
         finally:
             for tmp in self._tmps:
                 if os.path.exists(tmp):

@@ -31,7 +31,7 @@ def cmd_scenarios(args):
     from .scene import load_scenario, shipped_scenarios
     for name in shipped_scenarios():
         sc = load_scenario(name)
-        print(f"{name:16s} {sc.robot.kind:7s} {len(sc.scene.obstacles)} obstacles, {len(sc.goals)} goal(s)")
+        print(f"{name:16s} {sc.robot.kind:7s} {len(sc.scene.outlines)} obstacles, {len(sc.goals)} goal(s)")
 
 
 def cmd_planners(args):
@@ -51,9 +51,30 @@ def cmd_show(args):
     print(f"wrote {args.out}")
 
 
+def load_kernels(units) -> None:
+    """Load the compiled kernels of `units` before any timer starts; when they must be compiled
+    (a fresh install, a changed source), say so first, and show a progress bar past 3 s."""
+    from . import _compiled
+    todo = _compiled.pending(units)
+    est = _compiled.estimate_s(todo)
+    if not todo:
+        return
+    if est <= 0:
+        _compiled.warm_up(todo)
+        return
+    sys.stderr.write(f"planarmp: compiling kernels for this machine, once (~{est:.0f} s)\n")
+    sys.stderr.flush()
+    from tqdm import tqdm
+    with tqdm(total=len(todo), desc="compiling", unit="unit", file=sys.stderr, delay=3, leave=False) as bar:
+        def report(unit, seconds, compiled):
+            bar.set_postfix_str(f"{unit[0]} ({unit[1]})", refresh=False)
+            bar.update(1)
+        _compiled.warm_up(todo, report)
+
+
 def cmd_plan(args):
     from .planners import Problem, get, run
-    from .planners.registry import check_robot, check_run_settings, check_tables, resolve_params
+    from .planners.registry import check_robot, check_run_settings, check_tables, kernel_units, resolve_params
     from .scene import load_scenario
     sc = load_scenario(args.scenario)
     check_tables(sc.planner_params, f"{sc.source}: ")
@@ -66,6 +87,7 @@ def cmd_plan(args):
     goals = range(len(sc.goals)) if args.goal is None else [args.goal]
     if args.goal is not None and not 0 <= args.goal < len(sc.goals):
         raise PlannerError(f"--goal {args.goal} out of range (the scenario has {len(sc.goals)} goals)")
+    load_kernels(kernel_units(spec, sc.robot))
     results = []
     for gi in goals:
         res = run(Problem.from_scenario(sc, gi), spec.name, seed=args.seed, time_limit=args.time_limit,
@@ -92,6 +114,55 @@ def cmd_plan(args):
     for out in outputs:
         print(f"wrote {out}")
     return 0 if all(r.success for r in results) else 1
+
+
+def cmd_warmup(args):
+    from . import _compiled
+    if args.all:
+        units = _compiled.all_units()
+    else:
+        kinds = args.robot or ["arm", "car", "carlike", "needle"]
+        names = ["batch-checker", "state-checker", "curves"]
+        if args.planner:
+            from .planners import get
+            names += [k for p in args.planner for k in get(p).kernels]
+        units = []
+        for kind in kinds:
+            for entry in dict.fromkeys(names):
+                name, _, only = entry.partition("@")
+                if only and kind not in only.split(","):
+                    continue
+                ks = _compiled.unit_kinds(name)
+                u = (name, "any" if ks == ("any",) else kind)
+                if (u[1] == "any" or kind in ks) and u not in units and not (name == "curves" and kind != "carlike"):
+                    units.append(u)
+    print(f"kernel cache: {_compiled.cache_dir()}")
+    built = []
+    for unit in units:
+        if unit not in _compiled.pending(units):
+            print(f"  loaded   {unit[0]:14s} {unit[1]:8s}")
+
+    def report(unit, seconds, compiled):
+        built.append(compiled)
+        print(f"  {'compiled' if compiled else 'cached  '} {unit[0]:14s} {unit[1]:8s} {seconds:6.1f} s", flush=True)
+
+    t = _compiled.warm_up(units, report)
+    print(f"{len(units)} kernel units ready ({sum(built)} compiled) in {t:.1f} s")
+    return 0
+
+
+def cmd_import_tpcap(args):
+    from .tpcap import import_case
+    if args.out and (why := _io.output_problem(args.out, "scenario")):
+        raise PlannerError(f"-o {why}")
+    toml, report = import_case(args.case)
+    if args.out:
+        _io.write_text(args.out, toml)
+        sys.stderr.write(f"planarmp: {args.case}: {report}; wrote {args.out}\n")
+    else:
+        sys.stdout.write(toml)
+        sys.stderr.write(f"planarmp: {args.case}: {report}\n")
+    return 0
 
 
 def _per_goal(path: str, res, n: int) -> str:
@@ -134,7 +205,19 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot")
     s.add_argument("--animate", metavar="OUT.mp4|OUT.gif")
     s.set_defaults(fn=cmd_plan)
-    from .grid.cli import add_grid_commands
+    imp = sub.add_parser("import", help="write a scenario from another benchmark's problem file")
+    isub = imp.add_subparsers(dest="import_kind", required=True, parser_class=_Parser)
+    s = isub.add_parser("tpcap", help="a TPCAP parking case (CaseN.csv): rear-axle poses, TPCAP's car")
+    s.add_argument("case", metavar="CaseN.csv")
+    s.add_argument("-o", "--out", metavar="OUT.toml", help="the scenario file (default: print it)")
+    s.set_defaults(fn=cmd_import_tpcap)
+    s = sub.add_parser("warmup", help="compile the kernels ahead of time (a container image, a cluster worker)")
+    s.add_argument("--all", action="store_true", help="every kernel of every planner, robot and the grids")
+    s.add_argument("--robot", action="append", choices=("arm", "car", "carlike", "needle"),
+                   help="only this robot kind's checkers (repeatable; default: every robot)")
+    s.add_argument("--planner", action="append", metavar="NAME", help="also this planner's kernels (repeatable)")
+    s.set_defaults(fn=cmd_warmup)
+    from .grid.command import add_grid_commands
     add_grid_commands(sub)
     from .bench import add_bench_command
     add_bench_command(sub)

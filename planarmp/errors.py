@@ -21,5 +21,9 @@ class PlannerError(PlanarmpError):
     """Unknown planner, unknown parameter, or a parameter value of the wrong type."""
 
 
+class OutputError(PlanarmpError):
+    """An output file could not be created or written (a full disk, a read-only place)."""
+
+
 class GridError(PlanarmpError):
     """A malformed grid map, or a blocked / out-of-grid start or goal."""

@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
-from ._compiled import on_warm_up
+from ._compiled import njit, on_warm_up
 from .geometry import ObstacleSet, point_segment_distance
 
 SQRT2 = math.sqrt(2.0)
@@ -24,7 +23,7 @@ SQRT2 = math.sqrt(2.0)
 MAX_CELLS = 1_000_000
 
 
-@nb.njit(cache=True)
+@njit(cache=True)
 def _dijkstra(cost, gi, gj, h, out):
     """out[i, j] = least path cost from cell (gi, gj); stepping into a cell costs its `cost`
     times the step length (h or h sqrt 2)."""
@@ -80,7 +79,7 @@ def _dijkstra(cost, gi, gj, h, out):
                     hk[k], hi[k] = v, a * W + b
 
 
-@nb.njit(cache=True, inline="always")
+@njit(cache=True)
 def distance_and_gradient(F, ox, oy, h, gx, gy, blend, px, py):
     """(D, dD/dx, dD/dy) at p for the field F (H, W) over cell centres ox + h j, oy + h i, whose
     goal is (gx, gy): bilinear in F, blended into |p - g| within `blend` of the goal."""
@@ -151,8 +150,8 @@ class NavigationGrid:
                                      self.blend, float(p[0]), float(p[1]))
 
 
-@on_warm_up
-def _warm_up() -> None:
+@on_warm_up("navigation")
+def _warm_up(kind: str) -> None:
     from .scene import Scene
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     nav = NavigationGrid(scene, 1.0, 0.2)

@@ -19,10 +19,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 
-from ._compiled import on_warm_up
+from ._compiled import njit, on_warm_up
 from .geometry import ObstacleSet
 from .navigation import NavigationGrid, distance_and_gradient
 from .spaces.car import Car
@@ -36,7 +35,7 @@ class FieldParams:
     q_star: float = 0.6     # repulsion range (workspace units)
 
 
-@nb.njit(cache=True)
+@njit(cache=True)
 def _seg_closest(px, py, ax, ay, bx, by):
     dx, dy = bx - ax, by - ay
     L2 = dx * dx + dy * dy
@@ -45,7 +44,7 @@ def _seg_closest(px, py, ax, ay, bx, by):
     return ax + t * dx, ay + t * dy
 
 
-@nb.njit(cache=True, inline="always")
+@njit(cache=True, inline="always")
 def _closest_on_ring(px, py, V, o, k):
     """(squared distance, closest point) from (px, py) to the closed polygon V[o, :k]."""
     best, bx, by = 1e300, 0.0, 0.0
@@ -58,7 +57,7 @@ def _closest_on_ring(px, py, V, o, k):
     return best, bx, by
 
 
-@nb.njit(cache=True)
+@njit(cache=True)
 def _rep(rho, eta, qs):
     """(U, dU/drho) of the repulsive potential at distance rho."""
     if rho >= qs:
@@ -68,7 +67,7 @@ def _rep(rho, eta, qs):
     return 0.5 * eta * a * a, -eta * a / (r * r)
 
 
-@nb.njit(cache=True)
+@njit(cache=True)
 def field(q, local, goal_pts, corners_local, V, K, bounds, zeta, rho_goal, eta, qs, NF, nav, grad, forces):
     """U(q); fills grad (3,) with dU/dq and forces (p, 2) with -grad_p U at each control point.
     nav = (ox, oy, h, blend, on): with on, control point i's attractive distance is the
@@ -186,8 +185,8 @@ class CarPotential:
         return X, Y, Z
 
 
-@on_warm_up
-def _warm_up() -> None:
+@on_warm_up("potential")
+def _warm_up(kind: str) -> None:
     from .scene import Scene
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     CarPotential(Car(1.0, 0.5), scene, (8.0, 8.0, 0.0)).value_and_gradient((2.0, 2.0, 0.3))

@@ -16,6 +16,7 @@ import numpy as np
 
 from . import geometry as geo
 from .errors import IKError, InvalidStartError, ScenarioError
+from .polygons import convex_parts, simple_ccw
 from .spaces import Arm, Car, CarLike, Needle, Robot, wrap
 from .spaces.car import STEERING
 
@@ -25,22 +26,42 @@ IK_SEED = 20240601  # IK is seeded independently of planners: every planner gets
 
 @dataclass(frozen=True)
 class Scene:
-    """Axis-aligned workspace bounds ((xmin, xmax), (ymin, ymax)) and convex CCW obstacles."""
+    """Axis-aligned workspace bounds ((xmin, xmax), (ymin, ymax)) and obstacles.
+
+    `obstacles` are convex CCW polygons, what the kernels read: a non-convex obstacle is stored
+    as its convex parts.  `outlines` are the obstacles as the user gave them (CCW), `names`
+    their names, and `part_of[i]` the obstacle that part i belongs to.
+    """
 
     bounds: tuple[tuple[float, float], tuple[float, float]]
     obstacles: tuple[np.ndarray, ...] = ()
+    part_names: tuple[str, ...] = ()
+    outlines: tuple[np.ndarray, ...] = ()
     names: tuple[str, ...] = ()
+    part_of: tuple[int, ...] = ()
 
     @classmethod
     def build(cls, bounds, obstacles=(), names=None) -> "Scene":
+        """A scene of simple polygons (convex or not); ValueError names a bad polygon."""
         (x0, x1), (y0, y1) = [(float(a), float(b)) for a, b in bounds]
         if not all(map(math.isfinite, (x0, x1, y0, y1))) or not (x0 < x1 and y0 < y1):
             raise ScenarioError(f"invalid workspace bounds {bounds!r}")
         if max(abs(x0), abs(x1), abs(y0), abs(y1)) > geo.MAX_COORD:
             raise ScenarioError(f"workspace bounds must lie within +-{geo.MAX_COORD:g}, got {bounds!r}")
-        polys = tuple(geo.as_ccw_convex(p) for p in obstacles)
-        names = tuple(names) if names is not None else tuple(f"obstacle {i}" for i in range(len(polys)))
-        return cls(((x0, x1), (y0, y1)), polys, names)
+        outlines = [simple_ccw(p) for p in obstacles]
+        names = list(names) if names is not None else [f"obstacle {i}" for i in range(len(outlines))]
+        return cls.from_outlines(((x0, x1), (y0, y1)), outlines, names)
+
+    @classmethod
+    def from_outlines(cls, bounds, outlines, names) -> "Scene":
+        """A scene of checked simple CCW polygons, each split into its convex parts."""
+        parts, part_of = [], []
+        for i, P in enumerate(outlines):
+            for Q in convex_parts(P):
+                parts.append(Q)
+                part_of.append(i)
+        return cls(bounds, tuple(parts), tuple(names[i] for i in part_of), tuple(outlines), tuple(names),
+                   tuple(part_of))
 
     @property
     def size(self) -> float:
@@ -234,12 +255,15 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
                 or any(isinstance(x, bool) or not isinstance(x, (int, float)) for v in verts for x in v)):
             rd.fail(f"{label} vertices", "expected a list of [x, y] pairs")
         try:
-            P = geo.as_ccw_convex(verts)
+            P = simple_ccw(verts)
         except ValueError as exc:
             rd.fail(f"{label} vertices", str(exc))
         obstacles.append(P)
         names.append(oname)
-    scene = Scene(((bounds[0, 0], bounds[0, 1]), (bounds[1, 0], bounds[1, 1])), tuple(obstacles), tuple(names))
+    try:
+        scene = Scene.from_outlines(((bounds[0, 0], bounds[0, 1]), (bounds[1, 0], bounds[1, 1])), obstacles, names)
+    except ValueError as exc:  # a split that cannot be made exact (never expected): say so, in one line
+        rd.fail("obstacle", f"cannot split a non-convex obstacle into convex parts: {exc}")
 
     rob = rd.table(data, "robot")
     rtype = rob.get("type")
@@ -266,8 +290,8 @@ def _goal_tables(rd, data):
 
 
 def _checker(robot, scene):
-    from .validity.batch import NumpyChecker
-    return NumpyChecker(robot, scene)
+    from .validity.reference import ReferenceChecker
+    return ReferenceChecker(robot, scene)  # numpy only: loading a scenario compiles nothing
 
 
 def _check_state(rd, chk, q, where):
@@ -281,14 +305,8 @@ def _check_state(rd, chk, q, where):
 
 
 def _first_hit(chk, q):
-    from . import geometry as g
-    body = chk.robot.body(q[None])
-    if chk.robot.body_kind == "segments":
-        hits = g.segments_intersect_polygons(body[0, :, 0], body[0, :, 1], chk.obstacles).any(0)
-    else:
-        hits = g.polygons_intersect_polygons(body, chk.obstacles)[0]
-    idx = np.flatnonzero(hits)
-    return repr(chk.scene.names[idx[0]]) if len(idx) else "an obstacle"
+    idx = np.flatnonzero(chk.obstacle_hits(q[None])[0])
+    return repr(chk.scene.part_names[idx[0]]) if len(idx) else "an obstacle"
 
 
 #: smallest body dimension accepted, relative to the workspace's size: below it a body is
@@ -349,23 +367,27 @@ def _pose(rd, tbl, where):
 
 
 def _parse_car(rd, data, rob, scene):
-    rd.keys(rob, {"type", "length", "width", "steering", "turning_radius"}, "robot.")
+    rd.keys(rob, {"type", "length", "width", "steering", "turning_radius", "pose_point"}, "robot.")
     steering = rd.string(rob, "steering", "robot.", required=False, default="holonomic")
     if steering not in STEERING:
         rd.fail("robot.steering", f"must be one of {', '.join(repr(x) for x in STEERING)}, got {steering!r}")
     length = rd.number(rob, "length", "robot.", positive=True)
     width = rd.number(rob, "width", "robot.", positive=True)
+    pose_point = rd.number(rob, "pose_point", "robot.", required=False, default=0.0)
+    if not -length / 2 <= pose_point <= length / 2:
+        rd.fail("robot.pose_point", f"must lie on the body's long axis, in [{-length / 2:g}, {length / 2:g}] "
+                                    f"(from the centre, forward positive), got {pose_point:g}")
     if steering == "holonomic":
         if "turning_radius" in rob:
             rd.fail("robot.turning_radius", "only for steering = \"dubins\" or \"reeds-shepp\" (a holonomic car "
                                             "turns in place)")
-        robot = Car(length, width)
+        robot = Car(length, width, pose_point)
     else:
         if "turning_radius" not in rob:
             rd.fail("robot.turning_radius", f"missing required key (steering = {steering!r} needs it)")
         R = rd.number(rob, "turning_radius", "robot.", positive=True)
         _check_sizes(rd, scene, {"robot.turning_radius": R})
-        robot = CarLike(length, width, steering, R)
+        robot = CarLike(length, width, steering, R, pose_point)
     _check_sizes(rd, scene, {"robot.length": robot.length, "robot.width": robot.width})
     chk = _checker(robot, scene)
     st = rd.table(data, "start")
@@ -403,7 +425,7 @@ def _parse_needle(rd, data, rob, scene):
         tol = rd.number(g, "tolerance", f"goal {i}.", required=False, default=1.0, positive=True)
         if not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
             rd.fail(f"goal {i}.position", "is outside the workspace bounds", InvalidStartError)
-        for P, nm in zip(scene.obstacles, scene.names):
+        for P, nm in zip(scene.obstacles, scene.part_names):
             d, _ = geo.point_polygon_signed_distance(p[None], P)
             if d[0] < -tol:
                 rd.fail(f"goal {i}.position", f"the whole goal disc (radius {tol}) lies inside {nm!r}",

@@ -20,7 +20,7 @@ OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
 def draw_scene(ax, scene: Scene):
     (x0, x1), (y0, y1) = scene.bounds
     ax.add_patch(MplPolygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], closed=True, fill=False, ec="k", lw=1.2))
-    for i, P in enumerate(scene.obstacles):
+    for i, P in enumerate(scene.outlines):  # as the user gave them (non-convex ones are one patch)
         ax.add_patch(MplPolygon(P, closed=True, fc=OBST_COLORS[i % len(OBST_COLORS)], alpha=0.6, ec="k", lw=0.8))
     pad = 0.03 * scene.size
     ax.set_xlim(x0 - pad, x1 + pad)
@@ -257,7 +257,7 @@ def plot_potential(sc: Scenario, field, result, out: str, heading: float | None 
     L = np.where(valid, np.log10(np.clip(Z, 1e-3, None)), np.nan)  # colliding poses left blank
     cs = a1.contourf(X, Y, L, levels=30, cmap="viridis")
     fig.colorbar(cs, ax=a1, label="log10 U (centre at fixed heading)")
-    for P in sc.scene.obstacles:
+    for P in sc.scene.outlines:
         a1.add_patch(MplPolygon(P, closed=True, fc="w", alpha=0.8, ec="k", lw=0.8))
     a1.set_aspect("equal")
     a1.set_title(f"potential at heading {np.degrees(th):.0f} deg", fontsize=9)

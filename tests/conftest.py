@@ -11,7 +11,7 @@ from planarmp.scene import load_scenario
 def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
     """Validity of states Q (m, dim) computed with shapely only (not planarmp's kernels)."""
     Q = np.atleast_2d(Q)
-    obstacles = [shapely.Polygon(P) for P in scene.obstacles]
+    obstacles = [shapely.Polygon(P) for P in scene.outlines]  # the user's polygons, not planarmp's parts
     (x0, x1), (y0, y1) = scene.bounds
     ok = np.ones(len(Q), bool)
     if robot.kind == "arm":
@@ -24,8 +24,8 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
     else:
         c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
         if robot.kind in ("car", "carlike"):
-            hl, hw = robot.length / 2, robot.width / 2
-            local = np.array([[hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
+            hl, hw, pp = robot.length / 2, robot.width / 2, getattr(robot, "pose_point", 0.0)
+            local = np.array([[hl - pp, -hw], [hl - pp, hw], [-hl - pp, hw], [-hl - pp, -hw]])
         else:
             local = np.array([[0, 0], [-robot.length, robot.width / 2], [-robot.length, -robot.width / 2]])
         X = Q[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
@@ -92,3 +92,49 @@ def seed_arm():
 @pytest.fixture(scope="session")
 def seed_car():
     return load_scenario("seed-car")
+
+
+class CliResult:
+    """What a `planarmp` command did: its exit status and what it printed (like CompletedProcess)."""
+
+    def __init__(self, returncode: int, stdout: str, stderr: str):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def cli(*args, env: dict | None = None) -> CliResult:
+    """Run `planarmp ARGS...` in this process (the CLI's `main`), capturing stdout, stderr and
+    the exit status: every CLI behaviour but signals, real exit codes and the console script
+    is tested this way, without paying a process start-up per call.  `env`: variables set for
+    the call only."""
+    import contextlib
+    import io
+    import os
+
+    from planarmp.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    saved = {k: os.environ.get(k) for k in (env or {})}
+    os.environ.update(env or {})
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                rc = main([str(a) for a in args])
+            except SystemExit as exc:  # argparse's usage errors and --help
+                rc = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return CliResult(int(rc or 0), out.getvalue(), err.getvalue())
+
+
+def cli_process(*args, env: dict | None = None, **kw):
+    """Run `python -m planarmp.cli ARGS...` as a real process (exit statuses, signals, fresh
+    OMPL seeding): the few tests that need one."""
+    import os
+    import subprocess
+    import sys
+    full_env = {**os.environ, **(env or {})}
+    return subprocess.run([sys.executable, "-m", "planarmp.cli", *map(str, args)], capture_output=True, text=True,
+                          env=full_env, **kw)

@@ -11,6 +11,7 @@ import sys
 import time
 
 import pytest
+from conftest import cli
 
 PLUGIN = '''
 import os, signal, time
@@ -41,8 +42,13 @@ def _slow(problem, *, time_limit, seed):
 
 
 def bench(args, env=None, check=True, **kw):
-    cmd = [sys.executable, "-m", "planarmp.cli", "bench", *args]
-    p = subprocess.run(cmd, capture_output=True, text=True, env=env, **kw)
+    """`planarmp bench ARGS`: in this process, or (with `env`: plugins on PYTHONPATH, which a
+    process reads once) in a real one."""
+    if env is None and not kw:
+        p = cli("bench", *args)
+    else:
+        p = subprocess.run([sys.executable, "-m", "planarmp.cli", "bench", *args], capture_output=True, text=True,
+                           env=env, **kw)
     if check:
         assert p.returncode == 0, p.stderr[-2000:]
     return p

@@ -325,3 +325,19 @@ def test_nearest_by_curve_is_the_exact_argmin_of_curve_lengths(kind):
                                                              rng.uniform(-np.pi, np.pi)])
         d = C.distances(kind, np.ascontiguousarray(Q[cand]), np.tile(q, (len(cand), 1)), 4.5)
         assert C.nearest_by_curve(kind, Q, cand, q, 4.5) == cand[int(np.argmin(d))]
+
+
+@pytest.mark.parametrize("planner", ["hybrid-astar", "rrt", "prm"])
+def test_dubins_dense_states_never_step_backward_where_curves_meet(planner):
+    """Every dense step of a Dubins path goes forward, the tiny ones where two curves meet too
+    (each curve's samples end on its state exactly)."""
+    from planarmp.scene import load_scenario
+    sc = load_scenario("dubins-slalom")
+    for seed in (0, 1):
+        res = run(Problem.from_scenario(sc), planner, seed=seed, time_limit=30)
+        assert res.success, res.reason
+        D = np.asarray(res.dense_states)
+        d = D[1:, :2] - D[:-1, :2]
+        along = d[:, 0] * np.cos(D[:-1, 2]) + d[:, 1] * np.sin(D[:-1, 2])
+        assert along.min() >= -1e-12, along.min()
+        assert np.array_equal(D[-1], res.states[-1])

@@ -4,14 +4,10 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid
+from conftest import assert_path_valid, cli, cli_process
 
 from planarmp.planners import Problem, Result
 from planarmp.scene import load_scenario
-
-
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "planarmp.cli", *args], capture_output=True, text=True)
 
 
 @pytest.mark.parametrize("scenario", ["seed-arm", "seed-car"])
@@ -49,9 +45,9 @@ def test_errors_one_line_status_2_no_output(tmp_path, args, match):
 def test_malformed_file_error(tmp_path):
     f = tmp_path / "bad.toml"
     f.write_text('format = 1\nname = "x"\n[workspace]\nbounds = [[0, 1], [0, 1]]\n[[obstacle]]\n'
-                 'vertices = [[0.1, 0.1], [0.9, 0.1], [0.5, 0.3], [0.9, 0.9], [0.1, 0.9]]\n[robot]\ntype = "car"\n')
-    p = cli("show", str(f), "--out", str(tmp_path / "x.png"))
-    assert p.returncode == 2 and "not convex" in p.stderr and str(f) in p.stderr
+                 'vertices = [[0.1, 0.1], [0.9, 0.9], [0.9, 0.1], [0.1, 0.9]]\n[robot]\ntype = "car"\n')
+    p = cli("show", str(f), "--out", str(tmp_path / "x.png"))  # a bow-tie: its edges cross
+    assert p.returncode == 2 and "self-intersecting" in p.stderr and str(f) in p.stderr
     assert not (tmp_path / "x.png").exists()
 
 
@@ -89,7 +85,7 @@ def test_outputs_get_the_users_umask_and_leave_no_temporary_files(tmp_path):
 def test_no_binding_noise_on_exit(tmp_path):
     """nanobind used to print ~27 "leaked ..." lines after every OMPL run (BIT* most)."""
     out = tmp_path / "b.json"
-    p = cli("plan", "seed-arm", "--planner", "ompl:BITstar", "--param", "max_time=0.1", "--json", str(out))
+    p = cli_process("plan", "seed-arm", "--planner", "ompl:BITstar", "--param", "max_time=0.1", "--json", str(out))
     assert p.returncode == 0 and p.stderr == "" and p.stdout.count("\n") == 1
     assert json.loads(out.read_text())["results"][0]["success"]
 

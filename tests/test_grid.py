@@ -1,10 +1,9 @@
 import json
-import subprocess
-import sys
 import warnings
 
 import numpy as np
 import pytest
+from conftest import cli
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra as sp_dijkstra
 
@@ -111,10 +110,6 @@ def test_a_star_expands_no_more_than_dijkstra():
     d = gs.search(B, (79, 0), (0, 79), "dijkstra", 8)
     for alg in ("astar-euclidean", "astar-octile"):
         assert gs.search(B, (79, 0), (0, 79), alg, 8).expansions <= d.expansions
-
-
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "planarmp.cli", *args], capture_output=True, text=True)
 
 
 def test_grid_plan_cli(tmp_path):

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from conftest import cli
 
 from planarmp.errors import IKError, InvalidStartError, ScenarioError
 from planarmp.scene import load_scenario, parse_scenario, shipped_scenarios
@@ -89,7 +90,7 @@ def bad(text, match, cls=ScenarioError):
     (lambda s: s.replace("length = 1.0", "length = -1.0"), "robot.length: must be positive"),
     (lambda s: s.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [6, 4]]"), "obstacle 0 .'box'. vertices: .*at least 3"),
     (lambda s: s.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [5, 5], [6, 6]]"), "'box'.*collinear"),
-    (lambda s: s.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [6, 4], [5, 4.5], [6, 6], [4, 6]]"), "'box'.*not convex"),
+    (lambda s: s.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [6, 6], [6, 4], [4, 6]]"), "'box'.*self-intersecting"),
     (lambda s: s.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [6, inf], [6, 6], [4, 6]]"), "'box'.*finite"),
     (lambda s: s.replace("[[0, 10], [0, 10]]", "[[10, 0], [0, 10]]"), "workspace.bounds: x bounds are inverted"),
     (lambda s: s.replace("pose = [1, 1, 0]", "pose = [-1, 1, 0]"), "start.pose: is outside the workspace"),
@@ -113,8 +114,6 @@ def test_malformed_car(edit, match):
 def test_bad_planner_tables_are_refused_by_the_planner_side(tmp_path, table, match):
     """The scene keeps its tables raw; the registry checks them (CLI before planning, `run`,
     `planarmp.plan`), with the same one-line error naming the file."""
-    import subprocess
-    import sys
 
     from planarmp.errors import PlannerError
     from planarmp.planners.registry import check_tables
@@ -124,8 +123,7 @@ def test_bad_planner_tables_are_refused_by_the_planner_side(tmp_path, table, mat
     assert str(ei.value).startswith("bad.toml: ") and "\n" not in str(ei.value)
     f = tmp_path / "bad.toml"
     f.write_text(CAR + "\n" + table)
-    p = subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", str(f), "--planner", "rrt-connect"],
-                       capture_output=True, text=True)
+    p = cli("plan", str(f), "--planner", "rrt-connect")
     assert p.returncode == 2 and match.split(": ")[-1].split("'")[0] in p.stderr and p.stderr.count("\n") == 1
 
 
@@ -173,12 +171,13 @@ def test_unseen_scenario_plans(tmp_path):
 
 
 def test_extreme_magnitudes_print_one_line_and_no_warning(tmp_path):
-    import subprocess
-    import sys
+    import warnings
     f = tmp_path / "huge.toml"
     f.write_text(CAR.replace("[[4, 4], [6, 4], [6, 6], [4, 6]]", "[[4, 4], [1e308, 4], [6, 6], [4, 6]]"))
-    p = subprocess.run([sys.executable, "-W", "default", "-m", "planarmp.cli", "show", str(f), "--out",
-                        str(tmp_path / "x.png")], capture_output=True, text=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        p = cli("show", str(f), "--out", str(tmp_path / "x.png"))
+    assert not caught, [str(w.message) for w in caught]
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Warning" not in p.stderr
     assert not (tmp_path / "x.png").exists()
 

@@ -166,18 +166,22 @@ def test_warm_up_runs_before_the_timer(monkeypatch):
     from planarmp import _compiled
     from planarmp.planners import registry
     events = []
-    _compiled.on_warm_up(lambda: events.append("warm"))
+    monkeypatch.setitem(_compiled._UNITS, "test-unit", (lambda kind: events.append(f"warm {kind}"), ("arm", "car")))
     spec = registry.get("prm")
 
     def solve(problem, **kw):
         events.append("solve")
         return spec.solve(problem, **kw)
     monkeypatch.setitem(registry._REGISTRY, "prm", spec.__class__(spec.name, spec.robots, spec.params, solve,
-                                                                  spec.description, spec.families))
+                                                                  spec.description, spec.families, spec.refuses,
+                                                                  ("test-unit",)))
     sc = load_scenario("seed-arm")
     res = run(Problem.from_scenario(sc), "prm", seed=0, params={"samples": 200})
-    assert events == ["warm", "solve"]
+    assert events == ["warm arm", "solve"]  # only the robot's kind, once, before the clock
     assert res.stats["load_s"] > 0
+    run(Problem.from_scenario(sc), "prm", seed=0, params={"samples": 200})
+    assert events == ["warm arm", "solve", "solve"]
+    _compiled._done.discard(("test-unit", "arm"))
 
 
 OMPL_GEOMETRIC = ["ompl:PRM", "ompl:RRT", "ompl:RRTConnect", "ompl:RRTstar", "ompl:BITstar", "ompl:PRMstar"]

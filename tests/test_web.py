@@ -16,7 +16,7 @@ import pytest
 pytest.importorskip("starlette", reason="skipped, because the web extra is not installed (pip install "
                                         "'planarmp[web]')")
 pytest.importorskip("httpx2", reason="skipped, because httpx2 (Starlette's test client) is not installed")
-from conftest import assert_path_valid  # noqa: E402
+from conftest import assert_path_valid, cli  # noqa: E402
 from starlette.testclient import TestClient  # noqa: E402
 from test_bench import PLUGIN  # noqa: E402  (planners that crash or hang, for isolation tests)
 
@@ -31,9 +31,9 @@ SHOTS = Path(os.environ.get("PLANARMP_SCREENSHOTS", "out/screenshots"))
 def bench_dir(tmp: Path) -> Path:
     """A small sweep: seed-arm, prm and rrt-connect, 3 runs each, paths recorded."""
     out = tmp / "bench" / "arm"
-    subprocess.run([sys.executable, "-m", "planarmp.cli", "bench", "seed-arm", "--planners", "prm,rrt-connect",
-                    "--runs", "3", "--time-limit", "10", "--quiet", "--out", str(out)], check=True,
-                   capture_output=True)
+    p = cli("bench", "seed-arm", "--planners", "prm,rrt-connect", "--runs", "3", "--time-limit", "10", "--quiet",
+            "--out", out)
+    assert p.returncode == 0, p.stderr
     return out
 
 
@@ -76,7 +76,11 @@ def test_a_pasted_scenario_is_parsed_and_its_error_is_one_line(client):
     assert "\n" not in msg and "length" in msg
     concave = client.post("/api/parse", json={"text": text + '\n[[obstacle]]\nname = "c"\n'
                                              'vertices = [[1, 1], [3, 1], [2, 1.5], [3, 3], [1, 3]]\n'})
-    assert concave.status_code == 400 and "convex" in concave.json()["error"]
+    assert concave.status_code == 200  # a non-convex obstacle is one obstacle, drawn as its outline
+    assert [o["name"] for o in concave.json()["obstacles"]][-1] == "c" and len(concave.json()["obstacles"][-1]["points"]) == 5
+    bowtie = client.post("/api/parse", json={"text": text + '\n[[obstacle]]\nname = "c"\n'
+                                            'vertices = [[1, 1], [3, 3], [3, 1], [1, 3]]\n'})
+    assert bowtie.status_code == 400 and "self-intersecting" in bowtie.json()["error"]
     big = client.post("/api/parse", content=b"{" + b" " * (MAX_UPLOAD + 10) + b"}",
                       headers={"content-type": "application/json"})
     assert big.status_code == 413 and "too large" in big.json()["error"]
@@ -185,8 +189,8 @@ def test_bench_records_paths_for_small_sweeps_only(tmp_path, bench_root):
     for r in ok:
         assert_path_valid(Problem.from_scenario(sc, 0), Result(r["planner"], True, np.asarray(r["path"]["states"])))
     out = tmp_path / "off"
-    subprocess.run([sys.executable, "-m", "planarmp.cli", "bench", "seed-arm", "--planners", "rrt-connect",
-                    "--runs", "1", "--paths", "off", "--quiet", "--out", str(out)], check=True, capture_output=True)
+    assert cli("bench", "seed-arm", "--planners", "rrt-connect", "--runs", "1", "--paths", "off", "--quiet",
+               "--out", out).returncode == 0
     assert "path" not in json.loads((out / "runs.jsonl").read_text())
 
 

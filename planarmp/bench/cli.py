@@ -11,45 +11,11 @@ from dataclasses import replace
 from .. import _io
 from ..errors import PlannerError
 from . import trial
+from .command import AUTO_PATHS_BELOW, SCENARIOS_FILE
 from .ompl_log import build_db, write_log
 from .report import plots, summary, write_csv
 from .store import RunStore
 from .trial import Trial, fingerprint, run_forked, run_isolated
-
-#: `--paths auto` records paths for sweeps with fewer runs than this
-AUTO_PATHS_BELOW = 1000
-
-
-def add_bench_command(sub) -> None:
-    s = sub.add_parser("bench", help="compare planners on scenarios (OMPL benchmark log, SQLite, CSV, plots)")
-    s.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="shipped names or TOML paths")
-    s.add_argument("--planners", required=True,
-                   help="comma-separated planner configurations: NAME or NAME[KEY=VALUE,...], e.g. "
-                        "'ompl:PRM,ompl:PRM[checker=fcl]' (each configuration is its own planner in the results)")
-    s.add_argument("--runs", type=int, default=20, help="runs per planner and goal (seeds SEED..SEED+runs-1)")
-    s.add_argument("--seed", type=int, default=0, help="seed of the first run")
-    s.add_argument("--time-limit", type=float, default=30.0, help="planner time limit per run [s]")
-    s.add_argument("--param", action="append", default=[], metavar="PLANNER.KEY=VALUE",
-                   help="parameter override for one planner (or KEY=VALUE for every planner declaring KEY)")
-    s.add_argument("--hard-timeout", type=float, default=0.0, metavar="SECONDS",
-                   help="kill a trial's process after this long (default: time limit + max(5, 50%%) + 15 s; "
-                        "with --warm-run twice the time limit stands for the time limit)")
-    s.add_argument("--goal", type=int, default=None, help="only this goal index (default: every goal)")
-    s.add_argument("--out", required=True, help="output directory")
-    s.add_argument("--jobs", type=int, default=1, help="trials run at once on this machine")
-    s.add_argument("--resume", action="store_true", help="run only the trials missing from DIR/runs.jsonl")
-    s.add_argument("--scheduler", metavar="ADDRESS", help="run the trials on a Dask distributed scheduler")
-    s.add_argument("--paths", choices=("auto", "on", "off"), default="auto",
-                   help="keep each run's path in runs.jsonl for viewers such as `planarmp serve` "
-                        f"(auto: on for sweeps under {AUTO_PATHS_BELOW} runs)")
-    s.add_argument("--warm-run", action="store_true",
-                   help="run each trial's planner once, untimed, in the trial's process before the timed run "
-                        "(same problem, another seed), so that the timing excludes the process's one-time costs "
-                        "(cold caches and lazy set-up; the fork's page faults are pre-paid without it) on every side "
-                        "alike; OMPL's timed runs are then "
-                        "not reproducible from their seed alone (its RNG is seeded once per process)")
-    s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
-    s.set_defaults(fn=cmd_bench)
 
 
 def parse_overrides(items, planners) -> dict[str, dict[str, str]]:
@@ -183,10 +149,6 @@ def scenario_texts(trials: list[Trial]) -> dict[str, str]:
     return out
 
 
-#: the TOML text of every scenario a sweep ran, beside its records
-SCENARIOS_FILE = "scenarios.json"
-
-
 def _read_json_object(path: str) -> dict:
     """A JSON object file's content, {} when absent or not an object of strings."""
     try:
@@ -206,7 +168,12 @@ def _run_local(todo, jobs, on_done):
     """Run the trials `jobs` at a time.  On Ctrl-C: queued trials are cancelled, running ones
     killed (they poll trial.STOP), and KeyboardInterrupt goes on to the caller."""
     if todo:
-        trial.start_server()
+        from .. import _compiled
+        units = trial.kernel_units(todo)
+        est = _compiled.estimate_s(units)
+        if est > 0:
+            sys.stderr.write(f"planarmp: compiling kernels for this machine, once (~{est:.0f} s)\n")
+        trial.start_server(units)
     pool = ThreadPoolExecutor(max_workers=jobs)
     try:
         futs = [pool.submit(run_forked, t) for t in todo]

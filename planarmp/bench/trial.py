@@ -167,15 +167,35 @@ def _noop() -> None:
     pass
 
 
-def start_server() -> None:
-    """Start the fork server and wait for its preload (planarmp, OMPL, the compiled kernels:
-    tens of seconds when numba's cache is cold, as on a fresh clone) before any trial's clock
-    starts, so that no trial's hard timeout pays for it."""
+def kernel_units(trials: list[Trial]) -> list[tuple[str, str]]:
+    """The compiled kernel units the trials' planners use on their robots."""
+    from ..planners.registry import get
+    from ..planners.registry import kernel_units as units_of
+    from ..scene import load_scenario, parse_scenario
+    robots, out = {}, {}
+    for t in trials:
+        key = (t.scenario, t.scenario_text)
+        if key not in robots:
+            try:
+                robots[key] = (parse_scenario(t.scenario_text, t.scenario) if t.scenario_text
+                               else load_scenario(t.scenario)).robot
+            except Exception:  # the trial itself reports a bad scenario
+                robots[key] = None
+        if robots[key] is not None:
+            out.update(dict.fromkeys(units_of(get(t.planner), robots[key])))
+    return list(out)
+
+
+def start_server(units: list[tuple[str, str]] = ()) -> None:
+    """Start the fork server and wait for its preload (planarmp, OMPL, the compiled kernels of
+    `units`: tens of seconds when numba's cache is cold, as on a fresh install) before any
+    trial's clock starts, so that no trial's hard timeout pays for it."""
     import multiprocessing as mp
     try:
         ctx = mp.get_context("forkserver")
     except ValueError:
         return
+    os.environ["PLANARMP_WARM_UNITS"] = ",".join(f"{u}:{k}" for u, k in units)
     ctx.set_forkserver_preload(_PRELOAD)
     p = ctx.Process(target=_noop, daemon=True)
     p.start()

@@ -39,8 +39,8 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
+from .._compiled import njit
 from ._order import before as _before
 from ._order import octile
 

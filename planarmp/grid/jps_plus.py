@@ -21,8 +21,8 @@ when a static map is queried more than once (`JumpPointMap.prepare(blocked, jump
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .._compiled import njit
 from ..errors import GridError
 from .jps import DIRS, _free  # noqa: F401  (DIRS: the tables' column order)
 

@@ -12,8 +12,8 @@ can wander, not a monotone staircase), then obstacles are placed only off it.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .._compiled import njit
 from ..errors import GridError
 
 KINDS = ("seed", "density:P", "perfect", "braided")

@@ -21,17 +21,15 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
+from .._compiled import njit, on_warm_up
 from ..errors import GridError
 from . import jps as _jps
 from . import jps_plus as _jps_plus
 from ._order import OPEN, cell_records, octile
 from ._order import before as _before
+from .algorithms import ALGORITHMS, JUMP
 
-ALGORITHMS = ("astar-manhattan", "astar-euclidean", "astar-octile", "dijkstra", "jps", "jps+")
-#: the jump point searches: 8-connected only, given a grid or a prepared `JumpPointMap`
-JUMP = ("jps", "jps+")
 _HEUR = {"dijkstra": 0, "astar-manhattan": 1, "astar-euclidean": 2, "astar-octile": 3}
 SQRT2 = math.sqrt(2.0)
 
@@ -351,6 +349,11 @@ class GridSearcher:
         else:
             idx = np.flatnonzero(self.cells["stamp"] == -self.cur)
         return np.stack([idx // W, idx % W], 1)
+
+
+@on_warm_up("grid")
+def _warm_up(kind: str) -> None:
+    warmup()
 
 
 def warmup() -> None:

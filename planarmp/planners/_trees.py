@@ -17,9 +17,8 @@ larger end clearance (minus eps) is free; otherwise the bisection cover (`_singl
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from .._compiled import on_warm_up
+from .._compiled import njit, on_warm_up
 from ..validity._single import (
     _wrap,
     arm_clearance,
@@ -45,7 +44,7 @@ MAX_EVALS = 100_000
 
 
 # ---- metric ------------------------------------------------------------------------------------
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _coord_gap(a, b, angular):
     d = abs(a - b)
     if angular:
@@ -53,7 +52,7 @@ def _coord_gap(a, b, angular):
     return d
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _dist(a, b, ang, w, p):
     acc = 0.0
     for j in range(a.shape[0]):
@@ -218,7 +217,7 @@ def nearest(n_nodes, tgt, kd, ang, w, p):
     return near
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def kd_append(kd, i, q):
     """Node i (= the node count) joins the unindexed tail that `nearest` scans."""
     perm, S = kd[0], kd[8]
@@ -227,7 +226,7 @@ def kd_append(kd, i, q):
         S[j, i] = q[j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _maybe_rebuild(Q, n, kd):
     if n - kd[7][0] > max(64, kd[7][0] // 16):  # rebuild when the unindexed tail grows
         kd_build(Q, n, kd)
@@ -244,7 +243,7 @@ def kd_arrays(capacity: int, dim: int):
 
 
 # ---- the robot: clearance, sweep bound, certified motion ------------------------------------------
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def clearance(kind, q, rb, G, K, lo, hi, W, cnt, cap=np.inf):
     """min(clearance, cap); kind 0 (arm) or 1 (polygon); rb: the robot's packed arrays; W: work arrays."""
     base, L, lever, lever_parts, local, walls, rho, bounds = rb
@@ -254,7 +253,7 @@ def clearance(kind, q, rb, G, K, lo, hi, W, cnt, cap=np.inf):
     return poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, Pp, cnt)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _sweep(kind, a, b, rb):
     base, L, lever, lever_parts, local, walls, rho, bounds = rb
     if kind == 0:
@@ -274,7 +273,7 @@ def motion(kind, a, b, rb, G, K, lo, hi, eps, W, cnt):
     return poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack, cnt)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def motion_known(kind, a, b, ca, cb, rb, G, K, lo, hi, eps, W, cnt):
     """`motion` for ends whose clearance rows (see `store_clearance`) are known."""
     base, L, lever, lever_parts, local, walls, rho, bounds = rb
@@ -286,7 +285,7 @@ def motion_known(kind, a, b, ca, cb, rb, G, K, lo, hi, eps, W, cnt):
                              cnt)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def store_clearance(kind, c, W, row):
     """A node's clearance row: [0] the body's clearance c; for the arm [1:] its per-link
     clearances (left in W by the last `clearance` call)."""
@@ -297,7 +296,7 @@ def store_clearance(kind, c, W, row):
             row[1 + i] = parts[i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _steer(a, tgt, h, ang, w, p, out):
     """out = the state h along the metric line a -> tgt (tgt itself when closer); returns the
     distance covered."""
@@ -315,7 +314,7 @@ def _steer(a, tgt, h, ang, w, p, out):
     return h
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
     """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1.
     Node clearances are stored capped at `ccap`, the most any motion of one step can sweep
@@ -366,7 +365,7 @@ def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, ccap, tol, ma
     return n, -1, False, targets.shape[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, ccap, max_nodes, kind, rb, G, K, lo, hi, eps,
                    ang, w, p, W, q, qn, cnt):
     """One RRT-Connect round: extend tree X one step toward tgt, then extend tree Y greedily
@@ -411,15 +410,29 @@ def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, cca
     return nA, nB, -1, -1, targets.shape[0]
 
 
-@on_warm_up
-def _warm_up() -> None:
+def _warm_tree(kind: str, op: str) -> None:
     from ..scene import Scene
     from ..spaces import Arm, Car
     from .tree_planning import TreeKernel
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
-    for robot, a, b in ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]),
-                        (Car(1.0, 0.5), [2.0, 2.0, 0.0], [2.5, 2.0, 0.1])):
-        tk = TreeKernel(robot, scene)
+    robot, a, b = ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]) if kind == "arm" else
+                   (Car(1.0, 0.5), [2.0, 2.0, 0.0], [2.5, 2.0, 0.1]))
+    tk = TreeKernel(robot, scene)
+    if op == "rrt":
         tk.rrt(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, tol=0.1, max_nodes=8, goal_bias=0.5,
                deadline=np.inf)
+    else:
         tk.connect(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, max_nodes=8, deadline=np.inf)
+    # a full tree's k-d rebuild, as a long run reaches it
+    kd = kd_arrays(16, robot.dim)
+    kd_build(np.zeros((16, robot.dim)), 16, kd)
+
+
+@on_warm_up("trees.rrt", ("arm", "car"))
+def _warm_rrt(kind: str) -> None:
+    _warm_tree(kind, "rrt")
+
+
+@on_warm_up("trees.connect", ("arm", "car"))
+def _warm_connect(kind: str) -> None:
+    _warm_tree(kind, "connect")

@@ -6,9 +6,8 @@ gave."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from .._compiled import on_warm_up
+from .._compiled import njit, on_warm_up
 from ..validity._single import poly_clearance, poly_motion
 
 TWO_PI = 2.0 * np.pi
@@ -44,8 +43,8 @@ def walk(q0, steps, out, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals
     return k
 
 
-@on_warm_up
-def _warm_up() -> None:
+@on_warm_up("walk")
+def _warm_up(kind: str) -> None:
     from ..scene import Scene
     from ..spaces import Car
     from ..validity.single import CompiledChecker

@@ -3,14 +3,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from ..errors import PlannerError
 from ..scene import Goal, Scenario, Scene
 from ..spaces.base import Robot
-from ..validity.batch import NumpyChecker
+
+if TYPE_CHECKING:
+    from ..validity.batch import NumpyChecker
 
 
 @dataclass
@@ -30,6 +32,7 @@ class Problem:
     def __post_init__(self):
         self.start = np.asarray(self.start, float)
         if self.checker is None:
+            from ..validity.batch import NumpyChecker
             self.checker = NumpyChecker(self.robot, self.scene)
 
     def single_checker(self, kind: str = "compiled"):
@@ -215,6 +218,8 @@ class PlannerSpec:
     families: tuple[str, ...] = ()
     #: car-like steerings this planner refuses, with the reason
     refuses: dict = field(default_factory=dict)
+    #: the compiled kernel units it calls (`_compiled.units_for` adds the checker every run uses)
+    kernels: tuple[str, ...] = ()
 
     @property
     def all_params(self) -> tuple[Param, ...]:

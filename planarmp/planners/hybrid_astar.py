@@ -14,8 +14,14 @@ that much to make it strictly admissible made the slalom search 4.7x slower for 
 so it is used as it is (Hybrid A* is near-optimal at its resolution either way).  Analytic
 expansion: from an expanded node in rough view of the goal (its grid distance within 10% of the
 straight one) the shortest curve to the exact goal pose is tried (certified like every motion);
-when it is free it ends the path.  Every primitive is certified by the
-compiled cover (clearance over the body's travel bound), so nothing is clipped.
+when it is free it ends the path; the curve is also tried from every node within two turning
+radii and a car length of the goal.  Every primitive is certified by the compiled cover
+(clearance over the body's travel bound), so nothing is clipped.
+
+When a search exhausts its lattice without reaching the goal (a resolution too coarse for a
+tight slot), the search is repeated finer, until the time limit: cells and primitives 1.5x
+shorter, 1.5x the heading bins, and half-lock arcs beside full lock and straight.  The result's
+`stats["resolution"]` is the one that succeeded.
 """
 from __future__ import annotations
 
@@ -25,7 +31,6 @@ import time
 
 import numpy as np
 
-from ..navigation import NavigationGrid, distance_and_gradient
 from .base import Param, Problem, Result, lattice_search_failure, tree_graph
 from .registry import register
 
@@ -36,8 +41,10 @@ def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
 
 
 @register("hybrid-astar", ("carlike",), (
-    Param("cell", float, 0.0, "duplicate-pruning cell (units; 0: the car's width / 4.5)", lo=0, hi=1e9),
-    Param("heading_bins", int, 72, "duplicate-pruning heading bins over 360 degrees", lo=4, hi=3600),
+    Param("cell", float, 0.0, "duplicate-pruning cell of the first resolution (units; 0: the car's width / 4.5)",
+          lo=0, hi=1e9),
+    Param("heading_bins", int, 72, "duplicate-pruning heading bins over 360 degrees (at least one per full-lock "
+                                   "primitive's turn)", lo=4, hi=3600),
     Param("step", float, 0.0, "arc length of one motion primitive (units; 0: 1.5 cells x sqrt 2)", lo=0, hi=1e9),
     Param("reverse_cost", float, 2.0, "cost per unit driven in reverse, relative to forward", lo=1, hi=1e6),
     Param("switch_cost", float, 1.0, "cost of a change of driving direction (a cusp; units of length)",
@@ -48,35 +55,115 @@ def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
     Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
 ), "hand-written Hybrid A*: full-lock and straight arcs (reverse too for Reeds-Shepp), cusp and steering costs, "
    "max(curve, 2D grid) heuristic, analytic curve shots to the goal",
-   families=())
+   families=(), kernels=("state-checker", "navigation"))
 def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float, heading_bins: int, step: float,
                  reverse_cost: float, switch_cost: float, steer_cost: float, weight: float, shot_every: int,
                  max_expansions: int) -> Result:
-    robot, scene = problem.robot, problem.scene
+    robot = problem.robot
     chk = problem.single_checker()
-    R = robot.turning_radius
-    # width / 4.5 (0.4 for a 1.8-wide car): on the shipped scenes width / 3 found a parking path
-    # 13% longer than the shortest any planner found (12.04 against 10.61), width / 4.5 the shortest
-    cell = cell if cell > 0 else robot.width / 4.5
-    step = step if step > 0 else 1.5 * math.sqrt(2) * cell
-    goal = np.asarray(problem.goal.state, float)
+    # defaults from the car: cells of width / 4.5 (0.4 for a 1.8-wide car), primitives 1.5 cell
+    # diagonals long, and at least as many heading bins as a full-lock primitive turns per turn
+    cell0 = cell if cell > 0 else robot.width / 4.5
+    step0 = step if step > 0 else 1.5 * math.sqrt(2) * cell0
+    bins0 = max(heading_bins, int(math.ceil(2 * math.pi * robot.turning_radius / step0)))
     deadline = time.perf_counter() + time_limit
+    stats: dict = {"expansions": 0, "nodes": 0, "attempts": 0}
+    level, res = 0, None
+    while True:
+        # each refinement: cells and steps / 1.5, heading bins x 1.5, and half-lock steering added
+        f = 1.5 ** level
+        resolution = {"cell": cell0 / f, "step": step0 / f, "heading_bins": int(round(bins0 * f)),
+                      "steering": 3 if level == 0 else 5}
+        # a Reeds-Shepp car's path is as good driven backwards: at each resolution the search also
+        # runs from the goal, which explores a tight slot first (parking) instead of last
+        sides = (False, True) if robot.reverses else (False,)
+        for n, backward in enumerate(sides):
+            pb = _swapped(problem) if backward else problem
+            # the first direction may spend half the time left: the other still gets its turn
+            left = deadline - time.perf_counter()
+            until = deadline if n == len(sides) - 1 else time.perf_counter() + left / 2
+            res, exhausted = _search(pb, chk, resolution, until, reverse_cost, switch_cost, steer_cost, weight,
+                                     shot_every, max_expansions - stats["expansions"])
+            stats["attempts"] += 1
+            stats["expansions"] += res.stats["expansions"]
+            stats["nodes"] += res.stats["nodes"]
+            if res.success and backward:
+                res.states = _reversed(robot, res.states)
+                res.stats["searched_from"] = "goal"
+            if res.success or time.perf_counter() > deadline:
+                break
+        if res.success or not exhausted or time.perf_counter() > deadline or level >= 6:
+            break
+        level += 1
+    res.stats.update(stats)
+    res.stats["resolution"] = resolution
+    if not res.success and exhausted:
+        res.reason += f" (after {stats['attempts']} resolutions, the finest: cell {resolution['cell']:.3g}, " \
+                      f"step {resolution['step']:.3g}, {resolution['heading_bins']} heading bins)"
+    return res
 
+
+def _swapped(problem: Problem) -> Problem:
+    """The same query from the goal to the start (for a car that drives both ways)."""
+    from ..scene import Goal
+    return Problem(problem.scene, problem.robot, problem.goal.state, Goal(state=problem.start), problem.name,
+                   problem.goal_index, checker=problem.checker)
+
+
+def _reversed(robot, Q: np.ndarray) -> np.ndarray:
+    """The path through states Q driven from its end to its start, as states joined by shortest
+    curves: each curve's reverse is sampled at its segment ends (so every cusp) and halved until
+    every piece is its own shortest curve (a reversed shortest curve may tie with another word)."""
+    out = [Q[-1]]
+    for a, b in zip(Q[::-1][:-1], Q[::-1][1:]):  # the curve b -> a, driven a -> b
+        c = robot.curve(b, a)
+        if not c.segments:  # the same pose, up to rounding
+            out.append(b)
+            continue
+        ends = np.cumsum([0.0] + [abs(v) for _, v in c.segments])
+        ends[-1] = c.length
+        for s0, s1 in zip(ends[::-1][:-1], ends[::-1][1:]):  # segments from the last, each driven back
+            n = 1
+            while True:
+                pts = [c.pose_at(s0 + (s1 - s0) * m / n) for m in range(n + 1)]
+                pts[0] = out[-1]
+                if s1 == 0.0:
+                    pts[-1] = b
+                if n >= 64 or all(abs(robot.distance1(p, r) - abs(s1 - s0) / n) <= 1e-6 * (1.0 + abs(s1 - s0))
+                                  for p, r in zip(pts[:-1], pts[1:])):
+                    break
+                n *= 2
+            out.extend(pts[1:])
+    return np.array(out)
+
+
+def _search(problem: Problem, chk, resolution: dict, deadline: float, reverse_cost: float, switch_cost: float,
+            steer_cost: float, weight: float, shot_every: int, max_expansions: int) -> tuple[Result, bool]:
+    """One Hybrid A* search at one resolution: (result, was the lattice exhausted?)."""
+    robot, scene = problem.robot, problem.scene
+    R = robot.turning_radius
+    cell, step, heading_bins = resolution["cell"], resolution["step"], resolution["heading_bins"]
+    goal = np.asarray(problem.goal.state, float)
+
+    from ..navigation import NavigationGrid, distance_and_gradient
     nav = NavigationGrid(scene, cell, 0.45 * robot.width, penalty=1e6)
     F = nav.field(goal[:2])
     gx, gy = float(goal[0]), float(goal[1])
+    #: a node this near the goal tries the analytic curve whether or not the goal is in plain view
+    near = 2.0 * R + robot.length
 
     def h(q) -> tuple[float, bool]:
-        """(heuristic, is the goal roughly in plain view?): the shot is only tried when the
-        grid distance around obstacles is close to the straight one."""
+        """(heuristic, try the shot?): the shot is tried near the goal, or when the grid
+        distance around obstacles is close to the straight one (the goal in rough view)."""
         curve = robot.distance1(q, goal)
         grid = distance_and_gradient(F, nav.ox, nav.oy, nav.h, gx, gy, nav.blend, q[0], q[1])[0]
         straight = math.hypot(q[0] - gx, q[1] - gy)
-        in_view = grid <= 1.1 * straight + 2 * cell
-        return weight * max(curve, grid if grid < 1e5 else curve), in_view
+        shoot = straight <= near or grid <= 1.1 * straight + 2 * cell
+        return weight * max(curve, grid if grid < 1e5 else curve), shoot
 
     directions = (1.0, -1.0) if robot.reverses else (1.0,)
-    prims = [(k / R, d) for d in directions for k in (-1.0, 0.0, 1.0)]  # (curvature, direction)
+    locks = (-1.0, 0.0, 1.0) if resolution["steering"] == 3 else (-1.0, -0.5, 0.0, 0.5, 1.0)
+    prims = [(k / R, d) for d in directions for k in locks]  # (curvature, direction)
 
     states = [tuple(float(v) for v in problem.start)]
     parent, prim, gcost, clear = [-1], [-1], [0.0], [chk.clearance(problem.start)]
@@ -118,7 +205,9 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
     stats = {"expansions": expansions, "nodes": len(states), "cell": cell, "step": step}
     graph = tree_graph(states, parent)
     if found < 0:
-        return lattice_search_failure("hybrid-astar", heap, expansions, max_expansions, deadline, stats, graph)
+        exhausted = not heap and expansions <= max_expansions and time.perf_counter() <= deadline
+        return lattice_search_failure("hybrid-astar", heap, expansions, max_expansions, deadline, stats, graph), \
+            exhausted
     chain = [found]
     while parent[chain[-1]] >= 0:
         chain.append(parent[chain[-1]])
@@ -130,7 +219,7 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
         path.append(goal)
     Q = np.array(path)
     stats["shot_length"] = shot_len
-    return Result(planner="hybrid-astar", success=True, states=Q, stats=stats, graph=graph)
+    return Result(planner="hybrid-astar", success=True, states=Q, stats=stats, graph=graph), False
 
 
 def _as_shortest_curves(robot, a, b, primitive, step) -> list[np.ndarray]:

@@ -2,11 +2,14 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..spaces.needle import Needle
-from ..validity.batch import NumpyChecker
+
+if TYPE_CHECKING:
+    from ..validity.batch import NumpyChecker
 
 
 def arcs_valid(chk: NumpyChecker, S: np.ndarray, omega: np.ndarray, T: np.ndarray) -> np.ndarray:
@@ -102,7 +105,7 @@ def goal_disc_blocked(problem) -> str | None:
     the bounds), or None."""
     from ..geometry import point_polygon_signed_distance
     c, tol = np.asarray(problem.goal.position, float), float(problem.goal.tolerance)
-    for P, name in zip(problem.scene.obstacles, problem.scene.names):
+    for P, name in zip(problem.scene.obstacles, problem.scene.part_names):
         if point_polygon_signed_distance(c[None], P)[0][0] < -tol:
             return f"the goal disc lies inside obstacle {name!r}: unreachable"
     (x0, x1), (y0, y1) = problem.scene.bounds

@@ -49,7 +49,7 @@ def cost_to_go_bound(q, gx, gy, tol: float, R: float) -> float:
     Param("switch_cost", float, 0.1, "cost added per change of turn rate (workspace units): prefers fewer "
                                      "switches among equal-length paths", lo=0, hi=1e9),
     Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
-), "A* over a lattice of the discrete turn rates (near-shortest, resolution-complete)")
+), "A* over a lattice of the discrete turn rates (near-shortest, resolution-complete)", kernels=("state-checker",))
 def needle_lattice(problem: Problem, *, time_limit: float, seed: int, step: float, cell: float,
                    heading_bin_deg: float, weight: float, switch_cost: float, max_expansions: int) -> Result:
     robot, goal = problem.robot, problem.goal

@@ -24,7 +24,7 @@ from .registry import register
           lo=0, lo_open=True, hi=1e6),
     Param("max_iters", int, 5000, "iterations before giving up (the seed used 500)", lo=1, hi=10_000_000),
     Param("goal_bias", float, 0.1, "probability of sampling the goal disc instead of the workspace", lo=0, hi=1),
-), "hand-written control RRT over the discrete turn rates (the seed's method)")
+), "hand-written control RRT over the discrete turn rates (the seed's method)", kernels=("state-checker",))
 def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, max_iters: int,
                goal_bias: float) -> Result:
     rng = np.random.default_rng(seed)

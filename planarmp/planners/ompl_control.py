@@ -9,13 +9,20 @@ are failures.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
+from .._lazy import lazy_module
 from ..errors import PlannerError
-from . import _ompl as O
 from .base import CHECKER_PARAM, Param, Problem, Result
 from .needle_common import control_result
-from .registry import register
+from .registry import register as _register
+
+#: the OMPL adapters, imported when a plan first needs them
+O = lazy_module("planarmp.planners._ompl")
+#: OMPL's callbacks call the single-state checker
+register = functools.partial(_register, kernels=("state-checker",))
 
 _PARAMS = (
     CHECKER_PARAM,

@@ -28,9 +28,6 @@ import time
 
 import numpy as np
 
-from ..navigation import NavigationGrid
-from ..potential import CarPotential, FieldParams
-from . import _walk
 from .base import Param, Problem, Result
 from .registry import register
 from .shortcut import shortcut, thin
@@ -71,12 +68,16 @@ class _Stuck(Exception):
     Param("nav_cell", float, 0.0, "navigation grid cell (units; 0: a quarter of the car's width)", lo=0, hi=1e9),
     Param("nav_margin", float, 0.0, "navigation cells nearer an obstacle than this cost 20x to cross "
                                     "(units; 0: a quarter of the car's width)", lo=0, hi=1e9),
-), "randomized potential field on 4 corner control points (NF1 attraction, Barraquand-Latombe escapes)")
+), "randomized potential field on 4 corner control points (NF1 attraction, Barraquand-Latombe escapes)",
+    kernels=("state-checker", "potential", "navigation", "walk"))
 def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rho_goal: float, eta: float,
               q_star: float, alpha: float, max_step: float, max_iters: int, escape_walks: int,
               walk_steps: int, max_minima: int, stall_window: int, stall_drop: float, accept_drop: float,
               goal_tolerance: float, goal_heading_tol_deg: float, smooth: bool, navigation: bool, nav_cell: float,
               nav_margin: float) -> Result:
+    from ..navigation import NavigationGrid
+    from ..potential import CarPotential, FieldParams
+    from . import _walk
     robot, goal = problem.robot, problem.goal.state
     nav = None
     if navigation:

@@ -13,9 +13,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components, dijkstra
-from scipy.spatial import cKDTree
 
 from .base import Param, Problem, Result
 from .registry import register
@@ -70,6 +67,8 @@ class Roadmap:
     @property
     def components(self) -> np.ndarray:
         n = len(self.V)
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
         G = coo_matrix((np.ones(len(self.E)), (self.E[:, 0], self.E[:, 1])), shape=(n, n))
         return connected_components(G, directed=False)[1]
 
@@ -143,6 +142,7 @@ def _candidate_pairs(robot, V: np.ndarray, bounds, K: int, deadline: float = flo
     """Pairs (i, j) to link: each milestone's K nearest under the robot's metric (unordered,
     i < j), or for a car-like car the directed pairs of `_curve_neighbours`."""
     X, box, p = robot.kdtree_coords(V, bounds)
+    from scipy.spatial import cKDTree
     tree = cKDTree(X, boxsize=box)
     if directed(robot):
         return _curve_neighbours(robot, V, tree, X, p, K, deadline)
@@ -180,6 +180,8 @@ def directed(robot) -> bool:
 def shortest_path(V: np.ndarray, I, J, W, s: int, g: int, directed: bool = False) -> np.ndarray | None:
     """Dijkstra over the graph (I[k] -> J[k], W[k]; both ways unless directed) on vertices V:
     states s -> g, or None."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
     G = coo_matrix((np.maximum(W, 1e-12), (I, J)), shape=(len(V), len(V))).tocsr()
     dist, pred = dijkstra(G, directed=directed, indices=s, return_predecessors=True)
     if not np.isfinite(dist[g]):

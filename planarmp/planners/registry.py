@@ -12,8 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import potential, validity  # noqa: F401  (kernel modules register their warm-ups on import)
-from .._compiled import warm_up
+from .._compiled import units_for, warm_up
 from ..errors import PlannerError
 from .base import PlannerSpec, Problem, Result
 
@@ -23,12 +22,13 @@ _MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "
 _loaded = False
 
 
-def register(name: str, robots, params=(), description: str = "", families=(), refuses=None):
+def register(name: str, robots, params=(), description: str = "", families=(), refuses=None, kernels=()):
     """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`.
-    `refuses`: {steering: reason} for car-like steerings the planner cannot serve."""
+    `refuses`: {steering: reason} for car-like steerings the planner cannot serve; `kernels`:
+    the compiled kernel units it calls (see `planarmp._compiled`), loaded before its timer."""
     def deco(fn):
         _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families),
-                                      dict(refuses or {}))
+                                      dict(refuses or {}), tuple(kernels))
         return fn
     return deco
 
@@ -153,6 +153,11 @@ def check_robot(spec: PlannerSpec, robot) -> None:
                            f"{spec.refuses[robot.steering]}")
 
 
+def kernel_units(spec: PlannerSpec, robot) -> list:
+    """The compiled kernel units a run of `spec` on `robot` loads before its timer starts."""
+    return units_for(spec.kernels, robot)
+
+
 def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30.0,
         params: dict[str, Any] | None = None, scenario_params: dict[str, dict] | None = None) -> Result:
     """Solve `problem` with the named planner; the result is verified before it is returned."""
@@ -163,7 +168,7 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
     simplify = vals.pop("simplify")
     if simplify and problem.robot.kind == "needle":
         raise PlannerError("simplify is not available for the needle (its paths are control sequences)")
-    load_s = warm_up()  # compiled kernels load outside the timer, for every planner alike
+    load_s = warm_up(kernel_units(spec, problem.robot))  # outside the timer, for every planner alike
     n0, m0 = problem.check_counts()
     t0 = time.perf_counter()
     res = spec.solve(problem, time_limit=float(time_limit), seed=int(seed), **vals)

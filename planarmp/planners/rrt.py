@@ -19,7 +19,6 @@ import time
 
 import numpy as np
 
-from . import _trees  # noqa: F401  (its kernels register their warm-up on import)
 from .base import Param, Problem, Result
 from .registry import register
 
@@ -109,7 +108,8 @@ _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed
           lo=0, hi=1e6),
     Param("goal_tolerance", float, 0.0, "within this metric distance join the exact goal; "
                                         "overrides goal_tolerance_deg", lo=0, hi=1e9)),
-    "hand-written RRT (the seed's): step extension, goal bias, goal tolerance joined by a checked edge")
+    "hand-written RRT (the seed's): step extension, goal bias, goal tolerance joined by a checked edge",
+    kernels=("trees.rrt", "metric", "state-checker@carlike"))
 def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float, step: float,
               goal_bias: float, goal_tolerance_deg: float, goal_tolerance: float) -> Result:
     robot, chk = problem.robot, problem.checker
@@ -202,7 +202,8 @@ def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:
 @register("rrt-connect", ("arm", "car"), (
     Param("max_nodes", int, 200000, "node budget over both trees", lo=1, hi=5_000_000),
     *_STEP),
-    "hand-written RRT-Connect: two trees, extend one, greedily connect the other")
+    "hand-written RRT-Connect: two trees, extend one, greedily connect the other",
+    kernels=("trees.connect", "metric"))
 def solve_rrt_connect(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float,
                       step: float) -> Result:
     robot, chk = problem.robot, problem.checker

@@ -2,9 +2,8 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from .._compiled import on_warm_up
+from .._compiled import njit, on_warm_up
 
 
 @njit(cache=True)
@@ -30,6 +29,6 @@ def nearest(T, n, q, angular, weight, p):
     return bi
 
 
-@on_warm_up
-def _warm_up() -> None:
+@on_warm_up("metric")
+def _warm_up(kind: str) -> None:
     nearest(np.zeros((2, 3)), 2, np.ones(3), np.array([False, False, True]), np.ones(3), 2)

@@ -1,4 +1,5 @@
-"""Rigid rectangular car in SE(2); the pose is the rectangle's centre."""
+"""Rigid rectangular car in SE(2); the pose is that of a point on its long axis (`pose_point`
+from the rectangle's centre: 0, the centre; a real car's rear axle lies behind it)."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,10 +8,12 @@ from .base import Robot, SE2Metric
 
 
 class Car(SE2Metric, Robot):
-    """Rectangle `length` (along the heading) x `width`.
+    """Rectangle `length` (along the heading) x `width`, posed by the point `pose_point` ahead
+    of its centre on its long axis (workspace units, in [-length/2, length/2]).
 
-    Metric: sqrt(dx^2 + dy^2 + (rho dtheta)^2) with rho the half-diagonal, so a unit of
-    heading costs about what it moves the corners.
+    Metric: sqrt(dx^2 + dy^2 + (rho dtheta)^2) with rho the distance from the pose point to the
+    farthest corner, so a unit of heading costs about what it moves the corners; rho also bounds
+    how fast any body point moves per radian (the certified motion checks' sweep bound).
     """
 
     kind = "car"
@@ -18,14 +21,18 @@ class Car(SE2Metric, Robot):
     dim = 3
     angular = np.array([False, False, True])
 
-    def __init__(self, length: float, width: float):
+    def __init__(self, length: float, width: float, pose_point: float = 0.0):
         if not (np.isfinite(length) and np.isfinite(width)) or length <= 0 or width <= 0:
             raise ValueError("car length and width must be positive and finite")
         self.length, self.width = float(length), float(width)
         hl, hw = self.length / 2, self.width / 2
-        #: corners in the body frame, CCW: front-right, front-left, rear-left, rear-right
-        self.local_corners = np.array([[hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
-        self.rho = float(np.hypot(hl, hw))
+        if not (np.isfinite(pose_point) and -hl <= pose_point <= hl):
+            raise ValueError(f"pose_point must lie on the body, in [{-hl:g}, {hl:g}], got {pose_point!r}")
+        self.pose_point = float(pose_point)
+        front, rear = hl - self.pose_point, -hl - self.pose_point
+        #: corners in the pose point's frame, CCW: front-right, front-left, rear-left, rear-right
+        self.local_corners = np.array([[front, -hw], [front, hw], [rear, hw], [rear, -hw]])
+        self.rho = float(np.hypot(max(front, -rear), hw))
         self.metric_weights, self.metric_p = np.array([1.0, 1.0, self.rho]), 2
 
     def points_at(self, Q: np.ndarray, local: np.ndarray) -> np.ndarray:
@@ -64,8 +71,16 @@ class Car(SE2Metric, Robot):
         D = self.difference(A, B)
         return np.hypot(D[..., 0], D[..., 1]) + self.rho * np.abs(D[..., 2])
 
+    def centre(self, Q) -> np.ndarray:
+        """The rectangle's centre (m, 2) at poses Q (m, 3)."""
+        Q = np.atleast_2d(np.asarray(Q, float))
+        return Q[:, :2] - self.pose_point * np.stack([np.cos(Q[:, 2]), np.sin(Q[:, 2])], -1)
+
     def describe(self):
-        return {"type": "car", "length": self.length, "width": self.width}
+        out = {"type": "car", "length": self.length, "width": self.width}
+        if self.pose_point != 0.0:
+            out["pose_point"] = self.pose_point
+        return out
 
 
 #: steering models of a car and their curve kinds (the compiled curves' `kind` argument)
@@ -76,13 +91,14 @@ CURVE_KIND = {"dubins": 0, "reeds-shepp": 1}
 class CarLike(Car):
     """A car that drives along its heading, never sideways: Dubins (forward only) or
     Reeds-Shepp (forward and reverse) steering with a smallest turning radius of the pose
-    point (the centre).  Between two poses it follows the shortest curve (`spaces.curves`); the
-    metric is that curve's length, the sweep bound its length times (1 + rho / R)."""
+    point (`pose_point`: a real car's rear axle).  Between two poses it follows the shortest
+    curve (`spaces.curves`); the metric is that curve's length, the sweep bound its length
+    times (1 + rho / R)."""
 
     kind = "carlike"
 
-    def __init__(self, length: float, width: float, steering: str, turning_radius: float):
-        super().__init__(length, width)
+    def __init__(self, length: float, width: float, steering: str, turning_radius: float, pose_point: float = 0.0):
+        super().__init__(length, width, pose_point)
         if steering not in CURVE_KIND:
             raise ValueError(f"steering must be one of {', '.join(CURVE_KIND)}, got {steering!r}")
         if not (np.isfinite(turning_radius) and turning_radius > 0):
@@ -137,7 +153,9 @@ class CarLike(Car):
         Q = np.asarray(Q, float)
         out = [Q[:1]]
         for a, b in zip(Q[:-1], Q[1:]):
-            out.append(self.curve(a, b).sample(step, dtheta)[1:])
+            S = self.curve(a, b).sample(step, dtheta)[1:]
+            S[-1] = b  # each curve ends on its state exactly: no rounding step backward at a junction
+            out.append(S)
         return np.vstack(out)
 
     def directions(self, Q) -> list[tuple[float, float]]:
@@ -152,5 +170,4 @@ class CarLike(Car):
         return int(np.count_nonzero(s[1:] != s[:-1])) if len(s) else 0
 
     def describe(self):
-        return {"type": "car", "length": self.length, "width": self.width, "steering": self.steering,
-                "turning_radius": self.turning_radius}
+        return {**super().describe(), "steering": self.steering, "turning_radius": self.turning_radius}

@@ -21,9 +21,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-from .._compiled import on_warm_up
+from .._compiled import njit, on_warm_up
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -36,7 +35,7 @@ _EPS = 1e-10
 NEGLIGIBLE = 1e-9
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _mod2pi(a):
     """a in [0, 2 pi), with rounding noise read as no turn: a value just below 0 or just
     below 2 pi (within 1e-7 rad) is 0, not a full circle (OMPL reads them the same way)."""
@@ -48,7 +47,7 @@ def _mod2pi(a):
     return v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wrap(a):
     """a in [-pi, pi)."""
     return (a + PI) % TWO_PI - PI
@@ -126,12 +125,12 @@ def dubins_word(x, y, phi, kinds, lens):
 
 
 # ---- Reeds-Shepp -------------------------------------------------------------------------------
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _polar(x, y):
     return math.hypot(x, y), math.atan2(y, x)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _tau_omega(u, v, xi, eta, phi):
     delta = _wrap(u - v)
     A = math.sin(u) - math.sin(delta)
@@ -423,7 +422,7 @@ def word(kind, q0, q1, R, kinds, lens):
     return R * rs_word(x, y, phi, kinds, lens)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _advance(x, y, th, k, v, R, out):
     """Pose after driving v (signed, units of R) of segment kind k from (x, y, th)."""
     if k == L_:
@@ -557,8 +556,8 @@ class Curve:
         return np.array([self.pose_at(t) for t in ss])
 
 
-@on_warm_up
-def _warm_up() -> None:
+@on_warm_up("curves")
+def _warm_up(kind: str) -> None:
     A = np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 0.5]])
     B = np.array([[3.0, 1.0, 1.0], [-2.0, 0.0, -2.0]])
     out = np.empty((2, 3))

@@ -1,6 +1,15 @@
-"""Collision checking: compiled batches (hand-written planners), compiled single states
-(OMPL's callbacks and sequential planners) and python-fcl (cross-check, `checker=fcl`)."""
-from .batch import NumpyChecker
-from .single import CompiledChecker
+"""Validity checkers: batch (compiled, many states a call), single-state (compiled, OMPL's
+callbacks), FCL (a cross-check) and a numpy reference.  Imported on first use, so that loading
+a scenario never loads compiled code."""
 
 __all__ = ["CompiledChecker", "NumpyChecker"]
+
+
+def __getattr__(name: str):
+    if name == "NumpyChecker":
+        from .batch import NumpyChecker
+        return NumpyChecker
+    if name == "CompiledChecker":
+        from .single import CompiledChecker
+        return CompiledChecker
+    raise AttributeError(name)

@@ -7,8 +7,8 @@ single-state checker (OMPL's callbacks), so both sides of a comparison check ali
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .._compiled import njit
 from ._single import (
     arm_clearance,
     arm_motion,

@@ -17,14 +17,14 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from .._compiled import njit
 from ..spaces.curves import pose_along_segment, word
 
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wrap(a):
     """a in [-pi, pi).  Angles and their differences here lie within (-3 pi, 3 pi), where one
     add or subtract does it (a float modulo costs ~8 ns more); anything farther takes the modulo."""
@@ -84,7 +84,7 @@ def pack_scene(scene) -> PackedScene:
 
 
 # ---- primitives: contact tests and distances to one convex obstacle (its first k rows of G) -----
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _pt_seg2(px, py, ax, ay, ex, ey, il2):
     """Squared distance from p to the segment a -> a + e (il2 = 1/|e|^2, 0 for a point)."""
     t = ((px - ax) * ex + (py - ay) * ey) * il2
@@ -203,7 +203,7 @@ def _poly_dist(P, kb, G, k, best):
     return math.sqrt(d2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _aabb_gap(x0, y0, x1, y1, lo, hi):
     gx = max(lo[0] - x1, x0 - hi[0], 0.0)
     gy = max(lo[1] - y1, y0 - hi[1], 0.0)

@@ -15,9 +15,11 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from .. import geometry as geo
+from .._compiled import on_warm_up
 from ..spaces.base import Robot
 from . import _kernels as _k
 from ._single import pack_scene
+from .reference import ReferenceChecker
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
     from ..scene import Scene
@@ -55,22 +57,6 @@ class NumpyChecker:
         self.motion_checks = 0  # edges checked
 
     # ---- states ----------------------------------------------------------------------------
-    def _wall_clearance(self, Q):
-        (x0, x1), (y0, y1) = self.scene.bounds
-        P = self.robot.bound_points(Q)
-        return np.minimum.reduce([P[..., 0] - x0, x1 - P[..., 0], P[..., 1] - y0, y1 - P[..., 1]]).min(-1)
-
-    def _obstacle_hits(self, Q):
-        if len(self.obstacles) == 0:
-            return np.zeros(len(Q), bool)
-        body = self.robot.body(Q)
-        if self.robot.body_kind == "segments":
-            m, n = body.shape[:2]
-            hit = geo.segments_intersect_polygons(body[:, :, 0].reshape(-1, 2), body[:, :, 1].reshape(-1, 2),
-                                                  self.obstacles)
-            return hit.reshape(m, n, -1).any(axis=(1, 2))
-        return geo.polygons_intersect_polygons(body, self.obstacles).any(-1)
-
     def valid_mask(self, Q) -> np.ndarray:
         """(m,) True where the state is inside the bounds and touches no obstacle (one compiled
         call; `valid_mask_numpy` is the same test in numpy)."""
@@ -87,16 +73,7 @@ class NumpyChecker:
 
     def valid_mask_numpy(self, Q) -> np.ndarray:
         """`valid_mask` with geometry.py's numpy kernels (the reference the tests compare with)."""
-        Q = np.atleast_2d(np.asarray(Q, float))
-        out = np.zeros(len(Q), bool)
-        for i in range(0, len(Q), CHUNK):
-            q = Q[i:i + CHUNK]
-            ok = self._wall_clearance(q) >= 0
-            idx = np.flatnonzero(ok)
-            if len(idx):
-                ok[idx] = ~self._obstacle_hits(q[idx])
-            out[i:i + CHUNK] = ok
-        return out
+        return ReferenceChecker(self.robot, self.scene, self.obstacles).valid_mask(Q)
 
     def is_valid(self, q) -> bool:
         return bool(self.valid_mask(np.asarray(q, float)[None])[0])
@@ -226,3 +203,17 @@ class NumpyChecker:
             ee, tt = e[i:i + 8 * CHUNK], t[i:i + 8 * CHUNK]
             ok[ee[self.clearance(state_at(ee, tt)) <= self.resolution / 2]] = False
         return ok
+
+
+@on_warm_up("batch-checker", ("arm", "car", "carlike", "needle"))
+def _warm_up(kind: str) -> None:
+    from .single import tiny_problem
+    scene, robots, q = tiny_problem(kind)
+    b = q + 0.05
+    for robot in robots:
+        batch = NumpyChecker(robot, scene)
+        batch.motions_valid(q[None], b[None])
+        batch.clearance(np.vstack([q, b]))
+        batch.valid_mask(np.vstack([q, b]))
+        if kind == "needle":
+            batch.arcs_valid(q[None], 0.5, 0.5)

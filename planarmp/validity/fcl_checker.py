@@ -81,10 +81,12 @@ class FclChecker:
             return pts
         x, y, th = float(q[0]), float(q[1]), float(q[2])
         self.parts[0].setQuatRotation(_quat(th))
-        self.parts[0].setTranslation(np.array([x, y, 0.0]))
         if isinstance(r, Car):
             c, s = math.cos(th), math.sin(th)
+            # the box is centred on the rectangle, which lies pose_point behind the pose point
+            self.parts[0].setTranslation(np.array([x - r.pose_point * c, y - r.pose_point * s, 0.0]))
             return [(x + c * lx - s * ly, y + s * lx + c * ly) for lx, ly in r.local_corners.tolist()]
+        self.parts[0].setTranslation(np.array([x, y, 0.0]))
         # needle: only the tip must stay inside; a straight tip path between two inside points stays inside
         return [(x, y)]
 

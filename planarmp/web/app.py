@@ -107,7 +107,7 @@ def _shipped_listing() -> list[dict]:
     for name in shipped_scenarios():
         sc = load_scenario(name)
         out.append({"name": name, "robot": sc.robot.kind, "goals": len(sc.goals),
-                    "obstacles": len(sc.scene.obstacles), "description": sc.description.strip()})
+                    "obstacles": len(sc.scene.outlines), "description": sc.description.strip()})
     return out
 
 

@@ -11,7 +11,7 @@ import os
 from dataclasses import dataclass
 from typing import Any
 
-from ..bench.cli import SCENARIOS_FILE
+from ..bench.command import SCENARIOS_FILE
 from ..bench.store import RunStore
 
 #: how deep below a --bench directory result directories are looked for

@@ -70,7 +70,7 @@ def scene_json(sc: Scenario) -> dict[str, Any]:
         "robot": {"kind": robot.kind, "body": "polyline" if robot.kind == "arm" else "polygon",
                   **{k: v for k, v in robot.describe().items() if k != "type"}},
         "bounds": [x0, x1, y0, y1],
-        "obstacles": [{"name": n, "points": _r(P)} for n, P in zip(sc.scene.names, sc.scene.obstacles)],
+        "obstacles": [{"name": n, "points": _r(P)} for n, P in zip(sc.scene.names, sc.scene.outlines)],
         "start": {"state": _r(sc.start), "body": bodies(robot, sc.start)[0], "front": _first(fronts(robot, sc.start))},
         "goals": goals,
     }

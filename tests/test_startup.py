@@ -1,0 +1,104 @@
+"""Start-up: light commands load no compiled code, kernels compile per robot and planner, the
+kernel cache is keyed on every kernel module's source, and a compile is announced."""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import cli
+
+import planarmp
+from planarmp import _compiled
+
+PACKAGE = Path(planarmp.__file__).resolve().parent
+
+
+def _python(code: str, env: dict | None = None, cwd=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env={**os.environ, **(env or {})},
+                          cwd=cwd)
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["scenarios"], ["planners"], ["grid", "--help"], ["bench", "--help"]])
+def test_light_commands_import_no_compiled_code(argv):
+    code = ("import sys\nfrom planarmp.cli import main\ntry:\n    main(%r)\nexcept SystemExit:\n    pass\n"
+            "print('LOADED', sorted(m for m in ('numba', 'scipy', 'matplotlib') if m in sys.modules))" % argv)
+    p = _python(code)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().splitlines()[-1] == "LOADED []"
+
+
+def test_a_command_warms_only_its_robots_and_planners_units():
+    from planarmp.planners.registry import get, kernel_units
+    from planarmp.scene import load_scenario
+    car = load_scenario("seed-car").robot
+    units = kernel_units(get("rrt-connect"), car)
+    assert ("trees.connect", "car") in units and ("batch-checker", "car") in units
+    assert not any(k in ("arm", "needle", "carlike") for _, k in units)
+    assert not any(u in ("curves", "potential", "navigation", "trees.rrt", "state-checker") for u, _ in units)
+    assert ("state-checker", "car") in kernel_units(get("ompl:RRTConnect"), car)
+    rs = load_scenario("parking-parallel").robot
+    assert ("curves", "any") in kernel_units(get("prm"), rs)
+    # a unit for some kinds only ("state-checker@carlike"): the car-like rrt checks one state at a time
+    assert ("state-checker", "carlike") in kernel_units(get("rrt"), rs)
+    assert ("state-checker", "car") not in kernel_units(get("rrt"), car)
+
+
+def test_compile_notice_then_silence(monkeypatch, capsys, tmp_path):
+    from planarmp import cli as planarmp_cli
+    calls = []
+    monkeypatch.setitem(_compiled._UNITS, "test-notice", (lambda kind: calls.append(kind), ("any",)))
+    monkeypatch.setattr(_compiled, "_cache_dir", tmp_path)
+    planarmp_cli.load_kernels([("test-notice", "any")])
+    err = capsys.readouterr().err
+    assert err.splitlines()[0] == "planarmp: compiling kernels for this machine, once (~3 s)"
+    assert calls == ["any"] and _compiled.is_built(("test-notice", "any"))
+    _compiled._done.discard(("test-notice", "any"))  # a new process: built, so it loads silently
+    planarmp_cli.load_kernels([("test-notice", "any")])
+    assert capsys.readouterr().err == "" and calls == ["any", "any"]
+    _compiled._done.discard(("test-notice", "any"))
+
+
+def test_warmup_command_reports_what_it_built():
+    p = cli("warmup", "--robot", "car", "--planner", "rrt-connect")
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.splitlines()
+    assert lines[0].startswith("kernel cache: ")
+    assert any("trees.connect" in x and "car" in x for x in lines[1:-1])
+    assert any("batch-checker" in x for x in lines[1:-1]) and not any(" arm " in x for x in lines[1:-1])
+    assert lines[-1].endswith(" s") and "kernel units ready" in lines[-1]
+    p = cli("warmup", "--planner", "nope")
+    assert p.returncode == 2 and "unknown planner 'nope'" in p.stderr
+
+
+def test_the_cache_lives_outside_the_package_and_falls_back_when_unwritable(tmp_path):
+    code = "from planarmp import _compiled; print(_compiled.cache_dir())"
+    p = _python(code, {"PLANARMP_CACHE_DIR": "", "XDG_CACHE_HOME": str(tmp_path / "xdg")})
+    d = Path(p.stdout.strip())
+    assert d.parent == tmp_path / "xdg" / "planarmp" and d.name == f"kernels-{_compiled.cache_key()}"
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    p = _python(code, {"PLANARMP_CACHE_DIR": str(blocker / "cache")})
+    d = Path(p.stdout.strip())
+    assert p.returncode == 0 and d.is_dir() and PACKAGE not in d.parents and blocker not in d.parents
+
+
+def test_a_changed_callee_in_another_file_recompiles(tmp_path):
+    """numba keys a cached kernel on its own file: a kernel whose callee (another file) changed
+    would run stale machine code.  planarmp's cache key covers every kernel module."""
+    pkg = tmp_path / "src" / "planarmp"
+    shutil.copytree(PACKAGE, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    (pkg / "_scratch_caller.py").write_text(
+        "from ._compiled import njit\nfrom ._scratch_callee import g\n\n\n@njit\ndef f(x):\n    return g(x) + 1.0\n")
+    callee = pkg / "_scratch_callee.py"
+    callee.write_text("from ._compiled import njit\n\n\n@njit\ndef g(x):\n    return 10.0 * x\n")
+    env = {"PLANARMP_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(tmp_path / "src")}
+    code = "from planarmp._scratch_caller import f; print(f(2.0))"
+    assert _python(code, env, cwd=tmp_path).stdout.strip() == "21.0"
+    assert _python(code, env, cwd=tmp_path).stdout.strip() == "21.0"  # cached: the same key
+    assert len(list((tmp_path / "cache").iterdir())) == 1
+    callee.write_text("from ._compiled import njit\n\n\n@njit\ndef g(x):\n    return 100.0 * x\n")
+    p = _python(code, env, cwd=tmp_path)
+    assert p.stdout.strip() == "201.0", p.stderr
+    assert len(list((tmp_path / "cache").iterdir())) == 2  # a new key, compiled anew
