@@ -2,7 +2,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test install install-test browser clean bench bench-defaults serve
+.PHONY: demo test install install-test browser clean bench bench-defaults serve warmup
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -13,6 +13,8 @@ install: $(BIN)/python
 
 install-test: $(BIN)/python
 	$(BIN)/pip install -q -e ".[test,cluster,web,browser-test]"
+	@# bytecode for the editable tree, also where PYTHONDONTWRITEBYTECODE is set: every test process imports it
+	$(BIN)/python -m compileall -q planarmp tests >/dev/null
 
 # Debian's Chromium for the browser tests (root on a fresh machine installs it); without it
 # those tests report as skipped, with the reason
@@ -49,6 +51,9 @@ serve: install
 clean:
 	rm -rf $(VENV) out build *.egg-info
 	find planarmp -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+warmup: install
+	$(BIN)/planarmp warmup --all
 
 bench-defaults: install
 	$(BIN)/python benchmarks/defaults.py

@@ -138,3 +138,20 @@ def cli_process(*args, env: dict | None = None, **kw):
     full_env = {**os.environ, **(env or {})}
     return subprocess.run([sys.executable, "-m", "planarmp.cli", *map(str, args)], capture_output=True, text=True,
                           env=full_env, **kw)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    session.config._planarmp_exit = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    """End the run without Python's teardown once OMPL is loaded, as the CLI does: its nanobind
+    bindings otherwise print dozens of "leaked ..." lines at exit, which hide real warnings
+    (the summary is written and every file closed by now)."""
+    import os
+    import sys
+    if "ompl" in sys.modules and hasattr(config, "_planarmp_exit"):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(config._planarmp_exit)

@@ -341,3 +341,81 @@ def test_dubins_dense_states_never_step_backward_where_curves_meet(planner):
         along = d[:, 0] * np.cos(D[:-1, 2]) + d[:, 1] * np.sin(D[:-1, 2])
         assert along.min() >= -1e-12, along.min()
         assert np.array_equal(D[-1], res.states[-1])
+
+
+WALLED_IN = """format = 1
+name = "walled-in"
+[workspace]
+bounds = [[0, 30], [0, 20]]
+[[obstacle]]
+vertices = [[18, 6], [26, 6], [26, 7], [18, 7]]
+[[obstacle]]
+vertices = [[18, 13], [26, 13], [26, 14], [18, 14]]
+[[obstacle]]
+vertices = [[18, 7], [19, 7], [19, 13], [18, 13]]
+[[obstacle]]
+vertices = [[25, 7], [26, 7], [26, 13], [25, 13]]
+[robot]
+type = "car"
+length = 4.0
+width = 1.8
+steering = "reeds-shepp"
+turning_radius = 4.0
+pose_point = -1.4
+[start]
+pose = [5, 10, 0]
+[[goal]]
+pose = [20.5, 10, 0]
+"""
+
+
+@pytest.mark.parametrize("planner", ["hybrid-astar", "prm", "rrt", "ompl:RRT", "ompl:RRTConnect", "ompl:PRM",
+                                     "ompl:RRTstar", "ompl:PRMstar"])
+def test_every_car_like_planner_returns_within_its_time_limit_on_an_unsolvable_scene(planner):
+    """The goal is walled in: a planner either proves it unreachable or stops at its time limit,
+    within max(1 s, 10%) of it."""
+    import time
+    sc = parse_scenario(WALLED_IN, "walled-in.toml")
+    t0 = time.perf_counter()
+    res = run(Problem.from_scenario(sc), planner, seed=0, time_limit=2.0)
+    assert not res.success and res.reason
+    assert time.perf_counter() - t0 <= 2.0 + 1.0, res.reason
+
+
+GAP = """format = 1
+name = "gap-6.4"
+[workspace]
+bounds = [[0, 30], [0, 10]]
+[[obstacle]]
+name = "kerb"
+vertices = [[0, 0], [30, 0], [30, 0.5], [0, 0.5]]
+[[obstacle]]
+name = "parked car A"
+vertices = [[5, 0.7], [9, 0.7], [9, 2.5], [5, 2.5]]
+[[obstacle]]
+name = "parked car B"
+vertices = [[15.4, 0.7], [19.4, 0.7], [19.4, 2.5], [15.4, 2.5]]
+[robot]
+type = "car"
+length = 4.0
+width = 1.8
+steering = "reeds-shepp"
+turning_radius = 4.0
+[start]
+pose = [6, 5, 0]
+[[goal]]
+pose = [12.2, 1.6, 0]
+"""
+
+
+def test_hybrid_astar_refines_until_it_parks_in_a_gap_its_first_resolution_cannot_represent():
+    """A 6.4 m gap between two parked cars: the first resolution's lattice is exhausted; the
+    search refines (and searches from the goal too) until it parks."""
+    sc = parse_scenario(GAP, "gap.toml")
+    pb = Problem.from_scenario(sc)
+    res = run(pb, "hybrid-astar", seed=0, time_limit=30)
+    assert res.success, res.reason
+    assert res.stats["attempts"] > 2 and res.stats["resolution"]["cell"] < sc.robot.width / 4.5
+    D = np.asarray(res.dense_states)
+    assert shapely_state_valid(sc.robot, sc.scene, D).all()
+    _feasible(sc.robot, D, sc.robot.turning_radius, False)

@@ -84,7 +84,34 @@ def test_a_pasted_scenario_is_parsed_and_its_error_is_one_line(client):
     big = client.post("/api/parse", content=b"{" + b" " * (MAX_UPLOAD + 10) + b"}",
                       headers={"content-type": "application/json"})
     assert big.status_code == 413 and "too large" in big.json()["error"]
-    assert client.post("/api/parse", content=b"\xff\xfe").status_code == 400
+    assert client.post("/api/parse", content=b"\xff\xfe", headers={"content-type": "application/json"}).status_code == 400
+
+
+def test_only_the_apps_own_page_may_drive_it(client):
+    """No cross-site request forgery, no DNS rebinding: a POST that is not JSON, a request from
+    another origin and a Host that is not this server are each refused with a one-line error,
+    before any route runs."""
+    body = json.dumps({"scenario": "seed-arm", "planner": "rrt-connect"})
+    r = client.post("/api/plan", content=body, headers={"content-type": "text/plain"})
+    assert r.status_code == 415 and r.json() == {"error": "a POST must be application/json"}
+    r = client.post("/api/plan", content=body, headers={"content-type": "application/json",
+                                                        "origin": "http://evil.example"})
+    assert r.status_code == 403 and "cross-origin" in r.json()["error"] and "\n" not in r.json()["error"]
+    r = client.get("/api/scenarios", headers={"host": "evil.example"})
+    assert r.status_code == 421 and "unknown Host 'evil.example'" in r.json()["error"]
+    r = client.get("/api/scenarios", headers={"host": "evil.example", "origin": "http://evil.example"})
+    assert r.status_code == 421
+    assert client.get("/api/scenarios", headers={"origin": "http://testserver"}).status_code == 200
+    r = client.post("/api/plan", content=body, headers={"content-type": "application/json; charset=utf-8",
+                                                        "origin": "http://testserver"})
+    assert r.status_code == 200 and r.json()["success"]
+
+
+def test_guard_names_the_servers_own_hosts():
+    from planarmp.web.guard import allowed_hosts
+    assert allowed_hosts(("127.0.0.1", 8765)) >= {"127.0.0.1:8765", "localhost:8765", "[::1]:8765"}
+    assert "evil.example:8765" not in allowed_hosts(("127.0.0.1", 8765))
+    assert allowed_hosts(("192.0.2.7", 8000)) == {"192.0.2.7:8000"}
 
 
 def test_planner_listing_carries_the_declared_parameters(client):
@@ -353,6 +380,20 @@ def _plan(page, scene, planner, goal=0):
     page.wait_for_function("document.getElementById('plan-svg').dataset.playing === '0' && "
                            "document.getElementById('plan-svg').dataset.t === '1.000'", timeout=30_000)
     return row
+
+
+def test_browser_page_cannot_post_a_plan_as_plain_text(page):
+    """In the browser: the page's own JSON requests work; a plain-text POST (what a cross-site
+    form or a no-preflight fetch sends) is refused by the server with a JSON error."""
+    status, text = page.evaluate("""async () => {
+        const r = await fetch('/api/plan', {method: 'POST', headers: {'Content-Type': 'text/plain'},
+                                            body: JSON.stringify({scenario: 'seed-arm', planner: 'rrt-connect'})});
+        return [r.status, await r.text()];
+    }""")
+    assert status == 415 and json.loads(text) == {"error": "a POST must be application/json"}
+    status = page.evaluate("""async () => (await fetch('/api/parse', {method: 'POST',
+        headers: {'Content-Type': 'application/json'}, body: JSON.stringify({text: 'format = 1'})})).status""")
+    assert status == 400  # reached the route: a parse error, not a refusal
 
 
 def test_browser_plans_seed_arm_with_prm_and_animates_it(page):

@@ -74,25 +74,37 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
         f = 1.5 ** level
         resolution = {"cell": cell0 / f, "step": step0 / f, "heading_bins": int(round(bins0 * f)),
                       "steering": 3 if level == 0 else 5}
-        # a Reeds-Shepp car's path is as good driven backwards: at each resolution the search also
-        # runs from the goal, which explores a tight slot first (parking) instead of last
-        sides = (False, True) if robot.reverses else (False,)
-        for n, backward in enumerate(sides):
-            pb = _swapped(problem) if backward else problem
-            # the first direction may spend half the time left: the other still gets its turn
-            left = deadline - time.perf_counter()
-            until = deadline if n == len(sides) - 1 else time.perf_counter() + left / 2
-            res, exhausted = _search(pb, chk, resolution, until, reverse_cost, switch_cost, steer_cost, weight,
-                                     shot_every, max_expansions - stats["expansions"])
-            stats["attempts"] += 1
-            stats["expansions"] += res.stats["expansions"]
-            stats["nodes"] += res.stats["nodes"]
-            if res.success and backward:
-                res.states = _reversed(robot, res.states)
-                res.stats["searched_from"] = "goal"
-            if res.success or time.perf_counter() > deadline:
-                break
-        if res.success or not exhausted or time.perf_counter() > deadline or level >= 6:
+        # a Reeds-Shepp car's path is as good driven backwards: at each resolution a second search
+        # runs from the goal, interleaved with the first.  The first to find a path ends both; one
+        # that exhausts its lattice proves the resolution too coarse (a tight parking slot is
+        # exhausted from its own side in a few hundred expansions) and both move on, finer
+        sides = [(problem, False)] + ([(_swapped(problem), True)] if robot.reverses else [])
+        running = [(_search(pb, chk, resolution, deadline, reverse_cost, switch_cost, steer_cost, weight,
+                            shot_every, max_expansions - stats["expansions"]), backward) for pb, backward in sides]
+        stats["attempts"] += len(running)
+        res, exhausted = None, False
+        while running and res is None:
+            for gen, backward in list(running):
+                try:
+                    next(gen)
+                    continue
+                except StopIteration as stop:
+                    r, ex = stop.value
+                running.remove((gen, backward))
+                stats["expansions"] += r.stats["expansions"]
+                stats["nodes"] += r.stats["nodes"]
+                if r.success:
+                    if backward:
+                        r.states = _reversed(robot, r.states)
+                        r.stats["searched_from"] = "goal"
+                    res = r
+                elif ex or not running:
+                    res, exhausted = r, ex
+                if res is not None:
+                    break
+        for gen, _ in running:
+            gen.close()
+        if res.success or not exhausted or time.perf_counter() > deadline or level >= 12:
             break
         level += 1
     res.stats.update(stats)
@@ -138,8 +150,9 @@ def _reversed(robot, Q: np.ndarray) -> np.ndarray:
 
 
 def _search(problem: Problem, chk, resolution: dict, deadline: float, reverse_cost: float, switch_cost: float,
-            steer_cost: float, weight: float, shot_every: int, max_expansions: int) -> tuple[Result, bool]:
-    """One Hybrid A* search at one resolution: (result, was the lattice exhausted?)."""
+            steer_cost: float, weight: float, shot_every: int, max_expansions: int):
+    """One Hybrid A* search at one resolution, as a generator that pauses every 32 expansions
+    (so that two searches interleave); it returns (result, was the lattice exhausted?)."""
     robot, scene = problem.robot, problem.scene
     R = robot.turning_radius
     cell, step, heading_bins = resolution["cell"], resolution["step"], resolution["heading_bins"]
@@ -181,7 +194,11 @@ def _search(problem: Problem, chk, resolution: dict, deadline: float, reverse_co
             continue
         closed.add(k)
         expansions += 1
-        if expansions > max_expansions or (expansions & 63 == 0 and time.perf_counter() > deadline):
+        if expansions & 31 == 0:
+            if time.perf_counter() > deadline:
+                break
+            yield
+        if expansions > max_expansions:
             break
         if view[i] and (expansions % shot_every == 0 or expansions == 1):
             if chk.motion_valid(q, goal):

@@ -14,6 +14,7 @@ from typing import Any
 
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
+from starlette.middleware import Middleware
 from starlette.requests import Request
 from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
@@ -21,6 +22,7 @@ from starlette.staticfiles import StaticFiles
 
 from ..errors import PlanarmpError
 from . import bench_data
+from .guard import SameOriginGuard
 from .jobs import JobRefused, PlanRunner
 
 #: the largest request body accepted (a pasted or uploaded scenario, a plan request) [bytes]
@@ -311,7 +313,8 @@ def create_app(bench_roots: list[str] | None = None, max_jobs: int = 2, max_time
         Route("/api/bench/{id}/run/{index}", bench_run),
     ]
     app = Starlette(routes=routes, exception_handlers={ApiError: _api_error, PlanarmpError: _planarmp_error,
-                                                       HTTPException: _http_error, Exception: _any_error})
+                                                       HTTPException: _http_error, Exception: _any_error},
+                    middleware=[Middleware(SameOriginGuard)])
     app.state.runner = PlanRunner(max_jobs=max_jobs, max_time=max_time)
     app.state.bench_roots = [os.path.realpath(r) for r in (bench_roots or [])]
     return app
