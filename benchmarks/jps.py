@@ -17,7 +17,7 @@ import platform
 
 import numpy as np
 
-from planarmp.grid.jps import JumpPointMap
+from planarmp.grid.jump_map import JumpPointMap
 from planarmp.grid.mazes import make_maze
 from planarmp.grid.search import GridSearcher, warmup
 

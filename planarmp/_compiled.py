@@ -141,9 +141,9 @@ def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
 
 #: the module that registers each unit (imported when the unit is first needed)
 _UNIT_MODULES = {
-    "batch-checker": "planarmp.validity.batch", "state-checker": "planarmp.validity.single",
-    "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners._trees",
-    "trees.connect": "planarmp.planners._trees", "metric": "planarmp.spaces._metric",
+    "batch-checker": "planarmp.warm", "state-checker": "planarmp.warm",
+    "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners.tree_planning",
+    "trees.connect": "planarmp.planners.tree_planning", "metric": "planarmp.spaces._metric",
     "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners._walk",
     "grid": "planarmp.grid.search",
 }

@@ -252,7 +252,7 @@ def test_jps_on_a_prepared_map_searches_exactly_as_with_its_own_preparation():
     """A JumpPointMap is prepared once; searches on it return what a search preparing its own
     bits returns (path, cost, expansions, cells scanned), with no preparation in their time.
     The map is a frozen copy, and other algorithms refuse it."""
-    from planarmp.grid.jps import JumpPointMap
+    from planarmp.grid.jump_map import JumpPointMap
     rng = np.random.default_rng(5)
     for kind, n in (("seed", 90), ("density:0.3", 64), ("perfect", 41)):
         B = make_maze(n, kind, seed=1)
@@ -309,8 +309,8 @@ def _naive_diagonal(free, straight, r, c, dr, dc):
 def test_jps_plus_tables_hold_the_jumps_walked_cell_by_cell(shape):
     """Every entry of the tables against the jump walked cell by cell (rows over 64 cells cross
     the bit sets' word boundaries)."""
-    from planarmp.grid.jps import JumpPointMap
     from planarmp.grid.jps_plus import DIRS
+    from planarmp.grid.jump_map import JumpPointMap
     rng = np.random.default_rng(shape[1])
     for density in (0.0, 0.1, 0.35):
         B = rng.random(shape) < density
@@ -327,7 +327,7 @@ def test_jps_plus_tables_hold_the_jumps_walked_cell_by_cell(shape):
 
 
 def test_jps_plus_on_a_prepared_map_is_its_own_search_without_the_preparation():
-    from planarmp.grid.jps import JumpPointMap
+    from planarmp.grid.jump_map import JumpPointMap
     rng = np.random.default_rng(9)
     B = make_maze(80, "seed", seed=2)
     jm = JumpPointMap.prepare(B, jump_tables=True)

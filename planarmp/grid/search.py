@@ -29,6 +29,7 @@ from . import jps_plus as _jps_plus
 from ._order import OPEN, cell_records, octile
 from ._order import before as _before
 from .algorithms import ALGORITHMS, JUMP
+from .jump_map import JumpPointMap, _prepare_bits
 
 _HEUR = {"dijkstra": 0, "astar-manhattan": 1, "astar-euclidean": 2, "astar-octile": 3}
 SQRT2 = math.sqrt(2.0)
@@ -260,7 +261,7 @@ class GridSearcher:
         self.pos = np.empty(N, np.int64)
         self.trace = np.empty(N, np.int64)
 
-    def search(self, blocked: "np.ndarray | _jps.JumpPointMap", start, goal, algorithm: str = "astar-euclidean",
+    def search(self, blocked: "np.ndarray | JumpPointMap", start, goal, algorithm: str = "astar-euclidean",
                connectivity: int = 4) -> GridResult:
         """One search; `blocked` is the (H, W) mask (True = blocked) or, for jps, a map prepared
         once with `JumpPointMap.prepare` (its preparation is then not part of `time_s`)."""
@@ -272,7 +273,7 @@ class GridSearcher:
             raise GridError(f"{algorithm} searches 8-connected grids only (its jumps and pruning rules are those of "
                             "diagonal moves); use --connectivity 8, or another algorithm on a 4-connected grid")
         prepared = None
-        if isinstance(blocked, _jps.JumpPointMap):
+        if isinstance(blocked, JumpPointMap):
             if algorithm not in JUMP:
                 raise GridError(f"a JumpPointMap is prepared for jps and jps+, not {algorithm}; pass its .blocked")
             if algorithm == "jps+" and blocked.jumps is None:
@@ -306,7 +307,7 @@ class GridSearcher:
             if prepared is not None:
                 rows, cols, J = prepared.rows, prepared.cols, prepared.jumps
             else:  # inside the timing: this search needs them
-                rows, cols = _jps._prepare_bits(B)
+                rows, cols = _prepare_bits(B)
                 J = _jps_plus.jump_tables(rows, cols, H, W) if algorithm == "jps+" else None
                 prep_s = time.perf_counter() - t0
             work = (self.cells, self.cur, self.open, cnt)
@@ -365,7 +366,7 @@ def warmup() -> None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 gs.search(B, (1, 0), (0, 1), alg, conn)
-    jm = _jps.JumpPointMap.prepare(B, jump_tables=True)  # its tables are read-only: a compilation of their own
+    jm = JumpPointMap.prepare(B, jump_tables=True)  # its tables are read-only: a compilation of their own
     for alg in JUMP:
         gs.search(jm, (1, 0), (0, 1), alg, 8)
 

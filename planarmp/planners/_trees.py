@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._compiled import njit, on_warm_up
+from .._compiled import njit
 from ..validity._single import (
     _wrap,
     arm_clearance,
@@ -408,31 +408,3 @@ def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, cca
             if i >= 0:
                 return nA, nB, i, j, it + 1
     return nA, nB, -1, -1, targets.shape[0]
-
-
-def _warm_tree(kind: str, op: str) -> None:
-    from ..scene import Scene
-    from ..spaces import Arm, Car
-    from .tree_planning import TreeKernel
-    scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
-    robot, a, b = ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]) if kind == "arm" else
-                   (Car(1.0, 0.5), [2.0, 2.0, 0.0], [2.5, 2.0, 0.1]))
-    tk = TreeKernel(robot, scene)
-    if op == "rrt":
-        tk.rrt(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, tol=0.1, max_nodes=8, goal_bias=0.5,
-               deadline=np.inf)
-    else:
-        tk.connect(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, max_nodes=8, deadline=np.inf)
-    # a full tree's k-d rebuild, as a long run reaches it
-    kd = kd_arrays(16, robot.dim)
-    kd_build(np.zeros((16, robot.dim)), 16, kd)
-
-
-@on_warm_up("trees.rrt", ("arm", "car"))
-def _warm_rrt(kind: str) -> None:
-    _warm_tree(kind, "rrt")
-
-
-@on_warm_up("trees.connect", ("arm", "car"))
-def _warm_connect(kind: str) -> None:
-    _warm_tree(kind, "connect")

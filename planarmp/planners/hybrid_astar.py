@@ -68,7 +68,7 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
     bins0 = max(heading_bins, int(math.ceil(2 * math.pi * robot.turning_radius / step0)))
     deadline = time.perf_counter() + time_limit
     stats: dict = {"expansions": 0, "nodes": 0, "attempts": 0}
-    level, res = 0, None
+    level, res, exhausted_levels = 0, None, 0
     while True:
         # each refinement: cells and steps / 1.5, heading bins x 1.5, and half-lock steering added
         f = 1.5 ** level
@@ -104,14 +104,21 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
                     break
         for gen, _ in running:
             gen.close()
+        if exhausted:
+            exhausted_levels += 1
         if res.success or not exhausted or time.perf_counter() > deadline or level >= 12:
             break
         level += 1
     res.stats.update(stats)
     res.stats["resolution"] = resolution
-    if not res.success and exhausted:
-        res.reason += f" (after {stats['attempts']} resolutions, the finest: cell {resolution['cell']:.3g}, " \
-                      f"step {resolution['step']:.3g}, {resolution['heading_bins']} heading bins)"
+    if not res.success and exhausted_levels:
+        fine = (f"cell {resolution['cell']:.3g}, step {resolution['step']:.3g}, "
+                f"{resolution['heading_bins']} heading bins")
+        if exhausted:
+            res.reason += f" (every one of {exhausted_levels} resolutions, the finest: {fine})"
+        else:
+            res.reason = (f"the goal is unreachable at {exhausted_levels} resolutions (each lattice exhausted); "
+                          f"the time limit came during the next, finer one ({fine}, {res.reason})")
     return res
 
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._compiled import on_warm_up
 from ..scene import Scene
 from ..spaces.base import Robot
 from ..validity._single import PackedScene, pack_scene
@@ -160,3 +161,30 @@ def _chain(parent: np.ndarray, i: int) -> list[int]:
     while parent[out[-1]] >= 0:
         out.append(int(parent[out[-1]]))
     return out
+
+
+def _warm_tree(kind: str, op: str) -> None:
+    from ..scene import Scene
+    from ..spaces import Arm, Car
+    scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
+    robot, a, b = ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]) if kind == "arm" else
+                   (Car(1.0, 0.5), [2.0, 2.0, 0.0], [2.5, 2.0, 0.1]))
+    tk = TreeKernel(robot, scene)
+    if op == "rrt":
+        tk.rrt(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, tol=0.1, max_nodes=8, goal_bias=0.5,
+               deadline=np.inf)
+    else:
+        tk.connect(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, max_nodes=8, deadline=np.inf)
+    # a full tree's k-d rebuild, as a long run reaches it
+    kd = _t.kd_arrays(16, robot.dim)
+    _t.kd_build(np.zeros((16, robot.dim)), 16, kd)
+
+
+@on_warm_up("trees.rrt", ("arm", "car"))
+def _warm_rrt(kind: str) -> None:
+    _warm_tree(kind, "rrt")
+
+
+@on_warm_up("trees.connect", ("arm", "car"))
+def _warm_connect(kind: str) -> None:
+    _warm_tree(kind, "connect")

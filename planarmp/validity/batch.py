@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from .. import geometry as geo
-from .._compiled import on_warm_up
 from ..spaces.base import Robot
 from . import _kernels as _k
 from ._single import pack_scene
@@ -203,17 +202,3 @@ class NumpyChecker:
             ee, tt = e[i:i + 8 * CHUNK], t[i:i + 8 * CHUNK]
             ok[ee[self.clearance(state_at(ee, tt)) <= self.resolution / 2]] = False
         return ok
-
-
-@on_warm_up("batch-checker", ("arm", "car", "carlike", "needle"))
-def _warm_up(kind: str) -> None:
-    from .single import tiny_problem
-    scene, robots, q = tiny_problem(kind)
-    b = q + 0.05
-    for robot in robots:
-        batch = NumpyChecker(robot, scene)
-        batch.motions_valid(q[None], b[None])
-        batch.clearance(np.vstack([q, b]))
-        batch.valid_mask(np.vstack([q, b]))
-        if kind == "needle":
-            batch.arcs_valid(q[None], 0.5, 0.5)

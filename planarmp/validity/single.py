@@ -13,8 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._compiled import on_warm_up
-from ..spaces import Arm, Car, CarLike, Needle
+from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
 from . import _single as _s
 from .batch import MAX_EVALS
@@ -171,30 +170,3 @@ class CompiledChecker:
         out = np.empty(3) if out is None else out
         _s.needle_propagate(np.asarray(q, float), float(omega), float(t), self.robot.v, out)
         return out
-
-
-def tiny_problem(kind: str):
-    """A robot of `kind` and a small scene with one triangle: what the warm-ups call kernels on."""
-    from ..scene import Scene
-    scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
-    robots = {"arm": lambda: [Arm([3.0, 3.0], base=(1.0, 1.0))], "car": lambda: [Car(1.0, 0.5)],
-              "carlike": lambda: [CarLike(1.0, 0.5, "dubins", 1.0), CarLike(1.0, 0.5, "reeds-shepp", 1.0)],
-              "needle": lambda: [Needle(1.0, 0.5, 1.0, 1.0, [-0.5, 0.0, 0.5])]}
-    q = np.array([0.1, 0.2]) if kind == "arm" else np.array([2.0, 2.0, 0.3])
-    return scene, robots[kind](), q
-
-
-@on_warm_up("state-checker", ("arm", "car", "carlike", "needle"))
-def _warm_up(kind: str) -> None:
-    scene, robots, q = tiny_problem(kind)
-    for robot in robots:
-        chk = CompiledChecker(robot, scene)
-        b = q + 0.05
-        chk.is_valid(q)
-        chk.clearance(q)
-        chk.motion_valid(q, b)
-        if kind == "carlike":
-            chk.car_arc(q, 1.0, 0.3, -1.0)
-        if kind == "needle":
-            chk.arc_valid(q, 0.5, 0.5)
-            chk.propagate(q, 0.5, 0.5)
