@@ -70,7 +70,8 @@ def write_csv(path: str, fieldnames, rows, **kw) -> None:
 
 
 #: output kinds -> the extensions planarmp writes
-OUTPUT_SUFFIXES = {"json": (".json",), "scenario": (".toml",), "plot": (".png", ".pdf", ".svg", ".jpg", ".jpeg"),
+OUTPUT_SUFFIXES = {"json": (".json",), "scenario": (".toml",), "map": (".map", ".npy", ".txt"),
+                   "plot": (".png", ".pdf", ".svg", ".jpg", ".jpeg"),
                    "animation": (".mp4", ".gif")}
 
 

@@ -15,10 +15,13 @@ from .search import GridSearcher
 
 
 def load_map(path: str):
-    """-> (blocked (H, W) bool, start or None, goal or None).  .npy (bool or 0/1, True = blocked)
-    or text: '#' blocked, '.' free, 'S' start, 'G' goal; rows count from the top."""
+    """-> (blocked (H, W) bool, start or None, goal or None).  .npy (bool or 0/1, True = blocked),
+    a MovingAI .map, or text: '#' blocked, '.' free, 'S' start, 'G' goal; rows count from the top."""
     if not os.path.exists(path):
         raise GridError(f"{path}: no such map file")
+    if path.endswith(".map"):
+        from .movingai import read_map
+        return read_map(path), None, None
     if path.endswith(".npy"):
         try:
             A = np.load(path, allow_pickle=False)
@@ -57,12 +60,12 @@ def load_map(path: str):
     return B, start, goal
 
 
-def _cell(text: str, what: str):
+def _cell(text: str, what: str, xy: bool = False):
     try:
-        r, c = (int(v) for v in text.split(","))
-        return r, c
+        a, b = (int(v) for v in text.split(","))
+        return (b, a) if xy else (a, b)
     except ValueError:
-        raise GridError(f"--{what} expects R,C, got {text!r}") from None
+        raise GridError(f"--{what} expects {'X,Y' if xy else 'R,C'}, got {text!r}") from None
 
 
 def _check_outputs(args) -> None:
@@ -76,8 +79,9 @@ def cmd_grid_plan(args):
     _check_outputs(args)
     B, s, g = load_map(args.map)
     H, W = B.shape
-    start = _cell(args.start, "start") if args.start else (s or (H - 1, 0))
-    goal = _cell(args.goal, "goal") if args.goal else (g or (0, W - 1))
+    xy = args.map.endswith(".map")  # MovingAI's x, y: column, row
+    start = _cell(args.start, "start", xy) if args.start else (s or (H - 1, 0))
+    goal = _cell(args.goal, "goal", xy) if args.goal else (g or (0, W - 1))
     from .search import warmup
     warmup()
     with warnings.catch_warnings(record=True) as caught:
@@ -114,10 +118,64 @@ def _plot(out, B, res, start, goal, args) -> None:
     save(fig, out)
 
 
+def cmd_grid_maze(args):
+    from .mazes import make_maze
+    from .movingai import make_map, write_pair
+    if not 4 <= args.size <= MAX_SIZE:
+        raise GridError(f"--size must be in [4, {MAX_SIZE}], got {args.size}")
+    ext = os.path.splitext(args.out)[1]
+    if ext not in (".map", ".npy", ".txt"):
+        raise GridError(f"--out {args.out}: unknown map format {ext or '(no suffix)'!r} (use .map, .npy or .txt)")
+    if args.problems and ext != ".map":
+        raise GridError("--problems writes a MovingAI .scen beside a .map: use --out X.map")
+    if not 0 <= args.problems <= 1_000_000:
+        raise GridError(f"--problems must be in [0, 1000000], got {args.problems}")
+    if (why := _io.output_problem(args.out, "map")) is not None:
+        raise GridError(f"--out {why}")
+    B = (make_map(args.kind, args.size, args.seed) if args.kind.split(":")[0] in ("maze", "rooms", "random")
+         else make_maze(args.size, args.kind, args.seed))
+    if ext == ".map":
+        scen = write_pair(args.out, B, args.problems, args.seed)
+        print(f"wrote {args.out}" + (f" and {scen} ({args.problems} problems)" if args.problems else ""))
+    elif ext == ".npy":
+        with _io.atomic_output(args.out) as tmp:
+            np.save(tmp, B)
+        print(f"wrote {args.out}")
+    else:
+        _io.write_text(args.out, "\n".join("".join("#" if b else "." for b in row) for row in B) + "\n")
+        print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_grid_scen(args):
+    from .scen_bench import run_scen_bench, table
+    algs = (args.algorithms or "astar-octile,dijkstra,jps,jps+").split(",")
+    for a in algs:
+        if a not in ALGORITHMS:
+            raise GridError(f"unknown algorithm {a!r} (known: {', '.join(ALGORITHMS)})")
+    if args.scen_map and len(args.scen) > 1:
+        raise GridError("--map names one scenario's map: give one --scen with it")
+    bad = 0
+    for scen in args.scen:
+        out_dir = os.path.join(args.out, os.path.basename(scen).replace(".", "_")) if len(args.scen) > 1 else args.out
+        res = run_scen_bench(scen, args.scen_map, algs, out_dir, quiet=args.quiet)
+        for m in res["mismatches"]:
+            sys.stderr.write(f"planarmp: {scen}: {m}\n")
+        bad += len(res["mismatches"])
+        if not args.quiet:
+            print(table(res, algs, os.path.basename(scen)))
+    return 1 if bad else 0
+
+
 def cmd_grid_bench(args):
     from .bench import run_bench
     if (why := _io.output_dir_problem(args.out)) is not None:
         raise GridError(f"--out {why}")
+    if args.scen:
+        return cmd_grid_scen(args)
+    if args.scen_map:
+        raise GridError("--map is for --scen")
+    args.algorithms = args.algorithms or "astar-manhattan,astar-euclidean,dijkstra"
     try:
         sizes = [int(v) for v in args.sizes.split(",")]
     except ValueError:

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .jps import column_bits, line_bits, line_stops
+from .jps_plus import jump_tables as _tables
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ class JumpPointMap:
         rows, cols = _prepare_bits(B)
         J = None
         if jump_tables:
-            J = jump_tables(rows, cols, *B.shape)
+            J = _tables(rows, cols, *B.shape)
             J.setflags(write=False)
         return cls(B, rows, cols, time.perf_counter() - t0, J)
 
