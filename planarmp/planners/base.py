@@ -220,6 +220,9 @@ class PlannerSpec:
     refuses: dict = field(default_factory=dict)
     #: the compiled kernel units it calls (`_compiled.units_for` adds the checker every run uses)
     kernels: tuple[str, ...] = ()
+    #: the same seed gives the same path in one process (OMPL's planners: only in a fresh process,
+    #: their RNG being process-global)
+    deterministic: bool = True
 
     @property
     def all_params(self) -> tuple[Param, ...]:

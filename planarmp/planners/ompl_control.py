@@ -22,7 +22,7 @@ from .registry import register as _register
 #: the OMPL adapters, imported when a plan first needs them
 O = lazy_module("planarmp.planners._ompl")
 #: OMPL's callbacks call the single-state checker
-register = functools.partial(_register, kernels=("state-checker",))
+register = functools.partial(_register, kernels=("state-checker",), deterministic=False)
 
 _PARAMS = (
     CHECKER_PARAM,

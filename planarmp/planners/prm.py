@@ -115,8 +115,14 @@ def _curve_neighbours(robot, V, tree, X, p, K, deadline: float = float("inf")) -
     J = nb.ravel()
     keep = (I != J) & (J < n)
     I, J = I[keep], J[keep]
-    out_d = robot.distance(V[I], V[J])  # i -> j
-    in_d = robot.distance(V[J], V[I])   # j -> i
+    out_d, in_d = np.empty(len(I)), np.empty(len(I))
+    step = 20_000  # curve lengths in chunks (~0.1 s each), the time limit looked at between them
+    for s in range(0, len(I), step):
+        if time.perf_counter() > deadline:
+            raise BudgetExceeded(f"time limit reached while measuring roadmap curves ({s} of {len(I)} pairs)")
+        a, b = I[s:s + step], J[s:s + step]
+        out_d[s:s + step] = robot.distance(V[a], V[b])  # i -> j
+        in_d[s:s + step] = robot.distance(V[b], V[a])   # j -> i
     chosen = []
     for d, a, b in ((out_d, I, J), (in_d, J, I)):
         order = np.lexsort((d, I))  # by milestone i, then by length

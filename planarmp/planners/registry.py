@@ -22,13 +22,14 @@ _MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "
 _loaded = False
 
 
-def register(name: str, robots, params=(), description: str = "", families=(), refuses=None, kernels=()):
+def register(name: str, robots, params=(), description: str = "", families=(), refuses=None, kernels=(),
+             deterministic: bool = True):
     """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`.
     `refuses`: {steering: reason} for car-like steerings the planner cannot serve; `kernels`:
     the compiled kernel units it calls (see `planarmp._compiled`), loaded before its timer."""
     def deco(fn):
         _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families),
-                                      dict(refuses or {}), tuple(kernels))
+                                      dict(refuses or {}), tuple(kernels), bool(deterministic))
         return fn
     return deco
 
