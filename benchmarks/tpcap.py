@@ -130,8 +130,8 @@ def main() -> int:
         lines.append("| " + " | ".join(row) + " |")
         good = [r for r in cells.get((case, "hybrid-astar"), []) if r["success"] and "path" in r]
         sheet_paths[case] = min(good, key=lambda r: r["path_length"])["path"] if good else None
-    lines += ["", "Cases parked in every run / in at least one run: " +
-              ", ".join(f"{p} {a}/{b}" for p, (a, b) in summary.items()) + f" (of {len(cases)})."]
+    lines += ["", f"Cases parked (of {len(cases)}), in every run and in at least one run: " +
+              "; ".join(f"{p} {a} and {b}" for p, (a, b) in summary.items()) + "."]
     os.makedirs(os.path.dirname(args.results), exist_ok=True)
     with open(args.results, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -53,11 +53,16 @@ def _kernel_sources() -> list[Path]:
 
 def cache_key() -> str:
     """The package version, numba's, and a hash of every kernel module's source."""
-    import numba
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        numba_version = version("numba")  # without importing numba (half a second)
+    except PackageNotFoundError:
+        import numba
+        numba_version = numba.__version__
     h = hashlib.sha256()
     for path in _kernel_sources():
         h.update(str(path.relative_to(_PACKAGE)).encode() + b"\0" + path.read_bytes() + b"\0")
-    return f"{__version__}-numba{numba.__version__}-{h.hexdigest()[:16]}"
+    return f"{__version__}-numba{numba_version}-{h.hexdigest()[:16]}"
 
 
 def _cache_base() -> Path:

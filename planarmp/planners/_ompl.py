@@ -12,6 +12,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import math
+import os
 import threading
 import time
 
@@ -214,6 +215,140 @@ def geometric_setup(problem, goal_threshold: float = 1e-9, checker: str = "compi
     return ss, si, chk
 
 
+class _PlaneProjection(ob.ProjectionEvaluator):
+    """A projection to the plane for the planners that grid a projection (the KPIECE family,
+    PDST): the end effector for the arm, the pose point for cars and the needle; cells of
+    `cell` workspace units."""
+
+    def __init__(self, space, robot: Robot, cell: float):
+        super().__init__(space)
+        self.robot, self.cell = robot, float(cell)
+
+    def getDimension(self):
+        return 2
+
+    def defaultCellSizes(self):
+        self.cellSizes_ = [self.cell, self.cell]
+
+    def project(self, state, out):
+        r = self.robot
+        if isinstance(r, Arm):
+            a, x, y = 0.0, float(r.base[0]), float(r.base[1])
+            for i in range(r.dim):
+                a += state[i].value
+                x += r.lengths[i] * math.cos(a)
+                y += r.lengths[i] * math.sin(a)
+            out[0], out[1] = x, y
+        else:
+            out[0], out[1] = state.getX(), state.getY()
+
+
+def register_plane_projection(space, robot: Robot, scene) -> None:
+    """Give the arm's space a default projection to the plane: the end effector, in cells of 1/20
+    of the workspace (OMPL's SE(2) spaces project to x, y themselves, in C++)."""
+    if not isinstance(robot, Arm):  # OMPL's SE(2) spaces register their own x, y projection at setup
+        return
+    proj = _PlaneProjection(space, robot, scene.size / 20.0)
+    space.registerDefaultProjection(proj)
+    _keep.append(proj)  # the space holds it in C++; Python must too, while the process lives
+
+
+_keep: list = []
+
+
+def geometric_planner_classes() -> dict[str, type]:
+    """Every geometric planner class the installed binding exposes, by name."""
+    return {n: c for n, c in vars(og).items() if isinstance(c, type) and issubclass(c, ob.Planner)}
+
+
+def control_planner_classes() -> dict[str, type]:
+    return {n: c for n, c in vars(oc).items() if isinstance(c, type) and issubclass(c, ob.Planner)}
+
+
+def all_planner_settings() -> dict[str, dict]:
+    """{"geometric": {name: settings or None}, "control": {...}} of the installed binding, read in
+    a child process (constructing a planner starts OMPL's process-global RNG, after which it can
+    no longer be seeded) and cached per OMPL version beside the compiled kernels."""
+    import json
+    import subprocess
+    import sys
+    from importlib.metadata import PackageNotFoundError, version
+
+    from .._compiled import cache_dir
+    try:
+        ompl_version = version("ompl")
+    except PackageNotFoundError:
+        ompl_version = "unknown"
+    path = cache_dir() / f"ompl-planners-{ompl_version}.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        pass
+    code = "from planarmp.planners._ompl import _dump_settings; _dump_settings()"
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    line = next((x for x in p.stdout.splitlines() if x.startswith("{")), None)
+    if line is None:  # the binding cannot be probed: no planner beyond the declared ones
+        return {"geometric": {}, "control": {}}
+    data = json.loads(line)
+    try:
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(line)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return data
+
+
+def _dump_settings() -> None:
+    import json
+    import sys
+    ou.setLogLevel(ou.LOG_NONE)
+    out = {"geometric": {n: planner_settings(c) for n, c in geometric_planner_classes().items()},
+           "control": {n: planner_settings(c) for n, c in control_planner_classes().items()}}
+    sys.stdout.write(json.dumps(out) + "\n")
+    sys.stdout.flush()
+    os._exit(0)
+
+
+def planner_settings(cls) -> dict[str, object] | None:
+    """{setting: default} of a planner class: its setX/getX pairs whose value is a bool, int or
+    float, read from a fresh planner on a small SE(2) space (before OMPL's own self-configuration,
+    so a range reads 0: configured by OMPL at setup)."""
+    sp = ob.SE2StateSpace()
+    bd = ob.RealVectorBounds(2)
+    bd.setLow(0.0); bd.setHigh(1.0)
+    sp.setBounds(bd)
+    if cls in control_planner_classes().values():
+        cs = oc.RealVectorControlSpace(sp, 1)
+        cb = ob.RealVectorBounds(1)
+        cb.setLow(-1.0); cb.setHigh(1.0)
+        cs.setBounds(cb)
+        si = oc.SpaceInformation(sp, cs)
+    else:
+        si = ob.SpaceInformation(sp)
+    try:
+        planner = cls(si)
+    except Exception:  # not constructible from a SpaceInformation alone (e.g. Syclop)
+        return None
+    # kept alive while the process lives: the binding crashes freeing a planner that never ran
+    _keep.append((sp, si, planner))
+    out = {}
+    for attr in sorted(dir(planner)):
+        # getters of objects are skipped: a fresh planner's problem definition is null (reading
+        # it crashes the binding), and projections and names are no parameters
+        # FreeSpaceVolume is the space's measure, computed at setup: no parameter either
+        if attr[3:] in ("ProblemDefinition", "ProjectionEvaluator", "Name", "SpaceInformation", "FreeSpaceVolume"):
+            continue
+        if attr.startswith("get") and hasattr(planner, "set" + attr[3:]):
+            try:
+                v = getattr(planner, attr)()
+            except Exception:
+                continue
+            if isinstance(v, (bool, int, float)):
+                out[attr[3:]] = v
+    return out
+
+
 # ---- control planning (the needle) ---------------------------------------------------------
 class _TipGoal(ob.GoalSampleableRegion):
     """Tip within `tol` of (gx, gy), heading free; samples the disc for goal biasing."""
@@ -327,8 +462,8 @@ def control_path(robot: Needle, ss) -> tuple[list[int], np.ndarray]:
 
 
 def control_planner(name: str, si):
-    """Construct one of the control planners buildable from Python in OMPL 2.0.1."""
-    return {"RRT": oc.RRT, "KPIECE1": oc.KPIECE1, "EST": oc.EST}[name](si)
+    """Construct a control planner of the installed binding by name."""
+    return control_planner_classes()[name](si)
 
 
 def failures_as_results(name: str):
@@ -366,7 +501,8 @@ def solve_then_optimise(ss, planner, time_limit: float, max_time: float):
     solution or None).
 
     Binding quirks: RRT* and BIT* publish their solution only when solve() returns, so the first
-    phase stops on their `bestCost()` becoming finite (a Python termination condition); PRM*
+    phase stops on their `bestCost()` becoming finite (a Python termination condition); a batch
+    planner without `bestCost` (FMT, BFMT, AORRTC) runs one solve, its whole run; PRM*
     runs a second C++ thread that would deadlock on a Python condition, so it is solved in
     doubling time slices (its roadmap persists between calls) until it has a solution."""
     t0 = time.perf_counter()
@@ -374,6 +510,11 @@ def solve_then_optimise(ss, planner, time_limit: float, max_time: float):
     best = getattr(planner, "bestCost", None)
     if best is not None:
         status = ss.solve(ptc_fn(lambda: time.perf_counter() > deadline or math.isfinite(best().value())))
+    elif not hasattr(planner, "milestoneCount"):
+        # a batch planner (FMT, BFMT, ...): one solve is its whole run, and a second one finds
+        # its start states already taken ("invalid start"): no optimisation phase after it
+        status = ss.solve(ptc_time(time_limit))
+        return status, (time.perf_counter() - t0) if exact_solution(status) else None
     else:
         slice_s = 0.05
         while True:
@@ -394,15 +535,27 @@ def exact_solution(status) -> bool:
     return status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
 
 
-def planner_data(robot: Robot, si, planner) -> dict[str, np.ndarray]:
-    """Roadmap or tree of an OMPL planner as numpy vertices and edges (for plots)."""
+#: graphs larger than this are drawn from an even subset of their vertices, without edges: read
+#: one vertex at a time through the binding, a 100,000-vertex tree would take seconds
+MAX_GRAPH = 20_000
+
+
+def planner_data(robot: Robot, si, planner, full: bool = False) -> dict[str, np.ndarray]:
+    """Roadmap or tree of an OMPL planner as numpy vertices and edges (for plots), with its
+    vertex count (`count`, exact even when the drawn graph is a subset; `full`: never a subset)."""
     pd = ob.PlannerData(si)
     planner.getPlannerData(pd)
-    V = np.array([from_ompl(robot, pd.getVertex(i).getState()) for i in range(pd.numVertices())], float)
-    # PlannerData lists each undirected edge from both ends: keep one copy
-    E = {(min(i, j), max(i, j)) for i in range(pd.numVertices()) for j in pd.getEdges(i)}
-    E = np.array(sorted(E), int).reshape(-1, 2)
-    return {"vertices": V.reshape(-1, robot.dim), "edges": E}
+    n = pd.numVertices()
+    small = full or n <= MAX_GRAPH
+    keep = range(n) if small else range(0, n, -(-n // MAX_GRAPH))
+    V = np.array([from_ompl(robot, pd.getVertex(i).getState()) for i in keep], float)
+    if small:
+        # PlannerData lists each undirected edge from both ends: keep one copy
+        E = {(min(i, j), max(i, j)) for i in range(n) for j in pd.getEdges(i)}
+        E = np.array(sorted(E), int).reshape(-1, 2)
+    else:
+        E = np.zeros((0, 2), int)
+    return {"vertices": V.reshape(-1, robot.dim), "edges": E, "count": n}
 
 
 def ptc_time(seconds: float):

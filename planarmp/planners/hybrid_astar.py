@@ -46,7 +46,8 @@ def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
     Param("heading_bins", int, 72, "duplicate-pruning heading bins over 360 degrees (at least one per full-lock "
                                    "primitive's turn)", lo=4, hi=3600),
     Param("step", float, 0.0, "arc length of one motion primitive (units; 0: 1.5 cells x sqrt 2)", lo=0, hi=1e9),
-    Param("reverse_cost", float, 2.0, "cost per unit driven in reverse, relative to forward", lo=1, hi=1e6),
+    Param("reverse_cost", float, 1.0, "cost per unit driven in reverse, relative to forward (1: the path length; "
+                                      "> 1 prefers driving forward)", lo=1, hi=1e6),
     Param("switch_cost", float, 1.0, "cost of a change of driving direction (a cusp; units of length)",
           lo=0, hi=1e9),
     Param("steer_cost", float, 0.1, "cost of a change of steering (units of length)", lo=0, hi=1e9),
@@ -80,7 +81,8 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
         # exhausted from its own side in a few hundred expansions) and both move on, finer
         sides = [(problem, False)] + ([(_swapped(problem), True)] if robot.reverses else [])
         running = [(_search(pb, chk, resolution, deadline, reverse_cost, switch_cost, steer_cost, weight,
-                            shot_every, max_expansions - stats["expansions"]), backward) for pb, backward in sides]
+                            shot_every, max_expansions - stats["expansions"], backward), backward)
+                   for pb, backward in sides]
         stats["attempts"] += len(running)
         res, exhausted = None, False
         while running and res is None:
@@ -157,9 +159,12 @@ def _reversed(robot, Q: np.ndarray) -> np.ndarray:
 
 
 def _search(problem: Problem, chk, resolution: dict, deadline: float, reverse_cost: float, switch_cost: float,
-            steer_cost: float, weight: float, shot_every: int, max_expansions: int):
+            steer_cost: float, weight: float, shot_every: int, max_expansions: int, backward: bool = False):
     """One Hybrid A* search at one resolution, as a generator that pauses every 32 expansions
-    (so that two searches interleave); it returns (result, was the lattice exhausted?)."""
+    (so that two searches interleave); it returns (result, was the lattice exhausted?).
+    `backward`: the search runs from the goal, so the path will be driven the other way: its
+    forward primitives are the car's reverse motions and carry `reverse_cost`."""
+    reverse = 1.0 if backward else -1.0  # the primitive direction that the car drives in reverse
     robot, scene = problem.robot, problem.scene
     R = robot.turning_radius
     cell, step, heading_bins = resolution["cell"], resolution["step"], resolution["heading_bins"]
@@ -218,7 +223,7 @@ def _search(problem: Problem, chk, resolution: dict, deadline: float, reverse_co
             child = (float(out[0]), float(out[1]), float(out[2]))
             if _key(child, cell, heading_bins) in closed:
                 continue
-            cost = step * (reverse_cost if d < 0 else 1.0)
+            cost = step * (reverse_cost if d == reverse else 1.0)
             if prim[i] >= 0:
                 pk, pd = prims[prim[i]]
                 cost += (switch_cost if pd != d else 0.0) + (steer_cost if pk != kappa else 0.0)

@@ -33,10 +33,12 @@ _PARAMS = (
 )
 
 
-def _make(kind: str):
+def _make(kind: str, settings: dict | None = None, projected: bool = False):
+    """The solve of control planner `kind`; `settings`: its discovered setX/getX defaults, set
+    from the parameters of the same (snake_case) names when they differ."""
     @O.failures_as_results(f"ompl-control:{kind}")
     def solve(problem: Problem, *, time_limit: float, seed: int, step: float, min_steps: int, max_steps: int,
-              checker: str, goal_bias: float = 0.05) -> Result:
+              checker: str, goal_bias: float = 0.05, **values) -> Result:
         name = f"ompl-control:{kind}"
         if step <= 0 or min_steps < 1 or max_steps < min_steps:
             raise PlannerError(f"{name}: need step > 0 and 1 <= min_steps <= max_steps")
@@ -45,9 +47,14 @@ def _make(kind: str):
         chk = problem.single_checker(checker)
         margin = 0.5 * float(robot.arc_sweep_bound(np.abs(robot.turn_rates).max(), step)) + chk.eps
         ss, si, goal, counters = O.control_setup(problem, chk, step, min_steps, max_steps, margin)
+        if projected:
+            O.register_plane_projection(si.getStateSpace(), robot, problem.scene)
         planner = O.control_planner(kind, si)
         if kind == "RRT":
             planner.setGoalBias(goal_bias)
+        if settings:
+            from .ompl_discovered import _apply
+            _apply(planner, settings, values)
         ss.setPlanner(planner)
         ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
                                                  O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
@@ -55,7 +62,7 @@ def _make(kind: str):
         stats = {"propagations": counters["propagations"], "reproducible_seed": reproducible}
         try:
             graph = O.planner_data(robot, si, planner)
-            stats["nodes"] = int(len(graph["vertices"]))
+            stats["nodes"] = int(graph.pop("count"))
         except Exception:
             graph = None
         if not O.exact_solution(status):

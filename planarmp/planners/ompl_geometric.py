@@ -42,7 +42,7 @@ def _finish(problem, name, ss, si, status, chk, planner, reproducible, extra=Non
     stats.update(extra or {})
     try:
         graph = O.planner_data(problem.robot, si, planner)
-        stats["nodes"] = int(len(graph["vertices"]))
+        stats["nodes"] = int(graph.pop("count"))
         stats["edges"] = int(len(graph["edges"]))
     except Exception:  # some planners expose no planner data
         graph = None
@@ -158,8 +158,8 @@ def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, n
     while True:
         rounds += 1
         prm.growRoadmapPtc(O.ptc_fn(lambda: prm.milestoneCount() >= target or time.perf_counter() > deadline))
-        graph = O.planner_data(problem.robot, si, prm)
-        stats = {"nodes": int(len(graph["vertices"])), "edges": int(len(graph["edges"])),
+        graph = O.planner_data(problem.robot, si, prm, full=True)  # its query reads the whole roadmap
+        stats = {"nodes": int(graph.pop("count")), "edges": int(len(graph["edges"])),
                  "reproducible_seed": reproducible, "rounds": rounds}
         if prm.milestoneCount() < target:
             return Result.failure("ompl:PRM", f"time limit reached after {prm.milestoneCount()} of {target} milestones",

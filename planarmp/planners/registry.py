@@ -18,7 +18,7 @@ from .base import PlannerSpec, Problem, Result
 
 _REGISTRY: dict[str, PlannerSpec] = {}
 _MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
-            "hybrid_astar")
+            "hybrid_astar", "ompl_discovered")
 _loaded = False
 
 
@@ -42,6 +42,8 @@ def _load():
         _loaded = True
         for mod in _MODULES:
             importlib.import_module(f"{__package__}.{mod}")
+        from .ompl_discovered import discover
+        discover()  # every other planner of the installed OMPL
         for mod in filter(None, (m.strip() for m in os.environ.get("PLANARMP_PLUGINS", "").split(","))):
             try:
                 importlib.import_module(mod)
@@ -143,6 +145,9 @@ def robot_label(robot) -> str:
 def check_robot(spec: PlannerSpec, robot) -> None:
     """One-line PlannerError unless `spec` plans for `robot` (car-like cars: for its steering)."""
     if robot.kind not in spec.robots:
+        if robot.kind in spec.refuses:
+            raise PlannerError(f"planner {spec.name!r} does not plan for the {robot_label(robot)}: "
+                               f"{spec.refuses[robot.kind]}")
         why = ""
         if robot.kind == "carlike" and "car" in spec.robots:
             why = "; it moves the car's body freely, which a car-like car cannot (it never slides sideways)"

@@ -1,0 +1,117 @@
+"""Every planner of the installed OMPL that planarmp does not declare by hand, discovered from the
+binding: `ompl:NAME` for each geometric planner, `ompl-control:NAME` for each control planner
+constructible from a SpaceInformation alone.  Their parameters are the binding's setX/getX pairs
+(a bool, int or float value; `planner.params()` is not converted by the wheel), named in
+snake_case, with the defaults of a fresh planner; planarmp adds its own (`checker`, `simplify`,
+and `max_time` for optimising planners).  Planners that grid a projection (the KPIECE family,
+PDST) get one to the plane: the arm's end effector, a car's or the needle's pose point.
+"""
+from __future__ import annotations
+
+import re
+
+from .._lazy import lazy_module
+from .base import CHECKER_PARAM, Param, Problem, Result
+from .registry import _REGISTRY, register
+
+O = lazy_module("planarmp.planners._ompl")
+
+#: planners that optimise path length: planarmp's contract, first solution then `max_time` more
+OPTIMISING = re.compile(r".*star$|^(FMT|BFMT|AORRTC|SST|CForest|LBTRRT)$")
+#: planners growing a tree from the goal backwards: a forward-only (Dubins) car cannot drive it
+BACKWARD = {"BKPIECE1", "LBKPIECE1", "BFMT", "AORRTC", "RRTConnect"}
+#: planners that cannot run on the arm's SO(2)^n, with OMPL's reason
+NOT_ON_ARM = {"AORRTC": "OMPL's AORRTC samples with PathLengthDirectInfSampler, which \"only supports RealVector, SE2, "
+                        "SE3, Dubins, and ReedsShepp state spaces\" (the arm's is a compound of SO(2)), and under the "
+                        "objective that works around it for BIT* it stops on a \"zero-length path\""}
+#: control planners that need a projection though they have no setter for it
+PROJECTED_CONTROL = {"PDST", "KPIECE1"}
+MAX_TIME = Param("max_time", float, 1.0, "seconds of optimisation after the first solution (within the time "
+                 "limit)", lo=0, hi=1e6)
+
+
+def snake(name: str) -> str:
+    """CacheCC -> cache_cc, ExtendedFMT -> extended_fmt, KNearest -> k_nearest."""
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])", "_", name).lower()
+
+
+def _params(settings: dict) -> tuple[Param, ...]:
+    out = []
+    for name, v in settings.items():
+        if name in ("Name",):
+            continue
+        t = type(v)
+        help_ = f"OMPL's {name} (set{name}); default as a fresh planner has it"
+        if name == "Range":
+            help_ += " (0: OMPL configures it at setup, 0.2 of the space's extent)"
+        out.append(Param(snake(name), t, v, help_) if t is bool else
+                   Param(snake(name), t, v, help_, lo=0, hi=1e9))
+    return tuple(out)
+
+
+def _apply(planner, settings: dict, values: dict) -> None:
+    for name in settings:
+        key = snake(name)
+        if key in values and values[key] != settings[name]:
+            getattr(planner, "set" + name)(values[key])
+
+
+def _geometric(name: str, cls_name: str, settings: dict, optimising: bool, projected: bool):
+    from .ompl_geometric import _finish
+
+    @O.failures_as_results(name)
+    def solve(problem: Problem, *, time_limit: float, seed: int, checker: str, max_time: float = 0.0,
+              **values) -> Result:
+        reproducible = O.seed_ompl(seed)
+        ss, si, chk = O.geometric_setup(problem, checker=checker)
+        if projected:
+            O.register_plane_projection(si.getStateSpace(), problem.robot, problem.scene)
+        planner = getattr(O.og, cls_name)(si)
+        _apply(planner, settings, values)
+        extra = {}
+        if optimising:
+            ss.setOptimizationObjective(O.path_length_objective(si, problem.robot))
+        ss.setPlanner(planner)
+        if optimising:
+            status, first = O.solve_then_optimise(ss, planner, time_limit, max_time)
+            extra["first_solution_s"] = first
+        else:
+            ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
+                                                     O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
+            status = ss.solve(ptc)
+        return _finish(problem, name, ss, si, status, chk, planner, reproducible, extra)
+    return solve
+
+
+def discover() -> None:
+    """Register every planner of the installed binding not registered yet."""
+    from .ompl_control import _PARAMS as CONTROL_PARAMS
+    from .ompl_control import _make
+    found = O.all_planner_settings()
+    classes = O.geometric_planner_classes()
+    for cls_name, settings in sorted(found["geometric"].items()):
+        name = f"ompl:{cls_name}"
+        if name in _REGISTRY or cls_name not in classes or settings is None:
+            continue
+        optimising = bool(OPTIMISING.match(cls_name))
+        projected = hasattr(classes[cls_name], "setProjectionEvaluator")
+        params = (CHECKER_PARAM, *_params(settings)) + ((MAX_TIME,) if optimising else ())
+        refuses = {"dubins": "it grows a tree from the goal backwards, which a forward-only car cannot drive (Dubins "
+                             "curves are not symmetric)"} if cls_name in BACKWARD else {}
+        robots = ("arm", "car", "carlike")
+        if cls_name in NOT_ON_ARM:
+            robots, refuses = ("car", "carlike"), {**refuses, "arm": NOT_ON_ARM[cls_name]}
+        register(name, robots, params,
+                 f"OMPL {cls_name} (discovered from the binding{'; optimises path length' if optimising else ''}"
+                 f"{'; projection: end effector / pose point' if projected else ''})",
+                 refuses=refuses, kernels=("state-checker",), deterministic=False)(
+            _geometric(name, cls_name, settings, optimising, projected))
+    for cls_name, settings in sorted(found["control"].items()):
+        name = f"ompl-control:{cls_name}"
+        if name in _REGISTRY:
+            continue
+        if settings is None:  # not constructible from a SpaceInformation alone (Syclop needs a decomposition)
+            continue
+        register(name, ("needle",), CONTROL_PARAMS + _params(settings),
+                 f"OMPL control {cls_name} (discovered from the binding)", kernels=("state-checker",),
+                 deterministic=False)(_make(cls_name, settings, cls_name in PROJECTED_CONTROL))
