@@ -74,6 +74,36 @@ def assert_path_valid(problem, result, rel_step: float = 2e-4):
     assert ok.all(), f"{(~ok).sum()} of {len(D)} dense states collide"
 
 
+#: planners that crash, hang, raise and exit, for the isolation tests of bench and serve (a
+#: module named in PLANARMP_PLUGINS)
+PLUGIN = '''
+import os, signal, time
+from planarmp.planners.registry import register
+from planarmp.planners.base import Result
+
+@register("test:sigkill", ("arm",), description="kills its own process")
+def _sigkill(problem, *, time_limit, seed):
+    os.kill(os.getpid(), signal.SIGKILL)
+
+@register("test:hang", ("arm",), description="ignores its time limit")
+def _hang(problem, *, time_limit, seed):
+    time.sleep(600)
+
+@register("test:raise", ("arm",), description="raises")
+def _raise(problem, *, time_limit, seed):
+    raise RuntimeError("boom")
+
+@register("test:exit", ("arm",), description="exits with status 3")
+def _exit(problem, *, time_limit, seed):
+    os._exit(3)
+
+@register("test:slow", ("arm",), description="sleeps 30 s, then fails")
+def _slow(problem, *, time_limit, seed):
+    time.sleep(30)
+    return Result.failure("test:slow", "slept")
+'''
+
+
 def shipped_by_robot() -> list[tuple[str, str, int]]:
     """(scenario, robot kind, goal index) for every goal of every shipped scenario."""
     from planarmp.scene import shipped_scenarios

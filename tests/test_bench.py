@@ -11,34 +11,7 @@ import sys
 import time
 
 import pytest
-from conftest import cli
-
-PLUGIN = '''
-import os, signal, time
-from planarmp.planners.registry import register
-from planarmp.planners.base import Result
-
-@register("test:sigkill", ("arm",), description="kills its own process")
-def _sigkill(problem, *, time_limit, seed):
-    os.kill(os.getpid(), signal.SIGKILL)
-
-@register("test:hang", ("arm",), description="ignores its time limit")
-def _hang(problem, *, time_limit, seed):
-    time.sleep(600)
-
-@register("test:raise", ("arm",), description="raises")
-def _raise(problem, *, time_limit, seed):
-    raise RuntimeError("boom")
-
-@register("test:exit", ("arm",), description="exits with status 3")
-def _exit(problem, *, time_limit, seed):
-    os._exit(3)
-
-@register("test:slow", ("arm",), description="sleeps 30 s, then fails")
-def _slow(problem, *, time_limit, seed):
-    time.sleep(30)
-    return Result.failure("test:slow", "slept")
-'''
+from conftest import PLUGIN, cli
 
 
 def bench(args, env=None, check=True, **kw):

@@ -188,13 +188,12 @@ OMPL_GEOMETRIC = ["ompl:PRM", "ompl:RRT", "ompl:RRTConnect", "ompl:RRTstar", "om
 OMPL_CONTROL = ["ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]
 
 
-@pytest.mark.parametrize("name,kind,goal", shipped_by_robot())
+# car-like scenes are not here: OMPL's planners are checked on them in test_carlike, each in a
+# fresh process (their success there depends on OMPL's process-wide random stream)
+@pytest.mark.parametrize("name,kind,goal", [c for c in shipped_by_robot() if c[1] != "carlike"])
 def test_every_ompl_planner_on_every_shipped_scenario_passes_the_dense_check(name, kind, goal):
     sc = load_scenario(name)
     planners = OMPL_CONTROL if kind == "needle" else OMPL_GEOMETRIC
-    if kind == "carlike":
-        pytest.skip("car-like scenes: OMPL's planners are checked in test_carlike, each in a fresh process "
-                    "(their success there depends on OMPL's process-wide random stream)")
     for planner in planners:
         pb = Problem.from_scenario(sc, goal)
         params = {"max_time": 0.05} if planner in ("ompl:RRTstar", "ompl:BITstar", "ompl:PRMstar") else {}

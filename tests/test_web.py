@@ -16,9 +16,8 @@ import pytest
 pytest.importorskip("starlette", reason="skipped, because the web extra is not installed (pip install "
                                         "'planarmp[web]')")
 pytest.importorskip("httpx2", reason="skipped, because httpx2 (Starlette's test client) is not installed")
-from conftest import assert_path_valid, cli  # noqa: E402
+from conftest import PLUGIN, assert_path_valid, cli  # noqa: E402
 from starlette.testclient import TestClient  # noqa: E402
-from test_bench import PLUGIN  # noqa: E402  (planners that crash or hang, for isolation tests)
 
 from planarmp.planners import Problem  # noqa: E402
 from planarmp.planners.base import Result  # noqa: E402

@@ -13,6 +13,7 @@ import ctypes
 import functools
 import math
 import os
+import re
 import threading
 import time
 
@@ -263,6 +264,19 @@ def geometric_planner_classes() -> dict[str, type]:
 
 def control_planner_classes() -> dict[str, type]:
     return {n: c for n, c in vars(oc).items() if isinstance(c, type) and issubclass(c, ob.Planner)}
+
+
+def snake(name: str) -> str:
+    """CacheCC -> cache_cc, ExtendedFMT -> extended_fmt, KNearest -> k_nearest."""
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])", "_", name).lower()
+
+
+def apply_settings(planner, settings: dict, values: dict) -> None:
+    """Set each setting whose (snake_case) parameter in `values` differs from its default."""
+    for name in settings:
+        key = snake(name)
+        if key in values and values[key] != settings[name]:
+            getattr(planner, "set" + name)(values[key])
 
 
 def all_planner_settings() -> dict[str, dict]:

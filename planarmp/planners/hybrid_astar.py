@@ -31,6 +31,7 @@ import time
 
 import numpy as np
 
+from ..errors import PlannerError
 from .base import Param, Problem, Result, lattice_search_failure, tree_graph
 from .registry import register
 
@@ -66,7 +67,11 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
     # diagonals long, and at least as many heading bins as a full-lock primitive turns per turn
     cell0 = cell if cell > 0 else robot.width / 4.5
     step0 = step if step > 0 else 1.5 * math.sqrt(2) * cell0
-    bins0 = max(heading_bins, int(math.ceil(2 * math.pi * robot.turning_radius / step0)))
+    for what, v in (("cell", cell0), ("step", step0)):
+        if v < 1e-6 * problem.scene.size:
+            raise PlannerError(f"hybrid-astar: {what} {v:g} is below 1e-6 of the workspace's size "
+                               f"({problem.scene.size:g}): a lattice that fine cannot be searched")
+    bins0 = max(heading_bins, min(3600, int(math.ceil(2 * math.pi * robot.turning_radius / step0))))
     deadline = time.perf_counter() + time_limit
     stats: dict = {"expansions": 0, "nodes": 0, "attempts": 0}
     level, res, exhausted_levels = 0, None, 0

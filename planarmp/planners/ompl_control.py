@@ -53,8 +53,7 @@ def _make(kind: str, settings: dict | None = None, projected: bool = False):
         if kind == "RRT":
             planner.setGoalBias(goal_bias)
         if settings:
-            from .ompl_discovered import _apply
-            _apply(planner, settings, values)
+            O.apply_settings(planner, settings, values)
         ss.setPlanner(planner)
         ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
                                                  O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))

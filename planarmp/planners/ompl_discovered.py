@@ -30,11 +30,6 @@ MAX_TIME = Param("max_time", float, 1.0, "seconds of optimisation after the firs
                  "limit)", lo=0, hi=1e6)
 
 
-def snake(name: str) -> str:
-    """CacheCC -> cache_cc, ExtendedFMT -> extended_fmt, KNearest -> k_nearest."""
-    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])", "_", name).lower()
-
-
 def _params(settings: dict) -> tuple[Param, ...]:
     out = []
     for name, v in settings.items():
@@ -44,16 +39,9 @@ def _params(settings: dict) -> tuple[Param, ...]:
         help_ = f"OMPL's {name} (set{name}); default as a fresh planner has it"
         if name == "Range":
             help_ += " (0: OMPL configures it at setup, 0.2 of the space's extent)"
-        out.append(Param(snake(name), t, v, help_) if t is bool else
-                   Param(snake(name), t, v, help_, lo=0, hi=1e9))
+        out.append(Param(O.snake(name), t, v, help_) if t is bool else
+                   Param(O.snake(name), t, v, help_, lo=0, hi=1e9))
     return tuple(out)
-
-
-def _apply(planner, settings: dict, values: dict) -> None:
-    for name in settings:
-        key = snake(name)
-        if key in values and values[key] != settings[name]:
-            getattr(planner, "set" + name)(values[key])
 
 
 def _geometric(name: str, cls_name: str, settings: dict, optimising: bool, projected: bool):
@@ -67,7 +55,7 @@ def _geometric(name: str, cls_name: str, settings: dict, optimising: bool, proje
         if projected:
             O.register_plane_projection(si.getStateSpace(), problem.robot, problem.scene)
         planner = getattr(O.og, cls_name)(si)
-        _apply(planner, settings, values)
+        O.apply_settings(planner, settings, values)
         extra = {}
         if optimising:
             ss.setOptimizationObjective(O.path_length_objective(si, problem.robot))
@@ -115,3 +103,6 @@ def discover() -> None:
         register(name, ("needle",), CONTROL_PARAMS + _params(settings),
                  f"OMPL control {cls_name} (discovered from the binding)", kernels=("state-checker",),
                  deterministic=False)(_make(cls_name, settings, cls_name in PROJECTED_CONTROL))
+
+
+discover()

@@ -40,10 +40,8 @@ def _load():
     global _loaded
     if not _loaded:
         _loaded = True
-        for mod in _MODULES:
+        for mod in _MODULES:  # ompl_discovered last: every planner of the installed OMPL not declared yet
             importlib.import_module(f"{__package__}.{mod}")
-        from .ompl_discovered import discover
-        discover()  # every other planner of the installed OMPL
         for mod in filter(None, (m.strip() for m in os.environ.get("PLANARMP_PLUGINS", "").split(","))):
             try:
                 importlib.import_module(mod)
