@@ -38,12 +38,9 @@ def polygon_area2(P: np.ndarray) -> float:
 MAX_COORD = 1e9
 
 
-def as_ccw_convex(vertices, *, tol: float = 1e-12) -> np.ndarray:
-    """Check that `vertices` is a finite, strictly convex polygon; return it CCW as (k, 2).
-
-    Raises ValueError with the reason (the caller adds file and obstacle names).
-    Collinear consecutive vertices are rejected: they are almost always a typo.
-    """
+def polygon_array(vertices) -> np.ndarray:
+    """`vertices` as a (k, 2) float array of at least 3 finite points within +-MAX_COORD;
+    ValueError naming the defect otherwise."""
     P = np.asarray(vertices, dtype=float)
     if P.ndim != 2 or P.shape[1] != 2:
         raise ValueError("vertices must be a list of [x, y] pairs")
@@ -53,6 +50,16 @@ def as_ccw_convex(vertices, *, tol: float = 1e-12) -> np.ndarray:
         raise ValueError("vertex coordinates must be finite (no NaN or inf)")
     if np.abs(P).max() > MAX_COORD:
         raise ValueError(f"vertex coordinates must lie within +-{MAX_COORD:g}")
+    return P
+
+
+def as_ccw_convex(vertices, *, tol: float = 1e-12) -> np.ndarray:
+    """Check that `vertices` is a finite, strictly convex polygon; return it CCW as (k, 2).
+
+    Raises ValueError with the reason (the caller adds file and obstacle names).
+    Collinear consecutive vertices are rejected: they are almost always a typo.
+    """
+    P = polygon_array(vertices)
     area2 = polygon_area2(P)
     scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
     if abs(area2) <= tol * scale * scale:

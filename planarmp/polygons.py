@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geometry import MAX_COORD, as_ccw_convex, polygon_area2
+from .geometry import as_ccw_convex, polygon_area2, polygon_array
 
 
 def _cross(o, a, b) -> float:
@@ -38,15 +38,7 @@ def simple_ccw(vertices, *, tol: float = 1e-12) -> np.ndarray:
     repeated vertices, three collinear consecutive vertices (almost always a typo), zero area,
     or edges that cross or touch (self-intersecting).
     """
-    P = np.asarray(vertices, dtype=float)
-    if P.ndim != 2 or P.shape[1] != 2:
-        raise ValueError("vertices must be a list of [x, y] pairs")
-    if len(P) < 3:
-        raise ValueError(f"a polygon needs at least 3 vertices, got {len(P)}")
-    if not np.all(np.isfinite(P)):
-        raise ValueError("vertex coordinates must be finite (no NaN or inf)")
-    if np.abs(P).max() > MAX_COORD:
-        raise ValueError(f"vertex coordinates must lie within +-{MAX_COORD:g}")
+    P = polygon_array(vertices)
     scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
     E = np.roll(P, -1, axis=0) - P
     short = np.flatnonzero(np.hypot(E[:, 0], E[:, 1]) <= tol * scale)

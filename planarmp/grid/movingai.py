@@ -35,16 +35,20 @@ class ScenProblem:
     optimal: float
 
 
+def _lines(path: str, what: str, encoding: str) -> list[str]:
+    try:
+        with open(path, encoding=encoding) as f:
+            return f.read().splitlines()
+    except FileNotFoundError:
+        raise GridError(f"{path}: no such {what} file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GridError(f"{path}: cannot read: {exc}") from None
+
+
 def read_map(path: str) -> np.ndarray:
     """The map's blocked mask (H, W) bool; GridError (one line) for a bad header, a ragged row or
     an unknown character."""
-    try:
-        with open(path, encoding="ascii") as f:
-            lines = f.read().splitlines()
-    except FileNotFoundError:
-        raise GridError(f"{path}: no such map file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GridError(f"{path}: cannot read: {exc}") from None
+    lines = _lines(path, "map", "ascii")
     header = {}
     k = 0
     for k, line in enumerate(lines):
@@ -101,13 +105,8 @@ def write_map(path: str, blocked: np.ndarray) -> None:
 
 
 def read_scen(path: str) -> list[ScenProblem]:
-    try:
-        with open(path, encoding="utf-8") as f:
-            lines = f.read().splitlines()
-    except FileNotFoundError:
-        raise GridError(f"{path}: no such scenario file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GridError(f"{path}: cannot read: {exc}") from None
+    """The scenario's problems; GridError (one line) for a bad version line or problem line."""
+    lines = _lines(path, "scenario", "utf-8")
     if not lines or lines[0].split() not in (["version", "1"], ["version", "1.0"]):
         raise GridError(f"{path}: line 1: expected 'version 1'")
     out = []

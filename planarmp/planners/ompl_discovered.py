@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 
 from .._lazy import lazy_module
-from .base import CHECKER_PARAM, Param, Problem, Result
+from .base import CHECKER_PARAM, Param
 from .registry import _REGISTRY, register
 
 O = lazy_module("planarmp.planners._ompl")
@@ -45,30 +45,9 @@ def _params(settings: dict) -> tuple[Param, ...]:
 
 
 def _geometric(name: str, cls_name: str, settings: dict, optimising: bool, projected: bool):
-    from .ompl_geometric import _finish
-
-    @O.failures_as_results(name)
-    def solve(problem: Problem, *, time_limit: float, seed: int, checker: str, max_time: float = 0.0,
-              **values) -> Result:
-        reproducible = O.seed_ompl(seed)
-        ss, si, chk = O.geometric_setup(problem, checker=checker)
-        if projected:
-            O.register_plane_projection(si.getStateSpace(), problem.robot, problem.scene)
-        planner = getattr(O.og, cls_name)(si)
-        O.apply_settings(planner, settings, values)
-        extra = {}
-        if optimising:
-            ss.setOptimizationObjective(O.path_length_objective(si, problem.robot))
-        ss.setPlanner(planner)
-        if optimising:
-            status, first = O.solve_then_optimise(ss, planner, time_limit, max_time)
-            extra["first_solution_s"] = first
-        else:
-            ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
-                                                     O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
-            status = ss.solve(ptc)
-        return _finish(problem, name, ss, si, status, chk, planner, reproducible, extra)
-    return solve
+    from .ompl_geometric import _simple
+    return _simple(name, lambda si: getattr(O.og, cls_name)(si), objective=optimising, uses_range=False,
+                   projected=projected, configure=lambda planner, values: O.apply_settings(planner, settings, values))
 
 
 def discover() -> None:

@@ -61,7 +61,11 @@ def _finish(problem, name, ss, si, status, chk, planner, reproducible, extra=Non
     return Result(planner=name, success=True, states=Q, stats=stats, graph=graph)
 
 
-def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
+def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, projected=False, configure=None):
+    """The solve of an OMPL geometric planner built by `make(si)`: `objective`, path length
+    (first solution, then `max_time`); `uses_range`, planarmp's step as OMPL's range;
+    `tolerance`, a goal tolerance; `projected`, a plane projection for the arm (the KPIECE
+    family); `configure(planner, params)`, the planner's own settings."""
     @O.failures_as_results(name)
     def solve(problem: Problem, *, time_limit: float, seed: int, checker: str, **p) -> Result:
         reproducible = O.seed_ompl(seed)
@@ -69,12 +73,16 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False):
         if tolerance:
             thr = math.radians(p["goal_tolerance_deg"]) if problem.robot.kind == "arm" else p["goal_tolerance"]
         ss, si, chk = O.geometric_setup(problem, goal_threshold=max(thr, 1e-9), checker=checker)
+        if projected:
+            O.register_plane_projection(si.getStateSpace(), problem.robot, problem.scene)
         planner = make(si)
+        if configure is not None:
+            configure(planner, p)
         if uses_range:
             rng = _step(problem, p.get("step", 0.0), p.get("step_deg", 0.0))
             if rng > 0:
                 planner.setRange(rng)
-        if "goal_bias" in p:
+        if "goal_bias" in p and configure is None:
             planner.setGoalBias(p["goal_bias"])
         extra = {}
         if objective:
