@@ -87,6 +87,8 @@ def cache_dir() -> Path:
     global _cache_dir
     if _cache_dir is None:
         d = _cache_base() / f"kernels-{cache_key()}"
+        if not d.exists():
+            _prune(d.parent)
         if not _writable(d):
             d = Path(tempfile.gettempdir()) / f"planarmp-{os.getuid() if hasattr(os, 'getuid') else 0}" / d.name
             _writable(d)
@@ -95,6 +97,21 @@ def cache_dir() -> Path:
 
 
 _cache_dir: Path | None = None
+#: kernel directories of other keys kept beside a new one (older trees, other versions)
+KEEP_OTHER_KEYS = 4
+
+
+def _prune(base: Path) -> None:
+    """Before a new key's directory is made: remove all but the KEEP_OTHER_KEYS most recently
+    modified directories of other keys (each edit of a kernel module makes a new key)."""
+    import shutil
+    try:
+        old = sorted((p for p in base.glob("kernels-*") if p.is_dir()), key=lambda p: p.stat().st_mtime,
+                     reverse=True)
+    except OSError:
+        return
+    for p in old[KEEP_OTHER_KEYS:]:
+        shutil.rmtree(p, ignore_errors=True)
 
 
 def _install_locator() -> None:

@@ -102,3 +102,16 @@ def test_a_changed_callee_in_another_file_recompiles(tmp_path):
     p = _python(code, env, cwd=tmp_path)
     assert p.stdout.strip() == "201.0", p.stderr
     assert len(list((tmp_path / "cache").iterdir())) == 2  # a new key, compiled anew
+
+
+def test_a_new_key_prunes_all_but_the_most_recent_other_keys(tmp_path):
+    base = tmp_path / "cache"
+    for i in range(7):
+        d = base / f"kernels-old-{i}"
+        d.mkdir(parents=True)
+        os.utime(d, (1_000_000 + i, 1_000_000 + i))
+    p = _python("from planarmp import _compiled; print(_compiled.cache_dir())", {"PLANARMP_CACHE_DIR": str(base)})
+    assert p.returncode == 0, p.stderr
+    left = sorted(d.name for d in base.iterdir())
+    assert len(left) == _compiled.KEEP_OTHER_KEYS + 1 and Path(p.stdout.strip()).name in left
+    assert {f"kernels-old-{i}" for i in range(3, 7)} <= set(left)  # the most recent ones stay
