@@ -43,6 +43,8 @@ bench: install
 	$(BIN)/python benchmarks/car.py
 	$(BIN)/python benchmarks/carlike.py
 	$(BIN)/python benchmarks/arm.py
+	$(BIN)/python benchmarks/movingai.py
+	$(BIN)/python benchmarks/startup.py
 
 serve: install
 	$(BIN)/pip install -q -e ".[web]"
