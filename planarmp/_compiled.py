@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -171,16 +170,10 @@ _UNIT_MODULES = {
 }
 
 
-def robot_kind(robot) -> str:
-    """The kind the units are warmed for: arm, car, carlike or needle."""
-    return robot.kind
-
-
-def units_for(kernels: Iterable[str], robot=None) -> list[Unit]:
-    """The units a planner declaring `kernels` needs for `robot` (every run also verifies its
-    path with the batch checker, and a car-like car's path is sampled along its curves).  An
-    entry "unit@kind1,kind2" is needed for those robot kinds only."""
-    kind = robot_kind(robot) if robot is not None else "any"
+def units_for(kernels: Iterable[str], kind: str) -> list[Unit]:
+    """The units a planner declaring `kernels` needs for a robot of `kind` (arm, car, carlike,
+    needle): every run also verifies its path with the batch checker, and a car-like car's path
+    is sampled along its curves.  An entry "unit@kind1,kind2" is needed for those kinds only."""
     names = ["batch-checker", *kernels]
     if kind == "carlike":
         names.insert(0, "curves")
@@ -255,7 +248,3 @@ def warm_up(units: Iterable[Unit] | None = None, report: Callable[[Unit, float, 
             report(unit, time.perf_counter() - t, not built)
     return time.perf_counter() - t0
 
-
-def numba_loaded() -> bool:
-    """Whether numba is imported in this process (the light commands never import it)."""
-    return "numba" in sys.modules

@@ -121,21 +121,10 @@ def cmd_warmup(args):
     if args.all:
         units = _compiled.all_units()
     else:
+        from .planners import get
+        kernels = ["state-checker", *(k for p in args.planner or () for k in get(p).kernels)]
         kinds = args.robot or ["arm", "car", "carlike", "needle"]
-        names = ["batch-checker", "state-checker", "curves"]
-        if args.planner:
-            from .planners import get
-            names += [k for p in args.planner for k in get(p).kernels]
-        units = []
-        for kind in kinds:
-            for entry in dict.fromkeys(names):
-                name, _, only = entry.partition("@")
-                if only and kind not in only.split(","):
-                    continue
-                ks = _compiled.unit_kinds(name)
-                u = (name, "any" if ks == ("any",) else kind)
-                if (u[1] == "any" or kind in ks) and u not in units and not (name == "curves" and kind != "carlike"):
-                    units.append(u)
+        units = list(dict.fromkeys(u for kind in kinds for u in _compiled.units_for(kernels, kind)))
     print(f"kernel cache: {_compiled.cache_dir()}")
     built = []
     for unit in units:

@@ -72,7 +72,7 @@ def _turns(P: np.ndarray) -> np.ndarray:
 
 
 def is_convex_ccw(P: np.ndarray) -> bool:
-    """Convex, counter-clockwise, no reflex vertex (flat ones allowed: `_drop_flat` removes them)."""
+    """Convex, counter-clockwise, no reflex vertex (flat ones allowed: `drop_flat` removes them)."""
     return bool(np.all(_turns(P) > -_flat_tol(P)))
 
 
@@ -81,8 +81,9 @@ def _flat_tol(P: np.ndarray, tol: float = 1e-12) -> float:
     return tol * scale * scale
 
 
-def _drop_flat(P: np.ndarray) -> np.ndarray:
-    """P without its flat vertices (on the line through their neighbours): the same polygon."""
+def drop_flat(P: np.ndarray) -> np.ndarray:
+    """P without its flat vertices (on the line through their neighbours, to the tolerance that
+    `simple_ccw` rejects them at): the same polygon."""
     while len(P) > 3:
         t = _turns(P)
         flat = np.flatnonzero(np.abs(t) <= _flat_tol(P))
@@ -158,4 +159,4 @@ def convex_parts(P: np.ndarray) -> list[np.ndarray]:
                     break
             if merged:
                 break
-    return [as_ccw_convex(_drop_flat(P[c])) for c in pieces]
+    return [as_ccw_convex(drop_flat(P[c])) for c in pieces]

@@ -23,6 +23,7 @@ from decimal import Decimal, InvalidOperation
 import numpy as np
 
 from .errors import ScenarioError
+from .polygons import drop_flat
 
 WHEELBASE, FRONT_OVERHANG, REAR_OVERHANG, WIDTH, MAX_STEER = 2.8, 0.96, 0.929, 1.942, 0.75
 LENGTH = FRONT_OVERHANG + WHEELBASE + REAR_OVERHANG
@@ -52,7 +53,7 @@ def _numbers(text: str, where: str) -> list[Decimal]:
 
 def _clean(P: np.ndarray, tol: float) -> tuple[np.ndarray, int, int]:
     """P without consecutive repeats (closing copy included) and without collinear middle vertices."""
-    repeats = collinear = 0
+    repeats = 0
     pts = []
     for p in P:
         if pts and np.hypot(*(p - pts[-1])) <= tol:
@@ -62,18 +63,9 @@ def _clean(P: np.ndarray, tol: float) -> tuple[np.ndarray, int, int]:
     while len(pts) > 1 and np.hypot(*(pts[0] - pts[-1])) <= tol:
         pts.pop()
         repeats += 1
-    changed = True
-    while changed and len(pts) > 3:
-        changed = False
-        for i in range(len(pts)):
-            a, b, c = pts[i - 1], pts[i], pts[(i + 1) % len(pts)]
-            cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-            if abs(cross) <= 1e-12 * max(np.hypot(*(c - a)), 1e-300) ** 2:
-                pts.pop(i)
-                collinear += 1
-                changed = True
-                break
-    return np.array(pts), repeats, collinear
+    P = np.array(pts)
+    Q = drop_flat(P) if len(P) > 3 else P
+    return Q, repeats, len(P) - len(Q)
 
 
 def read_case(text: str, where: str = "<case>") -> tuple[dict, str]:

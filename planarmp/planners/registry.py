@@ -159,7 +159,7 @@ def check_robot(spec: PlannerSpec, robot) -> None:
 
 def kernel_units(spec: PlannerSpec, robot) -> list:
     """The compiled kernel units a run of `spec` on `robot` loads before its timer starts."""
-    return units_for(spec.kernels, robot)
+    return units_for(spec.kernels, robot.kind)
 
 
 def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30.0,
