@@ -31,7 +31,7 @@ demo: install
 
 test: install-test browser
 	$(BIN)/ruff check .
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
 
 bench: install
 	$(BIN)/python benchmarks/ompl_callbacks.py

@@ -27,11 +27,41 @@ def parse_params(items: list[str]) -> dict[str, str]:
     return out
 
 
+#: the problems `planarmp scenarios --make` writes
+MAKERS = ("kinematic-chain",)
+
+
 def cmd_scenarios(args):
+    if args.make is not None:
+        return _make_scenario(args)
+    if args.links is not None or args.out is not None:
+        raise PlannerError("--links and -o go with --make")
     from .scene import load_scenario, shipped_scenarios
     for name in shipped_scenarios():
         sc = load_scenario(name)
-        print(f"{name:16s} {sc.robot.kind:7s} {len(sc.scene.outlines)} obstacles, {len(sc.goals)} goal(s)")
+        print(f"{name:18s} {sc.robot.kind:7s} {len(sc.scene.outlines)} obstacles, {len(sc.goals)} goal(s)")
+
+
+def _make_scenario(args):
+    """Write a generated problem's scenario (to -o, or stdout); it is parsed first, so that
+    what is written always loads."""
+    from .kinematic_chain import scenario_toml
+    from .scene import parse_scenario
+    if args.links is None:
+        raise PlannerError("--make kinematic-chain needs --links N")
+    if args.out and (why := _io.output_problem(args.out, "scenario")):
+        raise PlannerError(f"-o {why}")
+    try:
+        text = scenario_toml(args.links)
+    except ValueError as exc:
+        raise PlannerError(str(exc)) from None
+    parse_scenario(text, f"kinematic-chain-{args.links}.toml")
+    if args.out:
+        _io.write_text(args.out, text)
+        sys.stderr.write(f"planarmp: wrote {args.out}\n")
+    else:
+        sys.stdout.write(text)
+    return 0
 
 
 def cmd_planners(args):
@@ -177,7 +207,11 @@ def check_outputs(args) -> list[str]:
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="planarmp", description="Motion planning for planar robots on OMPL")
     sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
-    sub.add_parser("scenarios", help="list the shipped scenarios").set_defaults(fn=cmd_scenarios)
+    s = sub.add_parser("scenarios", help="list the shipped scenarios, or write a generated one (--make)")
+    s.add_argument("--make", choices=MAKERS, help="write this problem's scenario (to -o, or stdout)")
+    s.add_argument("--links", type=int, help="kinematic-chain: the number of links N (>= 3)")
+    s.add_argument("-o", "--out", metavar="SCENARIO.toml")
+    s.set_defaults(fn=cmd_scenarios)
     sub.add_parser("planners", help="list planners with their parameters").set_defaults(fn=cmd_planners)
     s = sub.add_parser("show", help="draw a scenario")
     s.add_argument("scenario")

@@ -151,7 +151,38 @@ def segments_intersect_polygons(A: np.ndarray, B: np.ndarray, obs: ObstacleSet) 
     Sn = np.stack([-S[..., 1], S[..., 0]], axis=-1)  # (m,1,1,2)
     W = (Sn * (V - A)).sum(-1)  # (m, O, k)
     sep |= (W > 0).all(-1) | (W < 0).all(-1)
+    # the segment's direction: separates a collinear segment obstacle that lies beyond its ends
+    T = (S * (V - A)).sum(-1)
+    sep |= (T < 0).all(-1) | (T > (S * S).sum(-1)).all(-1)
     return ~sep
+
+
+def _orient(A, B, C):
+    return (B[..., 0] - A[..., 0]) * (C[..., 1] - A[..., 1]) - (B[..., 1] - A[..., 1]) * (C[..., 0] - A[..., 0])
+
+
+def _on_segment(A, B, C):
+    """C lies within the box of segment AB (with C collinear, on the segment)."""
+    return ((np.minimum(A[..., 0], B[..., 0]) <= C[..., 0]) & (C[..., 0] <= np.maximum(A[..., 0], B[..., 0]))
+            & (np.minimum(A[..., 1], B[..., 1]) <= C[..., 1]) & (C[..., 1] <= np.maximum(A[..., 1], B[..., 1])))
+
+
+def segments_touch(A, B, C, D) -> np.ndarray:
+    """Segments AB and CD (..., 2), broadcast: True where they touch or cross (an end on the
+    other segment, or collinear overlap)."""
+    o1, o2, o3, o4 = _orient(A, B, C), _orient(A, B, D), _orient(C, D, A), _orient(C, D, B)
+    cross = (((o1 > 0) & (o2 < 0)) | ((o1 < 0) & (o2 > 0))) & (((o3 > 0) & (o4 < 0)) | ((o3 < 0) & (o4 > 0)))
+    return (cross | ((o1 == 0) & _on_segment(A, B, C)) | ((o2 == 0) & _on_segment(A, B, D))
+            | ((o3 == 0) & _on_segment(C, D, A)) | ((o4 == 0) & _on_segment(C, D, B)))
+
+
+def chain_self_touch(J: np.ndarray) -> np.ndarray:
+    """Joint chains J (m, n+1, 2): (m,) True where two links that are not neighbours touch."""
+    n = J.shape[1] - 1
+    i, j = np.triu_indices(n, 2)
+    if len(i) == 0:
+        return np.zeros(len(J), bool)
+    return segments_touch(J[:, i], J[:, i + 1], J[:, j], J[:, j + 1]).any(-1)
 
 
 def polygons_intersect_polygons(P: np.ndarray, obs: ObstacleSet) -> np.ndarray:

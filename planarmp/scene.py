@@ -16,7 +16,7 @@ import numpy as np
 
 from . import geometry as geo
 from .errors import IKError, InvalidStartError, ScenarioError
-from .polygons import convex_parts, simple_ccw
+from .polygons import convex_parts, polyline, simple_ccw
 from .spaces import Arm, Car, CarLike, Needle, Robot, wrap
 from .spaces.car import STEERING
 
@@ -29,8 +29,10 @@ class Scene:
     """Axis-aligned workspace bounds ((xmin, xmax), (ymin, ymax)) and obstacles.
 
     `obstacles` are convex CCW polygons, what the kernels read: a non-convex obstacle is stored
-    as its convex parts.  `outlines` are the obstacles as the user gave them (CCW), `names`
-    their names, and `part_of[i]` the obstacle that part i belongs to.
+    as its convex parts, a polyline wall (`segments`) as its segments (two-vertex parts).
+    `outlines` are the obstacles as the user gave them (polygons CCW, polylines in order),
+    `names` their names, `closed[i]` False for a polyline, and `part_of[i]` the obstacle that
+    part i belongs to.
     """
 
     bounds: tuple[tuple[float, float], tuple[float, float]]
@@ -39,6 +41,7 @@ class Scene:
     outlines: tuple[np.ndarray, ...] = ()
     names: tuple[str, ...] = ()
     part_of: tuple[int, ...] = ()
+    closed: tuple[bool, ...] = ()
 
     @classmethod
     def build(cls, bounds, obstacles=(), names=None) -> "Scene":
@@ -53,15 +56,18 @@ class Scene:
         return cls.from_outlines(((x0, x1), (y0, y1)), outlines, names)
 
     @classmethod
-    def from_outlines(cls, bounds, outlines, names) -> "Scene":
-        """A scene of checked simple CCW polygons, each split into its convex parts."""
+    def from_outlines(cls, bounds, outlines, names, closed=None) -> "Scene":
+        """A scene of checked simple CCW polygons, each split into its convex parts, and (where
+        `closed[i]` is False) checked polylines, each split into its segments."""
+        closed = [True] * len(outlines) if closed is None else [bool(c) for c in closed]
         parts, part_of = [], []
         for i, P in enumerate(outlines):
-            for Q in convex_parts(P):
+            pieces = convex_parts(P) if closed[i] else [np.array(P[j:j + 2], float) for j in range(len(P) - 1)]
+            for Q in pieces:
                 parts.append(Q)
                 part_of.append(i)
         return cls(bounds, tuple(parts), tuple(names[i] for i in part_of), tuple(outlines), tuple(names),
-                   tuple(part_of))
+                   tuple(part_of), tuple(closed))
 
     @property
     def size(self) -> float:
@@ -156,6 +162,14 @@ class _Reader:
             self.fail(full, f"expected a string, got {type(v).__name__}")
         return v
 
+    def boolean(self, data, key, where, default: bool) -> bool:
+        if key not in data:
+            return default
+        v = data[key]
+        if not isinstance(v, bool):
+            self.fail(f"{where}{key}", f"expected true or false, got {v!r}")
+        return v
+
     def vector(self, data, key, where, n=None, required=True, min_len=None) -> np.ndarray:
         full = f"{where}{key}"
         if key not in data:
@@ -236,7 +250,7 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
         if not lo < hi:
             rd.fail("workspace.bounds", f"{axis} bounds are inverted or empty: [{lo}, {hi}]")
 
-    obstacles, names = [], []
+    obstacles, names, closed = [], [], []
     raw_obs = data.get("obstacle", [])
     if not isinstance(raw_obs, list):
         rd.fail("obstacle", "expected an array of tables [[obstacle]]")
@@ -246,22 +260,25 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
             rd.fail(label, "expected a table")
         if isinstance(ob.get("name"), str):
             label = f"obstacle {i} ({ob['name']!r})"
-        rd.keys(ob, {"name", "vertices"}, f"{label} ")
+        rd.keys(ob, {"name", "vertices", "segments"}, f"{label} ")
         oname = rd.string(ob, "name", f"{label} ", required=False, default=f"obstacle {i}")
-        verts = ob.get("vertices")
-        if verts is None:
-            rd.fail(f"{label} vertices", "missing required key")
+        if ("vertices" in ob) == ("segments" in ob):
+            rd.fail(label, "give exactly one of vertices (a polygon) or segments (a polyline wall)")
+        key = "vertices" if "vertices" in ob else "segments"
+        verts = ob[key]
         if (not isinstance(verts, list) or any(not isinstance(v, list) or len(v) != 2 for v in verts)
                 or any(isinstance(x, bool) or not isinstance(x, (int, float)) for v in verts for x in v)):
-            rd.fail(f"{label} vertices", "expected a list of [x, y] pairs")
+            rd.fail(f"{label} {key}", "expected a list of [x, y] pairs")
         try:
-            P = simple_ccw(verts)
+            P = simple_ccw(verts) if key == "vertices" else polyline(verts)
         except ValueError as exc:
-            rd.fail(f"{label} vertices", str(exc))
+            rd.fail(f"{label} {key}", str(exc))
         obstacles.append(P)
         names.append(oname)
+        closed.append(key == "vertices")
     try:
-        scene = Scene.from_outlines(((bounds[0, 0], bounds[0, 1]), (bounds[1, 0], bounds[1, 1])), obstacles, names)
+        scene = Scene.from_outlines(((bounds[0, 0], bounds[0, 1]), (bounds[1, 0], bounds[1, 1])), obstacles, names,
+                                    closed)
     except ValueError as exc:  # a split that cannot be made exact (never expected): say so, in one line
         rd.fail("obstacle", f"cannot split a non-convex obstacle into convex parts: {exc}")
 
@@ -306,7 +323,9 @@ def _check_state(rd, chk, q, where):
 
 def _first_hit(chk, q):
     idx = np.flatnonzero(chk.obstacle_hits(q[None])[0])
-    return repr(chk.scene.part_names[idx[0]]) if len(idx) else "an obstacle"
+    if len(idx):
+        return repr(chk.scene.part_names[idx[0]])
+    return "itself (two links that are not neighbours touch)" if chk.self_hits(q[None])[0] else "an obstacle"
 
 
 #: smallest body dimension accepted, relative to the workspace's size: below it a body is
@@ -325,7 +344,7 @@ def _check_sizes(rd, scene, sizes: dict[str, float]) -> None:
 
 
 def _parse_arm(rd, data, rob, scene):
-    rd.keys(rob, {"type", "base", "link_lengths"}, "robot.")
+    rd.keys(rob, {"type", "base", "link_lengths", "self_collision"}, "robot.")
     base = rd.vector(rob, "base", "robot.", n=2, required=False)
     base = np.zeros(2) if base is None else base
     L = rd.vector(rob, "link_lengths", "robot.", min_len=2)
@@ -335,7 +354,7 @@ def _parse_arm(rd, data, rob, scene):
     (x0, x1), (y0, y1) = scene.bounds
     if not (x0 <= base[0] <= x1 and y0 <= base[1] <= y1):
         rd.fail("robot.base", "is outside the workspace bounds")
-    robot = Arm(L, base)
+    robot = Arm(L, base, self_collision=rd.boolean(rob, "self_collision", "robot.", False))
     chk = _checker(robot, scene)
 
     def config(tbl, where):

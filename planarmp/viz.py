@@ -20,8 +20,12 @@ OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
 def draw_scene(ax, scene: Scene):
     (x0, x1), (y0, y1) = scene.bounds
     ax.add_patch(MplPolygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], closed=True, fill=False, ec="k", lw=1.2))
-    for i, P in enumerate(scene.outlines):  # as the user gave them (non-convex ones are one patch)
-        ax.add_patch(MplPolygon(P, closed=True, fc=OBST_COLORS[i % len(OBST_COLORS)], alpha=0.6, ec="k", lw=0.8))
+    closed = scene.closed or (True,) * len(scene.outlines)
+    for i, (P, c) in enumerate(zip(scene.outlines, closed)):  # as the user gave them (non-convex: one patch)
+        if c:
+            ax.add_patch(MplPolygon(P, closed=True, fc=OBST_COLORS[i % len(OBST_COLORS)], alpha=0.6, ec="k", lw=0.8))
+        else:  # a polyline wall
+            ax.plot(P[:, 0], P[:, 1], "-", color=OBST_COLORS[i % len(OBST_COLORS)], lw=2.0, solid_capstyle="round")
     pad = 0.03 * scene.size
     ax.set_xlim(x0 - pad, x1 + pad)
     ax.set_ylim(y0 - pad, y1 + pad)
@@ -257,8 +261,11 @@ def plot_potential(sc: Scenario, field, result, out: str, heading: float | None 
     L = np.where(valid, np.log10(np.clip(Z, 1e-3, None)), np.nan)  # colliding poses left blank
     cs = a1.contourf(X, Y, L, levels=30, cmap="viridis")
     fig.colorbar(cs, ax=a1, label="log10 U (centre at fixed heading)")
-    for P in sc.scene.outlines:
-        a1.add_patch(MplPolygon(P, closed=True, fc="w", alpha=0.8, ec="k", lw=0.8))
+    for P, c in zip(sc.scene.outlines, sc.scene.closed or (True,) * len(sc.scene.outlines)):
+        if c:
+            a1.add_patch(MplPolygon(P, closed=True, fc="w", alpha=0.8, ec="k", lw=0.8))
+        else:
+            a1.plot(P[:, 0], P[:, 1], "-", color="w", lw=2.0)
     a1.set_aspect("equal")
     a1.set_title(f"potential at heading {np.degrees(th):.0f} deg", fontsize=9)
     draw_scene(a2, sc.scene)

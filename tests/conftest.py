@@ -11,7 +11,9 @@ from planarmp.scene import load_scenario
 def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
     """Validity of states Q (m, dim) computed with shapely only (not planarmp's kernels)."""
     Q = np.atleast_2d(Q)
-    obstacles = [shapely.Polygon(P) for P in scene.outlines]  # the user's polygons, not planarmp's parts
+    closed = scene.closed or (True,) * len(scene.outlines)
+    # the user's polygons and polyline walls, not planarmp's parts
+    obstacles = [shapely.Polygon(P) if c else shapely.LineString(P) for P, c in zip(scene.outlines, closed)]
     (x0, x1), (y0, y1) = scene.bounds
     ok = np.ones(len(Q), bool)
     if robot.kind == "arm":
@@ -21,6 +23,12 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
         pts = pts + robot.base
         inside = pts[:, 1:]
         geoms = shapely.linestrings(pts)
+        if robot.self_collision:  # links that are not neighbours may not touch
+            n = robot.dim
+            links = shapely.linestrings(np.stack([pts[:, :-1], pts[:, 1:]], 2).reshape(-1, 2, 2)).reshape(len(Q), n)
+            for i in range(n):
+                for j in range(i + 2, n):
+                    ok &= ~shapely.intersects(links[:, i], links[:, j])
     else:
         c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
         if robot.kind in ("car", "carlike"):

@@ -46,20 +46,21 @@ def test_bad_goal_and_planner_are_clear_errors():
         planarmp.plan("seed-car", "astar")
 
 
-def test_reproducible_seed_is_claimed_only_when_a_rerun_gives_the_same_path():
-    """OMPL's RNG is process-global: the first OMPL run of a process is reproducible from its
-    seed, a later one (here the same query again) draws from a moved stream and says so."""
+def test_an_ompl_run_is_reproducible_from_its_seed_in_one_process_and_across_processes():
+    """OMPL's RNG is process-global; planarmp reseeds it before every run, so the same query
+    again in one process, and in a fresh process, gives the same path, and another seed another."""
     import json
     import subprocess
     import sys
     code = ("import json, planarmp\n"
             "a = planarmp.plan('seed-arm', 'ompl:RRTConnect', seed=5)\n"
+            "c = planarmp.plan('seed-arm', 'ompl:RRTConnect', seed=6)\n"
             "b = planarmp.plan('seed-arm', 'ompl:RRTConnect', seed=5)\n"
             "print(json.dumps([a.stats['reproducible_seed'], b.stats['reproducible_seed'],"
-            " a.states.tolist(), b.states.tolist()]))\n")
+            " a.states.tolist(), b.states.tolist(), c.states.tolist()]))\n")
     runs = [json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                       check=True).stdout.splitlines()[-1]) for _ in range(2)]
-    (ra, rb, pa, pb), (ra2, _, pa2, _) = runs
-    assert ra and ra2 and not rb
-    assert pa == pa2  # the claim holds: a fresh process with the same seed gives the same path
-    assert pa != pb   # and the second run in one process really differs
+    (ra, rb, pa, pb, pc), (_, _, pa2, _, _) = runs
+    assert ra and rb
+    assert pa == pb == pa2  # the same seed: the same path, in one process and in a fresh one
+    assert pa != pc  # another seed draws another stream

@@ -2,7 +2,6 @@
 and OMPL's planners on either checker."""
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
 
@@ -111,25 +110,17 @@ def test_bound_callables_read_their_buffers_at_call_time():
         cc.bind("is_valid", np.zeros(3))
 
 
-def _plan_json(tmp_path, scenario, planner, seed, checker):
-    out = tmp_path / f"{planner.replace(':', '_')}-{checker}-{seed}.json"
-    subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", scenario, "--planner", planner, "--seed", str(seed),
-                    "--goal", "0", "--param", f"checker={checker}", "--json", str(out)],
-                   check=True, capture_output=True, text=True)
-    return json.loads(out.read_text())["results"][0]
-
-
 @pytest.mark.parametrize("scenario,planner", [("seed-arm", "ompl:RRTConnect"), ("seed-car", "ompl:RRTConnect"),
                                               ("seed-needle-1", "ompl-control:RRT")])
-def test_same_seed_same_path_with_either_checker(tmp_path, scenario, planner):
-    """Both checkers answer every query alike, so OMPL's run under one seed is the same (fresh
-    processes: OMPL's RNG is seeded once per process)."""
-    a = _plan_json(tmp_path, scenario, planner, 3, "compiled")
-    b = _plan_json(tmp_path, scenario, planner, 3, "fcl")
-    assert a["success"] and b["success"]
-    assert np.array_equal(np.array(a["states"]), np.array(b["states"]))
-    assert a["stats"]["motion_checks"] == b["stats"]["motion_checks"]
-    assert a["stats"]["params"]["checker"] == "compiled" and b["stats"]["params"]["checker"] == "fcl"
+def test_same_seed_same_path_with_either_checker(scenario, planner):
+    """Both checkers answer every query alike, so OMPL's run under one seed is the same."""
+    pb = Problem.from_scenario(load_scenario(scenario))
+    a = run(pb, planner, seed=3, time_limit=30, params={"checker": "compiled"})
+    b = run(pb, planner, seed=3, time_limit=30, params={"checker": "fcl"})
+    assert a.success and b.success
+    assert np.array_equal(a.states, b.states)
+    assert a.stats["motion_checks"] == b.stats["motion_checks"]
+    assert a.stats["params"]["checker"] == "compiled" and b.stats["params"]["checker"] == "fcl"
 
 
 @pytest.mark.parametrize("name", ["ompl:RRTConnect", "ompl:PRM", "ompl:RRT", "ompl:RRTstar", "ompl:PRMstar",

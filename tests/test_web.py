@@ -56,9 +56,10 @@ def test_every_shipped_scenario_is_listed_and_drawn_from_the_robot_model(client)
         d = client.get(f"/api/scenario/{name}").json()
         (x0, x1), (y0, y1) = sc.scene.bounds
         assert d["bounds"] == [x0, x1, y0, y1]
-        assert len(d["obstacles"]) == len(sc.scene.obstacles)
-        for o, P in zip(d["obstacles"], sc.scene.obstacles):
+        assert len(d["obstacles"]) == len(sc.scene.outlines)
+        for o, P, closed in zip(d["obstacles"], sc.scene.outlines, sc.scene.closed):
             np.testing.assert_allclose(o["points"], P, atol=1e-6)
+            assert o["closed"] == closed
         want = sc.robot.joints(sc.start)[0] if sc.robot.kind == "arm" else sc.robot.body(sc.start[None])[0]
         np.testing.assert_allclose(d["start"]["body"], want, atol=1e-6)
         assert len(d["goals"]) == len(sc.goals)

@@ -35,7 +35,6 @@ def add_bench_command(sub) -> None:
                    help="run each trial's planner once, untimed, in the trial's process before the timed run "
                         "(same problem, another seed), so that the timing excludes the process's one-time costs "
                         "(cold caches and lazy set-up; the fork's page faults are pre-paid without it) on every side "
-                        "alike; OMPL's timed runs are then "
-                        "not reproducible from their seed alone (its RNG is seeded once per process)")
+                        "alike")
     s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
     s.set_defaults(fn=lazy_command("planarmp.bench.cli", "cmd_bench"))

@@ -2,7 +2,7 @@
 
 * states: no ScopedState; states come from `si.allocState()` and are copied by value;
   conversion to and from numpy rows lives here only (`to_ompl`, `from_ompl`);
-* the global RNG can be seeded once per process, before any sampler exists (`seed_ompl`);
+* the global RNG's seed generator is reseeded before every run (`seed_ompl`);
 * the default log level is DEBUG (lowered on import);
 * validity callbacks must return a Python bool;
 * approximate solutions are failures (`exact_solution`).
@@ -28,21 +28,25 @@ from ..spaces.base import Robot
 
 ou.setLogLevel(ou.LOG_ERROR)
 
-_seed_state = {"seed": None}
 
 
 def seed_ompl(seed: int) -> bool:
-    """Seed OMPL's process-global RNG: the one place planarmp does.  Only the first call in a
-    process takes effect, and every later OMPL run draws its planners' seeds from the stream
-    the earlier runs moved on, so only the first OMPL run of a process is reproducible from its
-    seed alone (a second goal of one `plan`, or a second `planarmp.plan` call, is not; each
-    `planarmp bench` trial runs in a fresh process and is).  Returns whether this run is."""
-    _seed_state["runs"] = _seed_state.get("runs", 0) + 1
-    if _seed_state["seed"] is None:
+    """Seed OMPL's process-global RNG for one run: the one place planarmp does.
+
+    OMPL draws every new RNG's seed (each planner's, each sampler's) from one seed generator;
+    `RNG.setSeed` reseeds that generator even after seeds were drawn (OMPL logs an error that
+    it "already started", silenced here).  Each run builds its planner and samplers afresh
+    after this call, so the seed alone fixes its stream: a second goal of one `plan`, a second
+    `planarmp.plan` call and a fresh process give the same path for the same seed.  Returns
+    True (the run is reproducible from its seed; `reproducible_seed` in its stats)."""
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
         # OMPL rejects 0 as "no seed": map the user's seed to a positive value.
         ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
-        _seed_state["seed"] = int(seed)
-    return _seed_state["runs"] == 1 and _seed_state["seed"] == int(seed)
+    finally:
+        ou.setLogLevel(level)
+    return True
 
 
 def geometric_space(robot: Robot, bounds) -> ob.StateSpace:

@@ -246,16 +246,16 @@ def kd_arrays(capacity: int, dim: int):
 @njit(cache=True)
 def clearance(kind, q, rb, G, K, lo, hi, W, cnt, cap=np.inf):
     """min(clearance, cap); kind 0 (arm) or 1 (polygon); rb: the robot's packed arrays; W: work arrays."""
-    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
     P, parts, Wm, stack, Pp = W
     if kind == 0:
-        return arm_clearance(q, cap, base, L, bounds, G, K, lo, hi, P, parts, cnt)
+        return arm_clearance(q, cap, base, L, sc, bounds, G, K, lo, hi, P, parts, cnt)
     return poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, Pp, cnt)
 
 
 @njit(cache=True)
 def _sweep(kind, a, b, rb):
-    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
     if kind == 0:
         s = 0.0
         for j in range(a.shape[0]):
@@ -266,20 +266,21 @@ def _sweep(kind, a, b, rb):
 
 @njit(cache=True)
 def motion(kind, a, b, rb, G, K, lo, hi, eps, W, cnt):
-    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
     P, parts, Wm, stack, Pp = W
     if kind == 0:
-        return arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P, parts, Wm, stack, cnt)
+        return arm_motion(a, b, base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P, parts, Wm, stack,
+                          cnt)
     return poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack, cnt)
 
 
 @njit(cache=True)
 def motion_known(kind, a, b, ca, cb, rb, G, K, lo, hi, eps, W, cnt):
     """`motion` for ends whose clearance rows (see `store_clearance`) are known."""
-    base, L, lever, lever_parts, local, walls, rho, bounds = rb
+    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
     P, parts, Wm, stack, Pp = W
     if kind == 0:
-        return arm_motion_known(a, b, ca[1:], cb[1:], base, L, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P,
+        return arm_motion_known(a, b, ca[1:], cb[1:], base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P,
                                 Wm, stack, cnt)
     return poly_motion_known(a, b, ca[0], cb[0], rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack,
                              cnt)

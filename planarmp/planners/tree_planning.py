@@ -45,13 +45,13 @@ class TreeKernel:
             self.kind = 0
             self.rb = (np.asarray(robot.base, float), np.asarray(robot.lengths, float),
                        np.asarray(robot.lever, float), np.ascontiguousarray(robot.lever_parts, float),
-                       np.zeros((3, 2)), False, 0.0, bounds)
+                       np.zeros((3, 2)), False, 0.0, bounds, bool(robot.self_collision))
             kb = 3
         else:
             self.kind = 1
             local = np.ascontiguousarray(robot.local_polygon, float)
             self.rb = (np.zeros(2), np.zeros(1), np.zeros(1), np.zeros((1, 1)), local, bool(robot.walls_in_clearance),
-                       float(robot.rho), bounds)
+                       float(robot.rho), bounds, False)
             kb = len(local)
         self.W = (np.empty((n + 1, 2)), np.empty(n), np.empty((3, n)), np.empty((4096, 2)), np.empty((kb, 2)))
         self.ang = np.asarray(robot.angular, bool)

@@ -12,7 +12,9 @@ from .base import TWO_PI, Robot, wrap
 class Arm(Robot):
     """Planar arm with links of `link_lengths` (workspace units) from `base`.
 
-    Joint 1 is measured from +x, joint i from link i-1 (relative angles, radians).
+    Joint 1 is measured from +x, joint i from link i-1 (relative angles, radians).  With
+    `self_collision`, two links that are not neighbours may not touch (as OMPL's kinematic
+    chain); neighbours share their joint and may fold over each other.
     The metric is the L1 sum of wrapped joint differences, the same as OMPL's compound of
     SO2 spaces with unit weights, so hand-written and OMPL planners measure paths alike.
     """
@@ -20,7 +22,7 @@ class Arm(Robot):
     kind = "arm"
     body_kind = "segments"
 
-    def __init__(self, link_lengths, base=(0.0, 0.0)):
+    def __init__(self, link_lengths, base=(0.0, 0.0), self_collision: bool = False):
         L = np.asarray(link_lengths, dtype=float)
         if L.ndim != 1 or len(L) < 2:
             raise ValueError("an arm needs at least 2 links")
@@ -28,6 +30,7 @@ class Arm(Robot):
             raise ValueError("link lengths must be positive and finite")
         self.lengths = L
         self.base = np.asarray(base, dtype=float)
+        self.self_collision = bool(self_collision)
         self.dim = len(L)
         self.angular = np.ones(self.dim, bool)
         self.metric_weights, self.metric_p = np.ones(self.dim), 1
@@ -129,4 +132,7 @@ class Arm(Robot):
         return np.abs(self.difference(A, B)) @ self.lever_parts
 
     def describe(self):
-        return {"type": "arm", "base": self.base.tolist(), "link_lengths": self.lengths.tolist()}
+        d = {"type": "arm", "base": self.base.tolist(), "link_lengths": self.lengths.tolist()}
+        if self.self_collision:
+            d["self_collision"] = True
+        return d

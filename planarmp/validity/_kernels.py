@@ -22,13 +22,13 @@ from ._single import (
 
 
 @njit(cache=True)
-def arm_clearance_parts(Q, base, L, bounds, G, K, lo, hi, out):
+def arm_clearance_parts(Q, base, L, sc, bounds, G, K, lo, hi, out):
     """Per-link clearance (m, n) of the arm states Q (see `_single.arm_clearance`)."""
     m, n = Q.shape
     P = np.empty((n + 1, 2))
     cnt = np.zeros(2, np.int64)
     for s in range(m):
-        arm_clearance(Q[s], np.inf, base, L, bounds, G, K, lo, hi, P, out[s], cnt)
+        arm_clearance(Q[s], np.inf, base, L, sc, bounds, G, K, lo, hi, P, out[s], cnt)
 
 
 @njit(cache=True)
@@ -41,12 +41,12 @@ def poly_clearances(Q, local, walls, bounds, G, K, lo, hi, out):
 
 
 @njit(cache=True)
-def arm_motions(A, B, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals, out, cnt):
+def arm_motions(A, B, base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, max_evals, out, cnt):
     """Certified motions A[e] -> B[e] of the arm (see `_single.arm_motion`) into out (E,)."""
     n = A.shape[1]
     P = np.empty((n + 1, 2)); parts = np.empty(n); W = np.empty((3, n)); stack = np.empty((4096, 2))
     for e in range(A.shape[0]):
-        out[e] = arm_motion(A[e], B[e], base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, parts, W,
+        out[e] = arm_motion(A[e], B[e], base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, parts, W,
                             stack, cnt)
 
 
@@ -68,12 +68,12 @@ def needle_arcs(S, omega, T, v, rho, local, bounds, G, K, lo, hi, eps, max_evals
 
 
 @njit(cache=True)
-def arm_valid_mask(Q, base, L, bounds, G, K, lo, hi, out):
+def arm_valid_mask(Q, base, L, sc, bounds, G, K, lo, hi, out):
     """Validity (m,) of the arm states Q (see `_single.arm_valid`)."""
     P = np.empty((Q.shape[1] + 1, 2))
     cnt = np.zeros(2, np.int64)
     for s in range(Q.shape[0]):
-        out[s] = arm_valid(Q[s], base, L, bounds, G, K, lo, hi, P, cnt)
+        out[s] = arm_valid(Q[s], base, L, sc, bounds, G, K, lo, hi, P, cnt)
 
 
 @njit(cache=True)

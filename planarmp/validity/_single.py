@@ -107,17 +107,28 @@ def _seg_sep(ax, ay, bx, by, G, k):
 
 @njit(cache=True)
 def _seg_axis_hit(ax, ay, bx, by, G, k):
-    """With no obstacle edge separating: the segment's own normal decides (contact collides)."""
+    """With no obstacle edge separating: the segment's own normal decides (contact collides),
+    and its direction, which separates a collinear segment obstacle lying beyond its ends."""
     sx, sy = ay - by, bx - ax
+    dx, dy = bx - ax, by - ay
+    dd = dx * dx + dy * dy
     pos = False
     neg = False
+    before = True
+    after = True
     for j in range(k):
-        w = sx * (G[j, VX] - ax) + sy * (G[j, VY] - ay)
+        vx, vy = G[j, VX] - ax, G[j, VY] - ay
+        w = sx * vx + sy * vy
         if w >= 0.0:
             pos = True
         if w <= 0.0:
             neg = True
-    return pos and neg
+        t = dx * vx + dy * vy
+        if t >= 0.0:
+            before = False
+        if t <= dd:
+            after = False
+    return pos and neg and not before and not after
 
 
 @njit(cache=True)
@@ -212,6 +223,61 @@ def _aabb_gap(x0, y0, x1, y1, lo, hi):
 
 # ---- the arm: links are segments from the base ------------------------------------------------
 @njit(cache=True)
+def _orient(ax, ay, bx, by, cx, cy):
+    """Twice the signed area of the triangle abc (> 0: c left of a -> b)."""
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+@njit(cache=True)
+def _segs_touch(ax, ay, bx, by, cx, cy, dx, dy):
+    """Segments ab and cd touch or cross (an end on the other segment, or collinear overlap)."""
+    o1 = _orient(ax, ay, bx, by, cx, cy)
+    o2 = _orient(ax, ay, bx, by, dx, dy)
+    o3 = _orient(cx, cy, dx, dy, ax, ay)
+    o4 = _orient(cx, cy, dx, dy, bx, by)
+    if ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)):
+        return True
+    if o1 == 0.0 and min(ax, bx) <= cx <= max(ax, bx) and min(ay, by) <= cy <= max(ay, by):
+        return True
+    if o2 == 0.0 and min(ax, bx) <= dx <= max(ax, bx) and min(ay, by) <= dy <= max(ay, by):
+        return True
+    if o3 == 0.0 and min(cx, dx) <= ax <= max(cx, dx) and min(cy, dy) <= ay <= max(cy, dy):
+        return True
+    return o4 == 0.0 and min(cx, dx) <= bx <= max(cx, dx) and min(cy, dy) <= by <= max(cy, dy)
+
+
+@njit(cache=True)
+def _links_dist(P, i, j, best):
+    """Distance between links i and j (joint rows P[i]-P[i+1], P[j]-P[j+1]), 0 when they touch;
+    `best` when it cannot be closer (their boxes are that far apart)."""
+    ax, ay, bx, by = P[i, 0], P[i, 1], P[i + 1, 0], P[i + 1, 1]
+    cx, cy, dx, dy = P[j, 0], P[j, 1], P[j + 1, 0], P[j + 1, 1]
+    gx = max(min(cx, dx) - max(ax, bx), min(ax, bx) - max(cx, dx), 0.0)
+    gy = max(min(cy, dy) - max(ay, by), min(ay, by) - max(cy, dy), 0.0)
+    if gx * gx + gy * gy >= best * best:
+        return best
+    if _segs_touch(ax, ay, bx, by, cx, cy, dx, dy):
+        return 0.0
+    ex, ey, fx, fy = bx - ax, by - ay, dx - cx, dy - cy
+    le, lf = ex * ex + ey * ey, fx * fx + fy * fy
+    ie = 1.0 / le if le > 0.0 else 0.0
+    jf = 1.0 / lf if lf > 0.0 else 0.0
+    d2 = min(_pt_seg2(cx, cy, ax, ay, ex, ey, ie), _pt_seg2(dx, dy, ax, ay, ex, ey, ie),
+             _pt_seg2(ax, ay, cx, cy, fx, fy, jf), _pt_seg2(bx, by, cx, cy, fx, fy, jf))
+    return min(math.sqrt(d2), best)
+
+
+@njit(cache=True)
+def _self_hit(P, n):
+    """Two links that are not neighbours touch or cross (neighbours share only their joint)."""
+    for i in range(n - 2):
+        for j in range(i + 2, n):
+            if _segs_touch(P[i, 0], P[i, 1], P[i + 1, 0], P[i + 1, 1], P[j, 0], P[j, 1], P[j + 1, 0], P[j + 1, 1]):
+                return True
+    return False
+
+
+@njit(cache=True)
 def _arm_joints(q, base, L, P):
     """Joint positions into P (n+1, 2): base, ..., end effector."""
     x, y, th = base[0], base[1], 0.0
@@ -224,8 +290,9 @@ def _arm_joints(q, base, L, P):
 
 
 @njit(cache=True)
-def arm_valid(q, base, L, bounds, G, K, lo, hi, P, cnt):
-    """Every joint inside the bounds (walls may be touched) and no link touches an obstacle."""
+def arm_valid(q, base, L, sc, bounds, G, K, lo, hi, P, cnt):
+    """Every joint inside the bounds (walls may be touched), no link touches an obstacle, and
+    with self-collision on (sc) no two links that are not neighbours touch."""
     cnt[0] += 1
     n = q.shape[0]
     _arm_joints(q, base, L, P)
@@ -240,7 +307,7 @@ def arm_valid(q, base, L, bounds, G, K, lo, hi, P, cnt):
                 continue
             if _seg_hit(ax, ay, bx, by, G[o], K[o]):
                 return False
-    return True
+    return not (sc and _self_hit(P, n))
 
 
 @njit(cache=True)
@@ -258,9 +325,13 @@ def _link_clear(ax, ay, bx, by, w, cap, G, K, lo, hi):
 
 
 @njit(cache=True)
-def arm_clearance(q, cap, base, L, bounds, G, K, lo, hi, P, parts, cnt):
+def arm_clearance(q, cap, base, L, sc, bounds, G, K, lo, hi, P, parts, cnt):
     """Per-link clearance into `parts` (link i to the obstacles and its far joint to the walls,
-    each at most `cap`); returns their minimum.  All zeros when a joint is out of bounds."""
+    each at most `cap`); returns their minimum.  All zeros when a joint is out of bounds.
+
+    With self-collision on (sc), link i's part is also at most half its distance to every link
+    that is not its neighbour: if both links move less than their halves, they cannot meet,
+    so a per-part cover stays sound."""
     cnt[0] += 1
     n = q.shape[0]
     _arm_joints(q, base, L, P)
@@ -273,15 +344,24 @@ def arm_clearance(q, cap, base, L, bounds, G, K, lo, hi, P, parts, cnt):
                 parts[j] = 0.0
             return 0.0
         parts[i] = _link_clear(P[i, 0], P[i, 1], bx, by, w, cap, G, K, lo, hi)
+    if sc:
+        for i in range(n - 2):
+            for j in range(i + 2, n):
+                h = 0.5 * _links_dist(P, i, j, 2.0 * max(parts[i], parts[j]))
+                parts[i] = min(parts[i], h)
+                parts[j] = min(parts[j], h)
+    for i in range(n):
         m = min(m, parts[i])
     return m
 
 
 @njit(cache=True)
-def _arm_radius(q, f, M, eps, base, L, bounds, G, K, lo, hi, P):
+def _arm_radius(q, f, M, eps, base, L, sc, bounds, G, K, lo, hi, P):
     """The fraction of the motion certified on either side of state q, at most f; -1 when q's
     clearance is <= eps.  Link i certifies (c_i - eps) / M_i; once a radius r is known, link i
-    only needs clearance up to eps + r M_i to matter, so its distance loops stop early there."""
+    only needs clearance up to eps + r M_i to matter, so its distance loops stop early there.
+    With self-collision on (sc), links i and j at distance d certify (d - eps) / (M_i + M_j):
+    their distance shrinks at most by the sum of their travels."""
     n = q.shape[0]
     _arm_joints(q, base, L, P)
     r = f
@@ -296,6 +376,16 @@ def _arm_radius(q, f, M, eps, base, L, bounds, G, K, lo, hi, P):
             return -1.0
         if M[i] > 0.0:
             r = min(r, (c - eps) / M[i])
+    if sc:
+        for i in range(n - 2):
+            for j in range(i + 2, n):
+                S = M[i] + M[j]
+                cap = eps + r * S if S > 0.0 else 2.0 * eps
+                d = _links_dist(P, i, j, cap * (1.0 + 1e-12))
+                if d <= eps:
+                    return -1.0
+                if S > 0.0:
+                    r = min(r, (d - eps) / S)
     return r
 
 
@@ -313,7 +403,7 @@ def _arm_sweeps(a, b, lever_parts, D, M):
 
 
 @njit(cache=True)
-def arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, parts, W, stack, cnt):
+def arm_motion(a, b, base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, parts, W, stack, cnt):
     """Certified straight joint-space motion a -> b (each joint the shortest way round).
 
     W (3, n) work rows: joint differences, per-link sweep bounds, the current state.
@@ -323,14 +413,14 @@ def arm_motion(a, b, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals,
     D, M = W[0], W[1]
     _arm_sweeps(a, b, lever_parts, D, M)
     cnt[0] += 1
-    r0 = _arm_radius(a, 1.0, M, eps, base, L, bounds, G, K, lo, hi, P)
+    r0 = _arm_radius(a, 1.0, M, eps, base, L, sc, bounds, G, K, lo, hi, P)
     if r0 < 0.0:
         return False
     cnt[0] += 1
-    r1 = _arm_radius(b, 1.0, M, eps, base, L, bounds, G, K, lo, hi, P)
+    r1 = _arm_radius(b, 1.0, M, eps, base, L, sc, bounds, G, K, lo, hi, P)
     if r1 < 0.0:
         return False
-    return _arm_cover(a, r0, r1, base, L, bounds, G, K, lo, hi, eps, max_evals, P, W, stack, cnt)
+    return _arm_cover(a, r0, r1, base, L, sc, bounds, G, K, lo, hi, eps, max_evals, P, W, stack, cnt)
 
 
 @njit(cache=True)
@@ -344,18 +434,18 @@ def _known_radius(c, M, eps):
 
 
 @njit(cache=True)
-def arm_motion_known(a, b, ca, cb, base, L, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, W, stack, cnt):
+def arm_motion_known(a, b, ca, cb, base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, max_evals, P, W, stack, cnt):
     """`arm_motion` for ends whose per-link clearances ca, cb (each > eps, possibly capped) are
     already known: the cover starts from them instead of evaluating the ends again."""
     cnt[1] += 1
     D, M = W[0], W[1]
     _arm_sweeps(a, b, lever_parts, D, M)
-    return _arm_cover(a, _known_radius(ca, M, eps), _known_radius(cb, M, eps), base, L, bounds, G, K, lo, hi, eps,
+    return _arm_cover(a, _known_radius(ca, M, eps), _known_radius(cb, M, eps), base, L, sc, bounds, G, K, lo, hi, eps,
                       max_evals, P, W, stack, cnt)
 
 
 @njit(cache=True)
-def _arm_cover(a, r0, r1, base, L, bounds, G, K, lo, hi, eps, max_evals, P, W, stack, cnt):
+def _arm_cover(a, r0, r1, base, L, sc, bounds, G, K, lo, hi, eps, max_evals, P, W, stack, cnt):
     """Certify the gap (r0, 1 - r1) of the motion a -> a + D (W[0]: D, W[1]: sweeps M)."""
     n = a.shape[0]
     D, M, q = W[0], W[1], W[2]
@@ -375,7 +465,7 @@ def _arm_cover(a, r0, r1, base, L, bounds, G, K, lo, hi, eps, max_evals, P, W, s
         evals += 1
         cnt[0] += 1
         f = 0.5 * (h - l)
-        r = _arm_radius(q, f, M, eps, base, L, bounds, G, K, lo, hi, P)
+        r = _arm_radius(q, f, M, eps, base, L, sc, bounds, G, K, lo, hi, P)
         if r < 0.0:
             return False
         if r >= f:

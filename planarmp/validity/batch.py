@@ -64,7 +64,7 @@ class NumpyChecker:
         r, ob = self.robot, self.obstacles
         out = np.empty(len(Q), bool)
         if r.body_kind == "segments":
-            _k.arm_valid_mask(Q, r.base, r.lengths, self._bounds, self._G, ob.K, ob.lo, ob.hi, out)
+            _k.arm_valid_mask(Q, r.base, r.lengths, r.self_collision, self._bounds, self._G, ob.K, ob.lo, ob.hi, out)
         else:
             _k.poly_valid_mask(Q, self._local, bool(r.walls_in_clearance), self._bounds, self._G, ob.K, ob.lo, ob.hi,
                                out)
@@ -93,7 +93,8 @@ class NumpyChecker:
         Q = np.ascontiguousarray(Q)
         if r.body_kind == "segments":
             out = np.empty((len(Q), r.dim))
-            _k.arm_clearance_parts(Q, r.base, r.lengths, self._bounds, self._G, ob.K, ob.lo, ob.hi, out)
+            _k.arm_clearance_parts(Q, r.base, r.lengths, r.self_collision, self._bounds, self._G, ob.K, ob.lo, ob.hi,
+                                   out)
             return out
         out = np.empty(len(Q))
         _k.poly_clearances(Q, self._local, bool(r.walls_in_clearance), self._bounds, self._G, ob.K, ob.lo, ob.hi, out)
@@ -112,7 +113,7 @@ class NumpyChecker:
         out = np.empty(len(A), bool)
         cnt = np.zeros(2, np.int64)
         if r.body_kind == "segments":
-            _k.arm_motions(A, B, r.base, r.lengths, self._bounds, self._G, ob.K, ob.lo, ob.hi,
+            _k.arm_motions(A, B, r.base, r.lengths, r.self_collision, self._bounds, self._G, ob.K, ob.lo, ob.hi,
                            np.ascontiguousarray(r.lever_parts, float), self.eps, MAX_EVALS, out, cnt)
         elif getattr(r, "curve_kind", None) is not None:  # a car-like car follows its curves
             _k.curve_motions(A, B, int(r.curve_kind), float(r.turning_radius), float(r.rho), self._local,

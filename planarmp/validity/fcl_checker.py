@@ -3,7 +3,9 @@
 Modelling (see fcl-2d notes): obstacles are tall convex prisms (z in [-S, S + 1], identity
 pose) in a DynamicAABBTree manager; robot parts are slabs at z in [-0.5, 0.5] with a
 different mid-plane (GJK distance is unreliable when the mid-planes coincide).  Arm links are
-zero-width boxes, the car a box, the needle a triangular prism.  Motions are certified by
+zero-width boxes (each on its own mid-plane, so that self-collision pairs are reliable too),
+segment obstacles zero-width boxes as tall as the prisms, the car a box, the needle a
+triangular prism.  Motions are certified by
 conservative advancement over FCL distances, exactly like the numpy checker.
 """
 from __future__ import annotations
@@ -32,6 +34,15 @@ def _prism(poly: np.ndarray, z0: float, z1: float) -> fcl.Convex:
     return fcl.Convex(V, n + 2, faces)
 
 
+def _wall(P: np.ndarray, S: float) -> fcl.CollisionObject:
+    """A segment obstacle: a zero-width box as tall as the prisms (exact, like the links)."""
+    (ax, ay), (bx, by) = np.asarray(P, float)
+    obj = fcl.CollisionObject(fcl.Box(math.hypot(bx - ax, by - ay), 0.0, 2.0 * S + 1.0))
+    obj.setQuatRotation(_quat(math.atan2(by - ay, bx - ax)))
+    obj.setTranslation(np.array([0.5 * (ax + bx), 0.5 * (ay + by), 0.5]))
+    return obj
+
+
 def _quat(th: float) -> np.ndarray:
     return np.array([math.cos(th / 2), 0.0, 0.0, math.sin(th / 2)])  # (w, x, y, z)
 
@@ -44,14 +55,19 @@ class FclChecker:
         self.eps = float(eps if eps is not None else 1e-6 * scene.size)
         self.max_steps = max_steps
         S = 2.0 * scene.size + 10.0
-        self._geoms = [_prism(P, -S, S + 1.0) for P in scene.obstacles]
-        self._objs = [fcl.CollisionObject(g) for g in self._geoms]
+        self._objs = [_wall(P, S) if len(P) == 2 else fcl.CollisionObject(_prism(P, -S, S + 1.0))
+                      for P in scene.obstacles]
         self.mgr = fcl.DynamicAABBTreeCollisionManager()
         if self._objs:
             self.mgr.registerObjects(self._objs)
         self.mgr.setup()
+        #: link pairs that may not touch (an arm with self-collision: links that are not neighbours)
+        self._pairs: list[tuple[int, int]] = []
         if isinstance(robot, Arm):
             self.parts = [fcl.CollisionObject(fcl.Box(float(L), 0.0, 1.0)) for L in robot.lengths]
+            if robot.self_collision:
+                n = robot.dim
+                self._pairs = [(i, j) for i in range(n) for j in range(i + 2, n)]
         elif isinstance(robot, Car):
             self.parts = [fcl.CollisionObject(fcl.Box(robot.length, robot.width, 1.0))]
         elif isinstance(robot, Needle):
@@ -75,7 +91,8 @@ class FclChecker:
                 a += qi
                 c, s = math.cos(a), math.sin(a)
                 obj.setQuatRotation(_quat(a))
-                obj.setTranslation(np.array([x + 0.5 * L * c, y + 0.5 * L * s, 0.0]))
+                # each link's slab has its own mid-plane (GJK is unreliable where two coincide)
+                obj.setTranslation(np.array([x + 0.5 * L * c, y + 0.5 * L * s, 0.01 * len(pts)]))
                 x, y = x + L * c, y + L * s
                 pts.append((x, y))
             return pts
@@ -98,12 +115,15 @@ class FclChecker:
         self.state_checks += 1
         if self._wall(self._place(q)) < 0:
             return False
-        if not self._objs:
+        if not self._objs and not self._pairs:
             return True
         for obj in self.parts:
             cd = fcl.CollisionData(self.creq)
             self.mgr.collide(obj, cd, fcl.defaultCollisionCallback)
             if cd.result.is_collision:
+                return False
+        for i, j in self._pairs:
+            if fcl.collide(self.parts[i], self.parts[j], self.creq, fcl.CollisionResult()):
                 return False
         return True
 
@@ -113,15 +133,22 @@ class FclChecker:
         c = self._wall(self._place(q))
         if not self.robot.walls_in_clearance:
             c = float("inf") if c >= 0 else 0.0
-        if c <= 0 or not self._objs:
+        if c <= 0:
             return c
-        for obj in self.parts:
+        for obj in self.parts if self._objs else ():
             dd = fcl.DistanceData(self.dreq)
             self.mgr.distance(obj, dd, fcl.defaultDistanceCallback)
             d = dd.result.min_distance
             if d <= 0:
                 return 0.0
             c = min(c, d)
+        # a link pair at distance d: each link moving less than d / 2 keeps them apart, so the
+        # cover (one sweep bound for every body point) reads it as clearance d / 2
+        for i, j in self._pairs:
+            d = fcl.distance(self.parts[i], self.parts[j], self.dreq, fcl.DistanceResult())
+            if d <= 0:
+                return 0.0
+            c = min(c, 0.5 * d)
         return c
 
     def motion_valid(self, a, b) -> bool:

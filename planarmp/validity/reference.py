@@ -41,8 +41,16 @@ class ReferenceChecker:
             return hit.reshape(m, n, -1).any(axis=1)
         return geo.polygons_intersect_polygons(body, self.obstacles)
 
+    def self_hits(self, Q: np.ndarray) -> np.ndarray:
+        """(m,) True where an arm with self-collision on touches itself (links that are not
+        neighbours touch); always False for other robots."""
+        if not getattr(self.robot, "self_collision", False):
+            return np.zeros(len(Q), bool)
+        return geo.chain_self_touch(self.robot.joints(Q))
+
     def valid_mask(self, Q) -> np.ndarray:
-        """(m,) True where the state is inside the bounds and touches no obstacle."""
+        """(m,) True where the state is inside the bounds, touches no obstacle and (an arm with
+        self-collision on) does not touch itself."""
         Q = np.atleast_2d(np.asarray(Q, float))
         out = np.zeros(len(Q), bool)
         for i in range(0, len(Q), CHUNK):
@@ -50,7 +58,7 @@ class ReferenceChecker:
             ok = self.wall_clearance(q) >= 0
             idx = np.flatnonzero(ok)
             if len(idx):
-                ok[idx] = ~self.obstacle_hits(q[idx]).any(-1)
+                ok[idx] = ~self.obstacle_hits(q[idx]).any(-1) & ~self.self_hits(q[idx])
             out[i:i + CHUNK] = ok
         return out
 

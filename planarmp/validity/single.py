@@ -43,6 +43,8 @@ class CompiledChecker:
             self._parts = np.empty(robot.dim)
             self._W = np.empty((3, robot.dim))
             self._base, self._L = np.asarray(robot.base, float), np.asarray(robot.lengths, float)
+            self._sc = bool(robot.self_collision)
+            self._arm = (self._base, self._L, self._sc)  # the arm kernels' robot arguments
             self._lever = np.ascontiguousarray(robot.lever_parts, float)
         elif isinstance(robot, (Car, Needle)):
             self._local = np.ascontiguousarray(robot.local_polygon, float)
@@ -79,7 +81,7 @@ class CompiledChecker:
         """Inside the bounds and touching no obstacle."""
         q = np.asarray(q, float)
         if self.kind == "arm":
-            return _s.arm_valid(q, self._base, self._L, self._bounds, self._V, self._K, self._lo, self._hi,
+            return _s.arm_valid(q, *self._arm, self._bounds, self._V, self._K, self._lo, self._hi,
                                 self._P, self._cnt)
         return _s.poly_valid(q, self._local, self._walls, self._bounds, self._V, self._K, self._lo, self._hi,
                              self._P, self._cnt)
@@ -89,7 +91,7 @@ class CompiledChecker:
         invalid.  The needle's walls only decide validity (its tip path is checked exactly)."""
         q = np.asarray(q, float)
         if self.kind == "arm":
-            return _s.arm_clearance(q, float(cap), self._base, self._L, self._bounds, self._V, self._K, self._lo,
+            return _s.arm_clearance(q, float(cap), *self._arm, self._bounds, self._V, self._K, self._lo,
                                     self._hi, self._P, self._parts, self._cnt)
         return _s.poly_clearance(q, float(cap), self._local, self._walls, self._bounds, self._V, self._K, self._lo,
                                  self._hi, self._P, self._cnt)
@@ -99,7 +101,7 @@ class CompiledChecker:
         """Certified straight (shortest-arc) motion a -> b."""
         a, b = np.asarray(a, float), np.asarray(b, float)
         if self.kind == "arm":
-            return _s.arm_motion(a, b, self._base, self._L, self._bounds, self._V, self._K, self._lo, self._hi,
+            return _s.arm_motion(a, b, *self._arm, self._bounds, self._V, self._K, self._lo, self._hi,
                                  self._lever, self.eps, self.max_evals, self._P, self._parts, self._W, self._stack,
                                  self._cnt)
         if self._curve >= 0:
@@ -138,11 +140,11 @@ class CompiledChecker:
         geo_args = (self._bounds, self._V, self._K, self._lo, self._hi)
         if op == "is_valid":
             (q,) = inputs
-            f, args = ((_s.arm_valid, (q, self._base, self._L, *geo_args, self._P, self._cnt)) if arm else
+            f, args = ((_s.arm_valid, (q, *self._arm, *geo_args, self._P, self._cnt)) if arm else
                        (_s.poly_valid, (q, self._local, self._walls, *geo_args, self._P, self._cnt)))
         elif op == "clearance":
             (q,) = inputs
-            f, args = ((_s.arm_clearance, (q, float(cap), self._base, self._L, *geo_args, self._P, self._parts,
+            f, args = ((_s.arm_clearance, (q, float(cap), *self._arm, *geo_args, self._P, self._parts,
                                            self._cnt)) if arm else
                        (_s.poly_clearance, (q, float(cap), self._local, self._walls, *geo_args, self._P, self._cnt)))
         elif op == "motion_valid" and self._curve >= 0:
@@ -151,7 +153,7 @@ class CompiledChecker:
                                         self.max_evals, self._P, self._stack, self._cnt)
         elif op == "motion_valid":
             a, b = inputs
-            f, args = ((_s.arm_motion, (a, b, self._base, self._L, *geo_args, self._lever, self.eps, self.max_evals,
+            f, args = ((_s.arm_motion, (a, b, *self._arm, *geo_args, self._lever, self.eps, self.max_evals,
                                         self._P, self._parts, self._W, self._stack, self._cnt)) if arm else
                        (_s.poly_motion, (a, b, self._rho, self._local, self._walls, *geo_args, self.eps,
                                          self.max_evals, self._P, self._stack, self._cnt)))

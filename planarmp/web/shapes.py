@@ -70,10 +70,15 @@ def scene_json(sc: Scenario) -> dict[str, Any]:
         "robot": {"kind": robot.kind, "body": "polyline" if robot.kind == "arm" else "polygon",
                   **{k: v for k, v in robot.describe().items() if k != "type"}},
         "bounds": [x0, x1, y0, y1],
-        "obstacles": [{"name": n, "points": _r(P)} for n, P in zip(sc.scene.names, sc.scene.outlines)],
+        "obstacles": [{"name": n, "points": _r(P), "closed": c}
+                      for n, P, c in zip(sc.scene.names, sc.scene.outlines, _closed(sc.scene))],
         "start": {"state": _r(sc.start), "body": bodies(robot, sc.start)[0], "front": _first(fronts(robot, sc.start))},
         "goals": goals,
     }
+
+
+def _closed(scene) -> tuple[bool, ...]:
+    return scene.closed or (True,) * len(scene.outlines)
 
 
 def frames(sc: Scenario, res) -> np.ndarray:

@@ -40,7 +40,10 @@ function worldGroup(svg, scene) {
   const g = el("g", {transform: "scale(1,-1)", class: "world-group"}, svg);
   el("rect", {x: x0, y: y0, width: x1 - x0, height: y1 - y0, class: "bounds"}, g);
   scene.obstacles.forEach((o, i) => {
-    const p = el("polygon", {points: pts(o.points), class: "obstacle", fill: OBSTACLE_COLORS[i % 6]}, g);
+    // a polygon, or (closed false) a polyline wall of zero thickness
+    const p = o.closed === false
+      ? el("polyline", {points: pts(o.points), class: "obstacle wall", style: `stroke: ${OBSTACLE_COLORS[i % 6]}`}, g)
+      : el("polygon", {points: pts(o.points), class: "obstacle", fill: OBSTACLE_COLORS[i % 6]}, g);
     el("title", {}, p).textContent = o.name;
   });
   return g;
