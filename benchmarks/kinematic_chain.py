@@ -8,7 +8,8 @@ The scenarios are what `planarmp scenarios --make kinematic-chain --links N` wri
 horn, links 1/N, self-collision on, its start and goal).  Default planners: planarmp's tree and
 roadmap planners and the demo's own set as far as the wheel has it (KPIECE1, RRT, PRM; EST, STRIDE
 are not in the ompl 2.0.1 wheel) plus RRTConnect and the KPIECE family; `--planners all` runs
-every arm planner registered.  Writes benchmarks/results/kinematic-chain.md (success, median time,
+every arm planner registered.  A planner solving fewer than --drop-below of its runs at one N
+is not run at the larger ones (it is marked "not run").  Writes benchmarks/results/kinematic-chain.md (success, median time,
 median length, median collision checks per N and planner; the hand rrt-connect against the fastest
 OMPL planner that solves in at least 95% of runs) and docs/figures/kinematic-chain.gif (the chain
 of the largest N along a hand rrt-connect path).
@@ -78,6 +79,8 @@ def main() -> int:
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--planners", default=",".join(PLANNERS), help="comma-separated, or 'all' (every arm planner)")
+    ap.add_argument("--drop-below", type=float, default=0.25,
+                    help="a planner solving fewer than this share of runs at one N is not run at larger N")
     ap.add_argument("--out", default="out/bench-kinematic-chain")
     ap.add_argument("--results", default=os.path.join(HERE, "results", "kinematic-chain.md"))
     args = ap.parse_args()
@@ -94,15 +97,24 @@ def main() -> int:
     os.makedirs(os.path.join(args.out, "scenarios"), exist_ok=True)
     cells: dict = {}
     scen_of = {}
-    for n in links:
+    dropped: dict = {}  # planner -> (N, successes, runs) where it fell below --drop-below
+    for n in sorted(links):
         path = os.path.join(args.out, "scenarios", f"kinematic-chain-{n}.toml")
         with open(path, "w") as f:
             f.write(scenario_toml(n))
         scen_of[n] = path
-        recs = sweep([path], planners, args.runs, args.jobs, os.path.join(args.out, f"bench-{n}"), args.time_limit,
+        alive = [p for p in planners if p not in dropped]
+        if not alive:
+            break
+        recs = sweep([path], alive, args.runs, args.jobs, os.path.join(args.out, f"bench-{n}"), args.time_limit,
                      extra=["--paths", "on"])
         for r in recs:
             cells.setdefault((n, r["planner"]), []).append(r)
+        for p in alive:
+            rs = cells.get((n, p), [])
+            ok = sum(r["success"] for r in rs)
+            if rs and ok < args.drop_below * len(rs):
+                dropped[p] = (n, ok, len(rs))
         print(f"kinematic-chain-{n}: {len(recs)} runs", flush=True)
     lines = ["# OMPL's kinematic-chain benchmark", "",
              f"Reproduce: `python benchmarks/kinematic_chain.py --links {args.links} --runs {args.runs} "
@@ -118,10 +130,16 @@ def main() -> int:
         for n in links:
             rs = cells.get((n, p), [])
             ok = sum(r["success"] for r in rs)
+            if not rs and p in dropped:
+                row.append("not run")
+                continue
             row.append(f"{ok}/{len(rs)}, {_median(rs, 'time_s'):.3g} s, {_median(rs, 'path_length'):.2f}, "
                        f"{_median(rs, 'collision_checks'):.3g} checks" if ok else f"0/{len(rs)}")
         lines.append("| " + " | ".join(row) + " |")
     lines.append("")
+    if dropped:
+        lines += ["Not run at larger N (below --drop-below " + f"{args.drop_below:g} of runs solved): " +
+                  "; ".join(f"{p} ({ok}/{k} at N = {n})" for p, (n, ok, k) in dropped.items()) + ".", ""]
     for n in links:
         hand = cells.get((n, "rrt-connect"), [])
         if not hand:
