@@ -15,7 +15,7 @@ import time
 from ompl import base as ob
 from ompl import geometric as og
 
-from planarmp.planners import _ompl as O
+from planarmp.planners import ompl_binding as O
 from planarmp.planners.base import Param, Result
 from planarmp.planners.registry import register
 

@@ -18,7 +18,7 @@ from planarmp.planners import registry
 from planarmp.planners.base import Problem
 from planarmp.planners.needle_common import ArcChecker
 from planarmp.scene import load_scenario
-from planarmp.spaces.dubins import shortest_to_disc
+from planarmp.spaces.disc_bounds import shortest_to_disc
 
 PLANNERS = [("needle-lattice", {}), ("needle-rrt", {}), ("needle-rrt", {"max_iters": 500}),
             ("ompl-control:RRT", {}), ("ompl-control:KPIECE1", {}), ("ompl-control:EST", {})]

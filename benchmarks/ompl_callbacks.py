@@ -16,8 +16,8 @@ import time
 
 import numpy as np
 
-from planarmp._compiled import warm_up
-from planarmp.planners import _ompl as O
+from planarmp.compiled import warm_up
+from planarmp.planners import ompl_binding as O
 from planarmp.planners.base import Problem
 from planarmp.scene import load_scenario
 

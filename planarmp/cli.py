@@ -7,7 +7,7 @@ import os
 import signal
 import sys
 
-from . import _io
+from . import outputs
 from .errors import PlanarmpError, PlannerError
 
 
@@ -49,7 +49,7 @@ def _make_scenario(args):
     from .scene import parse_scenario
     if args.links is None:
         raise PlannerError("--make kinematic-chain needs --links N")
-    if args.out and (why := _io.output_problem(args.out, "scenario")):
+    if args.out and (why := outputs.output_problem(args.out, "scenario")):
         raise PlannerError(f"-o {why}")
     try:
         text = scenario_toml(args.links)
@@ -57,7 +57,7 @@ def _make_scenario(args):
         raise PlannerError(str(exc)) from None
     parse_scenario(text, f"kinematic-chain-{args.links}.toml")
     if args.out:
-        _io.write_text(args.out, text)
+        outputs.write_text(args.out, text)
         sys.stderr.write(f"planarmp: wrote {args.out}\n")
     else:
         sys.stdout.write(text)
@@ -84,52 +84,42 @@ def cmd_show(args):
 def load_kernels(units) -> None:
     """Load the compiled kernels of `units` before any timer starts; when they must be compiled
     (a fresh install, a changed source), say so first, and show a progress bar past 3 s."""
-    from . import _compiled
-    todo = _compiled.pending(units)
-    est = _compiled.estimate_s(todo)
+    from . import compiled
+    todo = compiled.pending(units)
+    est = compiled.estimate_s(todo)
     if not todo:
         return
     if est <= 0:
-        _compiled.warm_up(todo)
+        compiled.warm_up(todo)
         return
     sys.stderr.write(f"planarmp: compiling kernels for this machine, once (~{est:.0f} s)\n")
     sys.stderr.flush()
     from tqdm import tqdm
     with tqdm(total=len(todo), desc="compiling", unit="unit", file=sys.stderr, delay=3, leave=False) as bar:
-        def report(unit, seconds, compiled):
+        def report(unit, seconds, fresh):
             bar.set_postfix_str(f"{unit[0]} ({unit[1]})", refresh=False)
             bar.update(1)
-        _compiled.warm_up(todo, report)
+        compiled.warm_up(todo, report)
 
 
 def cmd_plan(args):
-    from .planners import Problem, get, run
-    from .planners.registry import check_robot, check_run_settings, check_tables, kernel_units, resolve_params
+    from .planners.pipeline import prepare
     from .scene import load_scenario
-    sc = load_scenario(args.scenario)
-    check_tables(sc.planner_params, f"{sc.source}: ")
-    spec = get(args.planner)
-    params = parse_params(args.param)
-    check_run_settings(args.seed, args.time_limit, "--seed/--time-limit: ")
-    check_robot(spec, sc.robot)
-    resolve_params(spec, sc.planner_params, params)  # every value checked before anything runs
-    outputs = check_outputs(args)
-    goals = range(len(sc.goals)) if args.goal is None else [args.goal]
-    if args.goal is not None and not 0 <= args.goal < len(sc.goals):
-        raise PlannerError(f"--goal {args.goal} out of range (the scenario has {len(sc.goals)} goals)")
-    load_kernels(kernel_units(spec, sc.robot))
-    results = []
-    for gi in goals:
-        res = run(Problem.from_scenario(sc, gi), spec.name, seed=args.seed, time_limit=args.time_limit,
-                  params=params, scenario_params=sc.planner_params)
+    req = prepare(load_scenario(args.scenario), args.planner, params=parse_params(args.param), seed=args.seed,
+                  time_limit=args.time_limit, goal=args.goal, where="--seed/--time-limit: ")
+    written = check_outputs(args)
+    load_kernels(req.units)
+    sc, results = req.scenario, []
+    for gi in req.goals:
+        res = req.run_goal(gi)
         results.append(res)
         status = (f"ok, length {res.path_length:.4g}, {len(res.states)} states" if res.success
                   else f"FAILED: {res.reason}")
-        print(f"{sc.name} goal {gi} {spec.name}: {status} ({res.time_s:.3f} s, "
+        print(f"{sc.name} goal {gi} {req.spec.name}: {status} ({res.time_s:.3f} s, "
               f"{res.stats.get('collision_checks', 0)} collision checks)")
-    with _io.OutputSet() as outs:  # every output file, or none
+    with outputs.OutputSet() as outs:  # every output file, or none
         if args.json:
-            _io.write_json(outs.tmp(args.json), {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
+            outputs.write_json(outs.tmp(args.json), {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
                                                  "results": [r.to_json() for r in results]})
         if args.plot:
             from .viz import plot_result
@@ -140,43 +130,43 @@ def cmd_plan(args):
             for r in results:
                 if r.success:
                     tmp = outs.tmp(_per_goal(args.animate, r, len(results)))
-                    outputs.append(outs.retarget(tmp, animate_result(sc, r, tmp)))
-    for out in outputs:
+                    written.append(outs.retarget(tmp, animate_result(sc, r, tmp)))
+    for out in written:
         print(f"wrote {out}")
     return 0 if all(r.success for r in results) else 1
 
 
 def cmd_warmup(args):
-    from . import _compiled
+    from . import compiled
     if args.all:
-        units = _compiled.all_units()
+        units = compiled.all_units()
     else:
         from .planners import get
         kernels = ["state-checker", *(k for p in args.planner or () for k in get(p).kernels)]
         kinds = args.robot or ["arm", "car", "carlike", "needle"]
-        units = list(dict.fromkeys(u for kind in kinds for u in _compiled.units_for(kernels, kind)))
-    print(f"kernel cache: {_compiled.cache_dir()}")
+        units = list(dict.fromkeys(u for kind in kinds for u in compiled.units_for(kernels, kind)))
+    print(f"kernel cache: {compiled.cache_dir()}")
     built = []
     for unit in units:
-        if unit not in _compiled.pending(units):
+        if unit not in compiled.pending(units):
             print(f"  loaded   {unit[0]:14s} {unit[1]:8s}")
 
-    def report(unit, seconds, compiled):
-        built.append(compiled)
-        print(f"  {'compiled' if compiled else 'cached  '} {unit[0]:14s} {unit[1]:8s} {seconds:6.1f} s", flush=True)
+    def report(unit, seconds, fresh):
+        built.append(fresh)
+        print(f"  {'compiled' if fresh else 'cached  '} {unit[0]:14s} {unit[1]:8s} {seconds:6.1f} s", flush=True)
 
-    t = _compiled.warm_up(units, report)
+    t = compiled.warm_up(units, report)
     print(f"{len(units)} kernel units ready ({sum(built)} compiled) in {t:.1f} s")
     return 0
 
 
 def cmd_import_tpcap(args):
     from .tpcap import import_case
-    if args.out and (why := _io.output_problem(args.out, "scenario")):
+    if args.out and (why := outputs.output_problem(args.out, "scenario")):
         raise PlannerError(f"-o {why}")
     toml, report = import_case(args.case)
     if args.out:
-        _io.write_text(args.out, toml)
+        outputs.write_text(args.out, toml)
         sys.stderr.write(f"planarmp: {args.case}: {report}; wrote {args.out}\n")
     else:
         sys.stdout.write(toml)
@@ -198,7 +188,7 @@ def check_outputs(args) -> list[str]:
     for flag, kind in (("json", "json"), ("plot", "plot"), ("animate", "animation")):
         path = getattr(args, flag, None)
         if path is not None:
-            why = _io.output_problem(path, kind)
+            why = outputs.output_problem(path, kind)
             if why:
                 raise PlannerError(f"--{flag} {why}")
     return []

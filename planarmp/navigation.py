@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ._compiled import njit, on_warm_up
+from .compiled import njit, on_warm_up
 from .geometry import ObstacleSet, point_segment_distance
 
 SQRT2 = math.sqrt(2.0)

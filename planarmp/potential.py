@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._compiled import njit, on_warm_up
+from .compiled import njit, on_warm_up
 from .geometry import ObstacleSet
 from .navigation import NavigationGrid, distance_and_gradient
 from .spaces.car import Car

@@ -468,3 +468,13 @@ def _parse_planner_tables(rd, data) -> dict[str, dict[str, Any]]:
                 rd.fail(f"planner.{pname}.{k}", "expected a single value")
         out[pname] = dict(tbl)
     return out
+
+
+def as_scenario(scenario: Scenario | str) -> Scenario:
+    """A loaded Scenario, a shipped name, a path to a TOML file, or TOML text."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    text = str(scenario)
+    if "\n" in text or "=" in text:  # no name or path holds either
+        return parse_scenario(text, "<text>")
+    return load_scenario(text)

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
-from . import _io  # noqa: E402
+from . import outputs  # noqa: E402
 from .errors import PlanarmpError  # noqa: E402
 from .scene import Scenario, Scene  # noqa: E402
 
@@ -220,16 +220,16 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
     ext = os.path.splitext(out)[1].lower()
-    if ext not in _io.OUTPUT_SUFFIXES["animation"]:
+    if ext not in outputs.OUTPUT_SUFFIXES["animation"]:
         raise PlanarmpError(f"{out}: unknown animation format {ext or '(no suffix)'!r} (use .mp4 or .gif)")
     if ext == ".mp4":
         try:
-            with _io.atomic_output(out) as tmp:
+            with outputs.atomic_output(out) as tmp:
                 imageio.mimsave(tmp, images, fps=fps, format="FFMPEG", macro_block_size=1)
             return out
         except Exception:  # no working ffmpeg: a GIF beside it instead
             out = out[:-4] + ".gif"
-    with _io.atomic_output(out) as tmp:
+    with outputs.atomic_output(out) as tmp:
         imageio.mimsave(tmp, images, duration=1.0 / fps, format="GIF")
     return out
 
@@ -237,12 +237,12 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
 def save(fig, out: str):
     """Write atomically: a partial figure never appears under `out`."""
     ext = os.path.splitext(out)[1].lower()
-    if ext not in _io.OUTPUT_SUFFIXES["plot"]:
+    if ext not in outputs.OUTPUT_SUFFIXES["plot"]:
         plt.close(fig)
         raise PlanarmpError(f"{out}: unknown plot format {ext or '(no suffix)'!r} "
-                            f"(use {', '.join(_io.OUTPUT_SUFFIXES['plot'])})")
+                            f"(use {', '.join(outputs.OUTPUT_SUFFIXES['plot'])})")
     try:
-        with _io.atomic_output(out) as tmp:
+        with outputs.atomic_output(out) as tmp:
             fig.savefig(tmp, dpi=110, bbox_inches="tight", format=os.path.splitext(out)[1][1:] or "png")
     finally:
         plt.close(fig)
@@ -256,8 +256,8 @@ def plot_potential(sc: Scenario, field, result, out: str, heading: float | None 
     th = float(sc.goals[result.goal_index].state[2] if heading is None else heading)
     X, Y, Z = field.grid(th, 110)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 6))
-    from .validity.batch import NumpyChecker
-    valid = NumpyChecker(robot, sc.scene).valid_mask(np.c_[X.ravel(), Y.ravel(), np.full(X.size, th)]).reshape(X.shape)
+    from .validity.batch import BatchChecker
+    valid = BatchChecker(robot, sc.scene).valid_mask(np.c_[X.ravel(), Y.ravel(), np.full(X.size, th)]).reshape(X.shape)
     L = np.where(valid, np.log10(np.clip(Z, 1e-3, None)), np.nan)  # colliding poses left blank
     cs = a1.contourf(X, Y, L, levels=30, cmap="viridis")
     fig.colorbar(cs, ax=a1, label="log10 U (centre at fixed heading)")

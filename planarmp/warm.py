@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._compiled import on_warm_up
+from .compiled import on_warm_up
 from .scene import Scene
 from .spaces import Arm, Car, CarLike, Needle
-from .validity.batch import NumpyChecker
-from .validity.single import CompiledChecker
+from .validity.batch import BatchChecker
+from .validity.state import StateChecker
 
 
 def tiny_problem(kind: str):
@@ -25,7 +25,7 @@ def tiny_problem(kind: str):
 def _warm_up(kind: str) -> None:
     scene, robots, q = tiny_problem(kind)
     for robot in robots:
-        chk = CompiledChecker(robot, scene)
+        chk = StateChecker(robot, scene)
         b = q + 0.05
         chk.is_valid(q)
         chk.clearance(q)
@@ -42,7 +42,7 @@ def _warm_up(kind: str) -> None:
     scene, robots, q = tiny_problem(kind)
     b = q + 0.05
     for robot in robots:
-        batch = NumpyChecker(robot, scene)
+        batch = BatchChecker(robot, scene)
         batch.motions_valid(q[None], b[None])
         batch.clearance(np.vstack([q, b]))
         batch.valid_mask(np.vstack([q, b]))

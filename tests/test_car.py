@@ -10,11 +10,11 @@ from conftest import assert_path_valid
 from planarmp.planners import Problem, run
 from planarmp.potential import CarPotential, FieldParams
 from planarmp.scene import load_scenario, parse_scenario
-from planarmp.validity import NumpyChecker
+from planarmp.validity import BatchChecker
 
 
 def _valid_poses(sc, n, rng):
-    chk = NumpyChecker(sc.robot, sc.scene)
+    chk = BatchChecker(sc.robot, sc.scene)
     Q = np.c_[rng.uniform(0, 10, (4 * n, 2)), rng.uniform(-math.pi, math.pi, 4 * n)]
     return Q[chk.valid_mask(Q)][:n]
 
@@ -108,10 +108,10 @@ def test_compiled_walk_keeps_exactly_the_certified_steps():
     """The potential planner's compiled random walk against a step-by-step walk in Python on
     the same checker (one clearance when it exceeds the sweep, else the certified motion), and
     every kept step re-checked by the independent numpy checker."""
-    from planarmp.planners._walk import walk
-    from planarmp.validity.single import CompiledChecker
+    from planarmp.planners.walk_kernels import walk
+    from planarmp.validity.state import StateChecker
     sc = load_scenario("car-trap")
-    chk = CompiledChecker(sc.robot, sc.scene)
+    chk = StateChecker(sc.robot, sc.scene)
     rho = sc.robot.rho
     q0 = np.asarray(sc.start, float)
     steps = np.random.default_rng(4).normal(0.0, [0.6, 0.6, 0.5], (3000, 3))  # large: many are refused
@@ -129,7 +129,7 @@ def test_compiled_walk_keeps_exactly_the_certified_steps():
     assert 100 < k < len(steps)  # the walk both moves and meets obstacles
     np.testing.assert_array_equal(kept[:k], np.array(ref))
     Q = np.vstack([q0, kept[:k]])
-    assert NumpyChecker(sc.robot, sc.scene).motions_valid(Q[:-1], Q[1:]).all()
+    assert BatchChecker(sc.robot, sc.scene).motions_valid(Q[:-1], Q[1:]).all()
 
 
 def test_navigation_field_is_the_grid_geodesic_and_has_no_local_minima():

@@ -13,8 +13,8 @@ from planarmp.planners import Problem, run
 from planarmp.scene import Scene, parse_scenario
 from planarmp.spaces import CarLike
 from planarmp.spaces import curves as C
-from planarmp.validity import NumpyChecker
-from planarmp.validity.single import CompiledChecker
+from planarmp.validity import BatchChecker
+from planarmp.validity.state import StateChecker
 
 N = 10_000
 
@@ -154,7 +154,7 @@ def test_certified_curve_motions_agree_with_a_dense_shapely_check(kind):
         obstacles.append(c + np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.8, 2.0))
     scene = Scene.build(((0, 20), (0, 20)), obstacles)
     robot = CarLike(1.6, 0.8, kind, 1.5)
-    batch, single = NumpyChecker(robot, scene), CompiledChecker(robot, scene)
+    batch, single = BatchChecker(robot, scene), StateChecker(robot, scene)
     A, B = _pairs(rng, 3000)
     A[:, :2] = rng.uniform(1, 19, (3000, 2))
     B[:, :2] = np.clip(A[:, :2] + rng.normal(0, 3, (3000, 2)), 1, 19)

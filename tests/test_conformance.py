@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from conftest import assert_path_valid
 
-from planarmp._compiled import warm_up
+from planarmp.compiled import warm_up
 from planarmp.errors import PlannerError
 from planarmp.planners import Problem, planners, run
-from planarmp.planners.registry import kernel_units
+from planarmp.planners.pipeline import kernel_units
 from planarmp.scene import parse_scenario
 
 HEAD = 'format = 1\nname = "conformance"\n'

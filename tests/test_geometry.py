@@ -6,7 +6,7 @@ from conftest import shapely_state_valid
 from planarmp import geometry as geo
 from planarmp.scene import Scene
 from planarmp.spaces import Arm, Car, Needle
-from planarmp.validity import NumpyChecker
+from planarmp.validity import BatchChecker
 from planarmp.validity.fcl_checker import FclChecker
 
 rng = np.random.default_rng(7)
@@ -97,7 +97,7 @@ def test_fcl_numpy_shapely_agree(kind):
     robot, scene = ROBOTS[kind]
     r = np.random.default_rng(1)
     Q = robot.sample(r, 20000, scene.bounds)
-    npk = NumpyChecker(robot, scene)
+    npk = BatchChecker(robot, scene)
     fc = FclChecker(robot, scene)
     a = npk.valid_mask(Q)
     b = np.array([fc.is_valid(q) for q in Q])
@@ -138,7 +138,7 @@ def test_fcl_numpy_shapely_agree(kind):
 
 def test_numba_clearance_equals_numpy_kernels():
     robot, scene = ROBOTS["arm"]
-    chk = NumpyChecker(robot, scene)
+    chk = BatchChecker(robot, scene)
     Q = robot.sample(np.random.default_rng(3), 3000, scene.bounds)
     Q = Q[chk.valid_mask(Q)]
     body = robot.body(Q)

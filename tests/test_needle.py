@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from conftest import assert_path_valid, shapely_state_valid
 
-from planarmp.planners import registry
+from planarmp.planners import pipeline
 from planarmp.planners.base import Problem
 from planarmp.scene import Goal, load_scenario, parse_scenario
-from planarmp.spaces.dubins import cs_lengths, cs_to_point, shortest_to_disc
+from planarmp.spaces.disc_bounds import cs_lengths, cs_to_point, shortest_to_disc
 
 PLANNERS = ["needle-rrt", "needle-lattice", "ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]
 GOALS = [("seed-needle-1", g) for g in range(3)] + [("seed-needle-2", g) for g in range(3)]
@@ -49,7 +49,7 @@ def results():
         sc = load_scenario(name)
         for p in PLANNERS:
             pb = Problem.from_scenario(sc, g)
-            out[name, g, p] = (pb, registry.run(pb, p, seed=2, time_limit=20))
+            out[name, g, p] = (pb, pipeline.run(pb, p, seed=2, time_limit=20))
     return out
 
 
@@ -142,7 +142,7 @@ tolerance = 0.3
                                             ("ompl-control:RRT", {})])
 def test_goal_behind_the_start_with_no_room_to_turn_fails_cleanly(planner, params):
     sc = parse_scenario(CORRIDOR)
-    res = registry.run(Problem.from_scenario(sc), planner, seed=1, time_limit=1.0, params=params)
+    res = pipeline.run(Problem.from_scenario(sc), planner, seed=1, time_limit=1.0, params=params)
     assert not res.success and res.reason
     assert len(res.states) == 0
     if planner == "needle-lattice":  # resolution-complete: it proves the dead end
@@ -153,28 +153,28 @@ def test_lattice_reports_an_unreachable_goal_inside_an_obstacle():
     sc = load_scenario("seed-needle-1")
     pb = Problem(sc.scene, sc.robot, sc.start, Goal(position=np.array([15.0, 20.0]), tolerance=1.0))
     for planner in ("needle-lattice", "needle-rrt"):
-        res = registry.run(pb, planner, seed=0, time_limit=60)
+        res = pipeline.run(pb, planner, seed=0, time_limit=60)
         assert not res.success and "inside obstacle 'obstacle 1'" in res.reason
 
 
 
 def test_needle_rrt_is_deterministic_and_the_seed_budget_is_reported():
     pb = Problem.from_scenario(load_scenario("seed-needle-1"), 1)
-    a = registry.run(pb, "needle-rrt", seed=5)
-    b = registry.run(pb, "needle-rrt", seed=5)
+    a = pipeline.run(pb, "needle-rrt", seed=5)
+    b = pipeline.run(pb, "needle-rrt", seed=5)
     assert a.success and np.array_equal(a.states, b.states)
-    short = registry.run(pb, "needle-rrt", seed=5, params={"max_iters": 20})
+    short = pipeline.run(pb, "needle-rrt", seed=5, params={"max_iters": 20})
     assert not short.success and "max_iters=20" in short.reason
 
 
 def test_ompl_control_short_budget_is_a_failure_not_an_approximation():
     pb = Problem.from_scenario(load_scenario("seed-needle-2"), 2)
-    res = registry.run(pb, "ompl-control:RRT", seed=1, time_limit=1e-4)
+    res = pipeline.run(pb, "ompl-control:RRT", seed=1, time_limit=1e-4)
     assert not res.success and "no exact solution" in res.reason
 
 
 def test_ompl_control_space_rounds_to_the_discrete_rates_and_integrates_exactly():
-    from planarmp.planners import _ompl as O
+    from planarmp.planners import ompl_binding as O
     from planarmp.validity.fcl_checker import FclChecker
     pb = Problem.from_scenario(load_scenario("seed-needle-1"))
     robot = pb.robot
@@ -202,7 +202,7 @@ def test_lattice_heuristic_is_a_lower_bound_for_asymmetric_turn_rates():
     A bound built from the right turn alone (the tightest rate's side) overestimates when the
     goal lies to the left; the bound turns both ways at the tightest radius and never does."""
     from planarmp.planners.needle_lattice import cost_to_go_bound
-    from planarmp.spaces.dubins import cs_to_point
+    from planarmp.spaces.disc_bounds import cs_to_point
     v = 1.0
     w_left, w_right = math.radians(20), math.radians(30)
     R_left, R_right = v / w_left, v / w_right
@@ -239,5 +239,5 @@ def test_lattice_path_on_a_1e5_workspace_passes_verification():
     assert sc.scene.bounds[0][1] == 1e5 and sc.goals[0].tolerance == 2000.0
     for gi in range(len(sc.goals)):  # the third path ends 1.9e-11 past the disc: beyond a 1e-12 slack
         pb = Problem.from_scenario(sc, gi)
-        res = registry.run(pb, "needle-lattice", seed=0, time_limit=60, params={"cell": 0.5 * k})
+        res = pipeline.run(pb, "needle-lattice", seed=0, time_limit=60, params={"cell": 0.5 * k})
         assert_path_valid(pb, res)

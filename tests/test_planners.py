@@ -10,7 +10,7 @@ from planarmp.errors import PlannerError
 from planarmp.planners import Problem, run
 from planarmp.scene import Goal, Scene, load_scenario
 from planarmp.spaces import Arm
-from planarmp.validity import NumpyChecker
+from planarmp.validity import BatchChecker
 
 GEOMETRIC = [("prm", {}), ("rrt", {"max_nodes": 40000, "step_deg": 10}), ("rrt-connect", {}),
              ("ompl:RRTConnect", {}), ("ompl:PRM", {}), ("ompl:RRT", {"step_deg": 20})]
@@ -47,7 +47,7 @@ def random_arm_problem(n, seed):
         obstacles.append(c + rng.uniform(0.5, 1.2) * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]))
     scene = Scene.build([[-11, 11], [-11, 11]], obstacles)
     arm = Arm(L)
-    chk = NumpyChecker(arm, scene)
+    chk = BatchChecker(arm, scene)
     Q = arm.sample(rng, 5000, scene.bounds)
     Q = Q[chk.valid_mask(Q)]
     return Problem(scene, arm, Q[0], Goal(state=Q[1]))
@@ -125,7 +125,7 @@ def test_the_seeds_literal_rrt_settings_fail_and_the_shipped_ones_work(seed_arm)
 
 @pytest.mark.parametrize("metric", ["arm", "car"])
 def test_kd_tree_nearest_is_exact_with_ties(metric):
-    from planarmp.planners._trees import kd_append, kd_arrays, kd_build, nearest
+    from planarmp.planners.tree_kernels import kd_append, kd_arrays, kd_build, nearest
     rng = np.random.default_rng(3)
     for n in ((2, 4, 5, 8) if metric == "arm" else (3,)):
         ang = np.ones(n, bool) if metric == "arm" else np.array([False, False, True])
@@ -159,7 +159,7 @@ def test_compiled_arm_rrt_is_deterministic_and_the_numpy_loop_still_plans(seed_a
     assert a.success and np.array_equal(a.states, b.states)
     assert_path_valid(pb, a)
     pb2 = Problem(seed_arm.scene, seed_arm.robot, seed_arm.start, seed_arm.goals[0],
-                  checker=NumpyChecker(seed_arm.robot, seed_arm.scene, method="resolution"))
+                  checker=BatchChecker(seed_arm.robot, seed_arm.scene, method="resolution"))
     c = run(pb2, "rrt", seed=7, params={"step_deg": 10, "max_nodes": 40000})
     assert_path_valid(pb2, c)
     short = run(pb2, "rrt", seed=7, params={"step_deg": 1, "max_nodes": 50})
@@ -182,7 +182,7 @@ def test_optimising_planners_solve_the_arm_first_then_optimise(seed_arm, planner
 def test_an_ompl_exception_becomes_a_failed_result(seed_arm):
     """A real OMPL exception (path-length informed sampling on a compound SO2 space) comes back
     as a failed result with OMPL's message, not a traceback."""
-    from planarmp.planners import _ompl as O
+    from planarmp.planners import ompl_binding as O
 
     @O.failures_as_results("probe")
     def solve(problem, **kw):
@@ -203,7 +203,7 @@ def test_ompl_car_space_weights_rotation_as_the_robot_does():
 
     import numpy as np
 
-    from planarmp.planners import _ompl as O
+    from planarmp.planners import ompl_binding as O
     from planarmp.planners.rrt import space_extent
     sc = load_scenario("car-slot")
     robot = sc.robot

@@ -8,10 +8,10 @@ from planarmp.errors import ScenarioError
 from planarmp.planners import Problem, run
 from planarmp.scene import Goal, Scene, parse_scenario
 from planarmp.spaces import Car, CarLike
-from planarmp.validity.batch import NumpyChecker
+from planarmp.validity.batch import BatchChecker
 from planarmp.validity.fcl_checker import FclChecker
 from planarmp.validity.reference import ReferenceChecker
-from planarmp.validity.single import CompiledChecker
+from planarmp.validity.state import StateChecker
 
 SCENE = Scene.build(((0, 20), (0, 12)), [[(5, 3), (9, 3), (9, 6), (5, 6)], [(12, 7), (16, 8), (13, 11)],
                                          [(2, 8), (4, 8), (3, 10)]])
@@ -33,9 +33,9 @@ def test_a_pose_point_twin_has_the_same_validity_in_every_checker(make):
     want = shapely_state_valid(centre, SCENE, Q)
     assert 0.05 < want.mean() < 0.9
     assert (shapely_state_valid(rear, SCENE, Q2) == want).all()
-    assert (NumpyChecker(rear, SCENE).valid_mask(Q2) == want).all()
+    assert (BatchChecker(rear, SCENE).valid_mask(Q2) == want).all()
     assert (ReferenceChecker(rear, SCENE).valid_mask(Q2) == want).all()
-    single, fcl = CompiledChecker(rear, SCENE), FclChecker(rear, SCENE)
+    single, fcl = StateChecker(rear, SCENE), FclChecker(rear, SCENE)
     for i in range(0, 10_000, 10):  # one state at a time: every tenth
         assert single.is_valid(Q2[i]) == want[i] == fcl.is_valid(Q2[i]), i
 

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from planarmp.cli import main
 from planarmp.planners import planners
 from planarmp.scene import load_scenario
-from planarmp.validity import NumpyChecker
+from planarmp.validity import BatchChecker
 
 SCENARIO = {"arm": "seed-arm", "car": "car-slot", "needle": "seed-needle-1", "carlike": "three-point-turn"}
 
@@ -62,7 +62,7 @@ def test_any_parameter_value_gives_a_result_or_one_clean_error(case, value, seed
 @pytest.fixture(scope="module")
 def arm_world():
     sc = load_scenario("seed-arm")
-    return sc, NumpyChecker(sc.robot, sc.scene)
+    return sc, BatchChecker(sc.robot, sc.scene)
 
 
 @settings(max_examples=150, deadline=None, derandomize=True)
@@ -86,7 +86,7 @@ def test_arm_motion_certificate_agrees_with_a_dense_shapely_check(arm_world, qa,
 @settings(max_examples=60, deadline=None, derandomize=True)
 @given(data=st.data())
 def test_kd_tree_nearest_is_exact_under_ties(data):
-    from planarmp.planners import _trees as T
+    from planarmp.planners import tree_kernels as T
     dim = data.draw(st.integers(1, 5))
     n = data.draw(st.integers(1, 400))
     p = data.draw(st.sampled_from([1, 2]))

@@ -4,7 +4,7 @@ from conftest import cli
 
 from planarmp.errors import IKError, InvalidStartError, ScenarioError
 from planarmp.scene import load_scenario, parse_scenario, shipped_scenarios
-from planarmp.validity import NumpyChecker
+from planarmp.validity import BatchChecker
 
 CAR = """
 format = 1
@@ -55,7 +55,7 @@ def test_seed_arm_choice(name, n):
     assert sc.robot.dim == n
     assert np.allclose(sc.robot.end_effector(sc.start)[0], [15, 75], atol=1e-6)
     assert np.allclose(sc.robot.end_effector(sc.goals[0].state)[0], [80, 35], atol=1e-6)
-    chk = NumpyChecker(sc.robot, sc.scene)
+    chk = BatchChecker(sc.robot, sc.scene)
     assert chk.is_valid(sc.start) and chk.is_valid(sc.goals[0].state)
     assert not chk.motion_valid(sc.start, sc.goals[0].state)
     assert sc.planner_params["prm"] == {"samples": 1000, "neighbors": 15}

@@ -12,7 +12,7 @@ from planarmp.kinematic_chain import horn, scenario_toml, start_goal
 from planarmp.planners import Problem, run
 from planarmp.scene import Scene, load_scenario, parse_scenario
 from planarmp.spaces import Arm, Car
-from planarmp.validity import CompiledChecker, NumpyChecker
+from planarmp.validity import BatchChecker, StateChecker
 from planarmp.validity.fcl_checker import FclChecker
 from planarmp.validity.reference import ReferenceChecker
 
@@ -26,8 +26,8 @@ def wall_scene(bounds=((-2, 2), (-2, 2)), walls=(), polygons=()):
 
 def all_valid(robot, scene, Q):
     """Validity of Q by every checker: batch (compiled), numpy reference, single-state, FCL."""
-    batch, ref = NumpyChecker(robot, scene), ReferenceChecker(robot, scene)
-    single, fc = CompiledChecker(robot, scene), FclChecker(robot, scene)
+    batch, ref = BatchChecker(robot, scene), ReferenceChecker(robot, scene)
+    single, fc = StateChecker(robot, scene), FclChecker(robot, scene)
     return {"batch": batch.valid_mask(Q), "reference": ref.valid_mask(Q),
             "single": np.array([single.is_valid(q) for q in Q]), "fcl": np.array([fc.is_valid(q) for q in Q])}
 
@@ -80,7 +80,7 @@ def test_segment_contacts_agree_with_shapely_on_a_grid():
     """Segments with ends on a 4 x 4 integer grid: exact touches, shared ends and collinear
     overlaps everywhere; the numpy and compiled contact tests agree with shapely on each."""
     from planarmp.geometry import segments_touch
-    from planarmp.validity._single import _segs_touch
+    from planarmp.validity.kernels import _segs_touch
     rng = np.random.default_rng(6)
     S = rng.integers(0, 4, (3000, 4, 2)).astype(float)
     S = S[(S[:, 0] != S[:, 1]).any(1) & (S[:, 2] != S[:, 3]).any(1)]
@@ -130,10 +130,10 @@ def test_clearance_counts_half_the_distance_between_links():
     wall = shapely.LineString([[-4, -4], [4, -4]])
     walls = 5 - np.abs(P[1:]).max()  # joints' distance to the workspace walls
     expect = min(d02 / 2, min(li.distance(wall) for li in links), walls)
-    got = [NumpyChecker(arm, scene).clearance(q[None])[0], CompiledChecker(arm, scene).clearance(q),
+    got = [BatchChecker(arm, scene).clearance(q[None])[0], StateChecker(arm, scene).clearance(q),
            FclChecker(arm, scene).clearance(q)]
     assert np.allclose(got, expect, atol=1e-9), (got, expect)
-    parts = NumpyChecker(arm, scene).clearance_parts(q[None])[0]
+    parts = BatchChecker(arm, scene).clearance_parts(q[None])[0]
     assert parts[0] <= d02 / 2 + 1e-12 and parts[2] <= d02 / 2 + 1e-12
 
 
@@ -143,7 +143,7 @@ def test_certified_chain_motions_never_pass_through_the_chain_or_the_horn():
     arm = Arm([1.0 / links] * links, self_collision=True)
     rng = np.random.default_rng(4)
     q0, _ = start_goal(links)
-    batch, single, fc = NumpyChecker(arm, scene), CompiledChecker(arm, scene), FclChecker(arm, scene)
+    batch, single, fc = BatchChecker(arm, scene), StateChecker(arm, scene), FclChecker(arm, scene)
     Q = q0 + rng.normal(0, 0.5, (4000, links))
     Q = Q[batch.valid_mask(Q)][:300]
     A, B = Q[:150], Q[150:300]
@@ -154,7 +154,7 @@ def test_certified_chain_motions_never_pass_through_the_chain_or_the_horn():
     assert 0.1 < dense_ok.mean() < 0.95
     for name, got in (("batch", ok), ("single", np.array([single.motion_valid(a, b) for a, b in zip(A, B)])),
                       ("fcl", np.array([fc.motion_valid(a, b) for a, b in zip(A, B)])),
-                      ("resolution", NumpyChecker(arm, scene, method="resolution").motions_valid(A, B))):
+                      ("resolution", BatchChecker(arm, scene, method="resolution").motions_valid(A, B))):
         assert not (got & ~dense_ok).any(), name  # never accepts a colliding motion
         assert (got == dense_ok).mean() > 0.9, name
 
@@ -169,7 +169,7 @@ def test_a_motion_folding_the_chain_through_itself_is_rejected():
     P = arm.joints(np.stack([a, b]))
     assert all(not shapely.intersects(shapely.LineString(p[0:2]), shapely.LineString(p[2:4])) for p in P)
     assert not shapely_state_valid(arm, scene, dense_states(arm, np.stack([a, b]), 1e-3)).all()
-    for chk in (NumpyChecker(arm, scene), CompiledChecker(arm, scene), FclChecker(arm, scene)):
+    for chk in (BatchChecker(arm, scene), StateChecker(arm, scene), FclChecker(arm, scene)):
         assert chk.is_valid(a) and chk.is_valid(b)
         assert not chk.motion_valid(a, b), type(chk).__name__
 

@@ -14,7 +14,7 @@ from planarmp.planners import Problem, run
 from planarmp.planners.needle_common import arcs_valid
 from planarmp.planners.registry import get
 from planarmp.scene import load_scenario
-from planarmp.validity import CompiledChecker, NumpyChecker
+from planarmp.validity import BatchChecker, StateChecker
 from planarmp.validity.fcl_checker import FclChecker
 
 SCENES = {"arm": "seed-arm", "car": "seed-car", "needle": "seed-needle-1"}
@@ -25,7 +25,7 @@ def _states(robot, scene, rng, m):
     of bounds, so both classes need help to appear often)."""
     Q = robot.sample(rng, m, scene.bounds)
     if robot.kind == "arm":
-        V = Q[NumpyChecker(robot, scene).valid_mask(Q)]
+        V = Q[BatchChecker(robot, scene).valid_mask(Q)]
         k = m // 2
         Q[:k] = robot.normalize(V[rng.integers(len(V), size=k)] + rng.normal(0, 0.3, (k, robot.dim)))
     return Q
@@ -35,7 +35,7 @@ def _states(robot, scene, rng, m):
 def test_states_agree_with_batch_fcl_and_shapely(kind):
     robot, scene = ROBOTS[kind]
     Q = _states(robot, scene, np.random.default_rng(11), 20000)
-    cc, npk, fc = CompiledChecker(robot, scene), NumpyChecker(robot, scene), FclChecker(robot, scene)
+    cc, npk, fc = StateChecker(robot, scene), BatchChecker(robot, scene), FclChecker(robot, scene)
     a = np.array([cc.is_valid(q) for q in Q])
     assert 0.05 < a.mean() < 0.95
     assert (a == npk.valid_mask(Q)).all()
@@ -54,7 +54,7 @@ def test_states_agree_with_batch_fcl_and_shapely(kind):
 def test_motions_agree_with_batch_fcl_and_dense_shapely(kind):
     robot, scene = ROBOTS[kind]
     rng = np.random.default_rng(12)
-    npk, cc, fc = NumpyChecker(robot, scene), CompiledChecker(robot, scene), FclChecker(robot, scene)
+    npk, cc, fc = BatchChecker(robot, scene), StateChecker(robot, scene), FclChecker(robot, scene)
     Q = _states(robot, scene, rng, 40000)
     V = Q[npk.valid_mask(Q)]
     A = V[rng.integers(len(V), size=2000)]
@@ -78,7 +78,7 @@ def test_needle_arcs_and_propagation_agree_with_batch():
     sc = load_scenario("seed-needle-1")
     robot, scene = sc.robot, sc.scene
     rng = np.random.default_rng(13)
-    npk, cc = NumpyChecker(robot, scene), CompiledChecker(robot, scene)
+    npk, cc = BatchChecker(robot, scene), StateChecker(robot, scene)
     S = robot.sample(rng, 6000, scene.bounds)
     S = S[npk.valid_mask(S)][:2000]
     om = rng.choice(robot.turn_rates, len(S))
@@ -97,7 +97,7 @@ def test_needle_arcs_and_propagation_agree_with_batch():
 
 def test_bound_callables_read_their_buffers_at_call_time():
     sc = load_scenario("seed-arm")
-    cc = CompiledChecker(sc.robot, sc.scene)
+    cc = StateChecker(sc.robot, sc.scene)
     q = np.zeros(sc.robot.dim)
     valid = cc.bind("is_valid", q)
     clear = cc.bind("clearance", q, cap=0.5)
@@ -154,10 +154,10 @@ def test_unknown_checker_is_a_clear_error(tmp_path):
 
 def test_warm_up_runs_before_the_timer(monkeypatch):
     """Kernel loading happens before the planner's clock starts and is reported as load_s."""
-    from planarmp import _compiled
+    from planarmp import compiled
     from planarmp.planners import registry
     events = []
-    monkeypatch.setitem(_compiled._UNITS, "test-unit", (lambda kind: events.append(f"warm {kind}"), ("arm", "car")))
+    monkeypatch.setitem(compiled._UNITS, "test-unit", (lambda kind: events.append(f"warm {kind}"), ("arm", "car")))
     spec = registry.get("prm")
 
     def solve(problem, **kw):
@@ -172,7 +172,7 @@ def test_warm_up_runs_before_the_timer(monkeypatch):
     assert res.stats["load_s"] > 0
     run(Problem.from_scenario(sc), "prm", seed=0, params={"samples": 200})
     assert events == ["warm arm", "solve", "solve"]
-    _compiled._done.discard(("test-unit", "arm"))
+    compiled._done.discard(("test-unit", "arm"))
 
 
 OMPL_GEOMETRIC = ["ompl:PRM", "ompl:RRT", "ompl:RRTConnect", "ompl:RRTstar", "ompl:BITstar", "ompl:PRMstar"]

@@ -10,7 +10,7 @@ import pytest
 from conftest import cli
 
 import planarmp
-from planarmp import _compiled
+from planarmp import compiled
 
 PACKAGE = Path(planarmp.__file__).resolve().parent
 
@@ -30,7 +30,7 @@ def test_light_commands_import_no_compiled_code(argv):
 
 
 def test_a_command_warms_only_its_robots_and_planners_units():
-    from planarmp.planners.registry import get, kernel_units
+    from planarmp.planners.pipeline import get, kernel_units
     from planarmp.scene import load_scenario
     car = load_scenario("seed-car").robot
     units = kernel_units(get("rrt-connect"), car)
@@ -48,16 +48,16 @@ def test_a_command_warms_only_its_robots_and_planners_units():
 def test_compile_notice_then_silence(monkeypatch, capsys, tmp_path):
     from planarmp import cli as planarmp_cli
     calls = []
-    monkeypatch.setitem(_compiled._UNITS, "test-notice", (lambda kind: calls.append(kind), ("any",)))
-    monkeypatch.setattr(_compiled, "_cache_dir", tmp_path)
+    monkeypatch.setitem(compiled._UNITS, "test-notice", (lambda kind: calls.append(kind), ("any",)))
+    monkeypatch.setattr(compiled, "_cache_dir", tmp_path)
     planarmp_cli.load_kernels([("test-notice", "any")])
     err = capsys.readouterr().err
     assert err.splitlines()[0] == "planarmp: compiling kernels for this machine, once (~3 s)"
-    assert calls == ["any"] and _compiled.is_built(("test-notice", "any"))
-    _compiled._done.discard(("test-notice", "any"))  # a new process: built, so it loads silently
+    assert calls == ["any"] and compiled.is_built(("test-notice", "any"))
+    compiled._done.discard(("test-notice", "any"))  # a new process: built, so it loads silently
     planarmp_cli.load_kernels([("test-notice", "any")])
     assert capsys.readouterr().err == "" and calls == ["any", "any"]
-    _compiled._done.discard(("test-notice", "any"))
+    compiled._done.discard(("test-notice", "any"))
 
 
 def test_warmup_command_reports_what_it_built():
@@ -73,10 +73,10 @@ def test_warmup_command_reports_what_it_built():
 
 
 def test_the_cache_lives_outside_the_package_and_falls_back_when_unwritable(tmp_path):
-    code = "from planarmp import _compiled; print(_compiled.cache_dir())"
+    code = "from planarmp import compiled; print(compiled.cache_dir())"
     p = _python(code, {"PLANARMP_CACHE_DIR": "", "XDG_CACHE_HOME": str(tmp_path / "xdg")})
     d = Path(p.stdout.strip())
-    assert d.parent == tmp_path / "xdg" / "planarmp" and d.name == f"kernels-{_compiled.cache_key()}"
+    assert d.parent == tmp_path / "xdg" / "planarmp" and d.name == f"kernels-{compiled.cache_key()}"
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     p = _python(code, {"PLANARMP_CACHE_DIR": str(blocker / "cache")})
@@ -90,15 +90,15 @@ def test_a_changed_callee_in_another_file_recompiles(tmp_path):
     pkg = tmp_path / "src" / "planarmp"
     shutil.copytree(PACKAGE, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
     (pkg / "_scratch_caller.py").write_text(
-        "from ._compiled import njit\nfrom ._scratch_callee import g\n\n\n@njit\ndef f(x):\n    return g(x) + 1.0\n")
+        "from .compiled import njit\nfrom ._scratch_callee import g\n\n\n@njit\ndef f(x):\n    return g(x) + 1.0\n")
     callee = pkg / "_scratch_callee.py"
-    callee.write_text("from ._compiled import njit\n\n\n@njit\ndef g(x):\n    return 10.0 * x\n")
+    callee.write_text("from .compiled import njit\n\n\n@njit\ndef g(x):\n    return 10.0 * x\n")
     env = {"PLANARMP_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(tmp_path / "src")}
     code = "from planarmp._scratch_caller import f; print(f(2.0))"
     assert _python(code, env, cwd=tmp_path).stdout.strip() == "21.0"
     assert _python(code, env, cwd=tmp_path).stdout.strip() == "21.0"  # cached: the same key
     assert len(list((tmp_path / "cache").iterdir())) == 1
-    callee.write_text("from ._compiled import njit\n\n\n@njit\ndef g(x):\n    return 100.0 * x\n")
+    callee.write_text("from .compiled import njit\n\n\n@njit\ndef g(x):\n    return 100.0 * x\n")
     p = _python(code, env, cwd=tmp_path)
     assert p.stdout.strip() == "201.0", p.stderr
     assert len(list((tmp_path / "cache").iterdir())) == 2  # a new key, compiled anew
@@ -110,8 +110,8 @@ def test_a_new_key_prunes_all_but_the_most_recent_other_keys(tmp_path):
         d = base / f"kernels-old-{i}"
         d.mkdir(parents=True)
         os.utime(d, (1_000_000 + i, 1_000_000 + i))
-    p = _python("from planarmp import _compiled; print(_compiled.cache_dir())", {"PLANARMP_CACHE_DIR": str(base)})
+    p = _python("from planarmp import compiled; print(compiled.cache_dir())", {"PLANARMP_CACHE_DIR": str(base)})
     assert p.returncode == 0, p.stderr
     left = sorted(d.name for d in base.iterdir())
-    assert len(left) == _compiled.KEEP_OTHER_KEYS + 1 and Path(p.stdout.strip()).name in left
+    assert len(left) == compiled.KEEP_OTHER_KEYS + 1 and Path(p.stdout.strip()).name in left
     assert {f"kernels-old-{i}" for i in range(3, 7)} <= set(left)  # the most recent ones stay

@@ -4,15 +4,15 @@ from conftest import dense_states, shapely_state_valid
 from planarmp.planners.needle_common import arcs_valid
 from planarmp.scene import Scene
 from planarmp.spaces import Arm, Car, Needle
-from planarmp.validity import CompiledChecker, NumpyChecker
+from planarmp.validity import BatchChecker, StateChecker
 from planarmp.validity.fcl_checker import FclChecker
 
 SQUARE = [[2, 2], [3, 2], [3, 3], [2, 3]]
 
 
 def checkers(robot, scene):
-    return [NumpyChecker(robot, scene), NumpyChecker(robot, scene, method="resolution"), FclChecker(robot, scene),
-            CompiledChecker(robot, scene)]
+    return [BatchChecker(robot, scene), BatchChecker(robot, scene, method="resolution"), FclChecker(robot, scene),
+            StateChecker(robot, scene)]
 
 
 def test_car_grazes_corner_between_valid_states():
@@ -54,7 +54,7 @@ def test_random_motions_agree_with_dense_shapely():
     rng = np.random.default_rng(5)
     scene = Scene.build([[0, 10], [0, 10]], [SQUARE, [[6, 6], [8, 6], [7, 8]], [[5, 1], [7, 1], [7, 2]]])
     car = Car(1.0, 0.3)
-    npk, fc = NumpyChecker(car, scene), FclChecker(car, scene)
+    npk, fc = BatchChecker(car, scene), FclChecker(car, scene)
     Q = car.sample(rng, 3000, scene.bounds)
     Q = Q[npk.valid_mask(Q)][:600]
     A, B = Q[:300], Q[300:600]
@@ -72,7 +72,7 @@ def test_random_motions_agree_with_dense_shapely():
 def test_needle_arcs():
     scene = Scene.build([[0, 50], [0, 50]], [[[10, 2], [12, 2], [12, 6], [10, 6]]])
     nd = Needle(1.6, 1.0, 0.8, 1.0, np.radians([-30, 0, 30]))
-    chk = NumpyChecker(nd, scene)
+    chk = BatchChecker(nd, scene)
     S = np.array([[0.0, 0.0, 0.0], [0.0, 4.0, 0.0], [5.0, 49.5, 0.0], [1.0, 3.0, 0.0]])
     om = np.radians([0.0, 0.0, 30.0, 30.0])
     T = np.array([10.0, 15.0, 3.0, 2.0])

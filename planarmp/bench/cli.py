@@ -8,7 +8,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import replace
 
-from .. import _io
+from .. import outputs
 from ..errors import PlannerError
 from . import trial
 from .command import AUTO_PATHS_BELOW, SCENARIOS_FILE
@@ -82,7 +82,8 @@ def parse_configs(text: str) -> list[tuple[str, dict[str, str]]]:
 
 
 def make_trials(args) -> list[Trial]:
-    from ..planners.registry import check_robot, check_run_settings, check_tables, get, resolve_params
+    from ..planners.pipeline import prepare
+    from ..planners.registry import check_run_settings, get, resolve_params
     from ..scene import load_scenario, resolve_scenario
     if args.runs < 1:
         raise PlannerError("--runs must be at least 1")
@@ -111,22 +112,18 @@ def make_trials(args) -> list[Trial]:
     trials = []
     for ref in args.scenarios:
         sc = load_scenario(ref)  # validates; errors name the file
-        check_tables(sc.planner_params, f"{sc.source}: ")
         shipped = ref in _shipped()
         src = ref if shipped else os.path.abspath(ref)
         content = resolve_scenario(ref)[1]
         text = "" if shipped else content  # sent to the workers: no shared files needed
-        goals = range(len(sc.goals)) if args.goal is None else [args.goal]
-        if args.goal is not None and not 0 <= args.goal < len(sc.goals):
-            raise PlannerError(f"--goal {args.goal} out of range ({sc.name} has {len(sc.goals)} goals)")
         for spec, params in configs:
-            try:
-                check_robot(spec, sc.robot)
+            try:  # every value of every trial checked before any runs, as `plan` checks its one
+                req = prepare(sc, spec.name, params=params, seed=args.seed, time_limit=args.time_limit,
+                              goal=args.goal, where="--seed/--time-limit: ")
             except PlannerError as exc:
                 raise PlannerError(f"{sc.name}: {exc}") from None
-            resolved = resolve_params(spec, sc.planner_params, params)  # validates the values
-            fp = fingerprint(content, resolved, args.time_limit)
-            for g in goals:
+            fp = fingerprint(content, resolve_params(spec, sc.planner_params, params), args.time_limit)
+            for g in req.goals:
                 for r in range(args.runs):
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
                                         dict(params), float(args.hard_timeout), text, fp))
@@ -168,9 +165,9 @@ def _run_local(todo, jobs, on_done):
     """Run the trials `jobs` at a time.  On Ctrl-C: queued trials are cancelled, running ones
     killed (they poll trial.STOP), and KeyboardInterrupt goes on to the caller."""
     if todo:
-        from .. import _compiled
+        from .. import compiled
         units = trial.kernel_units(todo)
-        est = _compiled.estimate_s(units)
+        est = compiled.estimate_s(units)
         if est > 0:
             sys.stderr.write(f"planarmp: compiling kernels for this machine, once (~{est:.0f} s)\n")
         trial.start_server(units)
@@ -209,7 +206,7 @@ def _run_dask(todo, address, on_done):
 
 
 def cmd_bench(args) -> int:
-    if (why := _io.output_dir_problem(args.out)) is not None:
+    if (why := outputs.output_dir_problem(args.out)) is not None:
         raise PlannerError(f"--out {why}")
     trials = make_trials(args)
     os.makedirs(args.out, exist_ok=True)
@@ -221,7 +218,7 @@ def cmd_bench(args) -> int:
         sys.stderr.write(f"planarmp: {store.path}:{line}: damaged record ({why}); its trial runs again\n")
     texts = os.path.join(args.out, SCENARIOS_FILE)
     known = _read_json_object(texts)
-    _io.write_json(texts, {**known, **scenario_texts(trials)})
+    outputs.write_json(texts, {**known, **scenario_texts(trials)})
     done = {r["key"] for r in store.load()}
     todo = [t for t in trials if t.key not in done]
     bar = None
@@ -272,7 +269,7 @@ def finish(out: str, records: list[dict], time_limit: float, quiet: bool = False
     build_db(os.path.join(out, "results.db"), logs)
     write_csv(os.path.join(out, "runs.csv"), records)
     table = summary(records)
-    _io.write_text(os.path.join(out, "summary.md"), table + "\n")
+    outputs.write_text(os.path.join(out, "summary.md"), table + "\n")
     plots(os.path.join(out, "plots"), records)
     if not quiet:
         print(table)

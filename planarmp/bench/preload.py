@@ -4,7 +4,7 @@ that each forked trial starts warm.  No planner runs here: OMPL's process-global
 touched, so every trial still seeds it itself."""
 import os
 
-from .._compiled import warm_up
+from ..compiled import warm_up
 from ..planners.registry import planners
 from ..scene import load_scenario  # noqa: F401  (loaded once, before the fork)
 

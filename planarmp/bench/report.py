@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from .. import _io
+from .. import outputs
 from .ompl_log import planner_label
 from .trial import FIELDS
 
@@ -17,7 +17,7 @@ def write_csv(path: str, records: list[dict]) -> None:
         row = dict(r)
         row["params"] = ";".join(f"{k}={v}" for k, v in sorted((r.get("params") or {}).items()))
         rows.append(row)
-    _io.write_csv(path, FIELDS, rows, extrasaction="ignore")
+    outputs.write_csv(path, FIELDS, rows, extrasaction="ignore")
 
 
 def _groups(records):

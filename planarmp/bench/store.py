@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import json
 import math
-import operator
 import os
 
-from .. import _io
+from .. import jsonable, outputs
 
 _NUM = (int, float)
+#: numeric fields that are NaN when unknown (a failed run's length, a crashed trial's times)
+_NAN_FIELDS = ("time_s", "path_length", "load_s", "wall_s")
 #: field -> accepted types (None: null allowed), for every record a trial writes
 _TYPES: dict[str, tuple] = {
     "key": (str,), "scenario": (str,), "goal_index": (int,), "planner": (str,), "params": (dict,),
@@ -86,7 +87,7 @@ class RunStore:
                 if not raw.strip():
                     continue
                 try:
-                    rec = json.loads(raw.decode("utf-8"))
+                    rec = from_json(json.loads(raw.decode("utf-8")))
                 except (UnicodeDecodeError, ValueError):
                     bad.append((no, "not a JSON line" if raw.endswith(b"\n") else "cut short"))
                     continue
@@ -111,7 +112,7 @@ class RunStore:
         with open(self.path, "rb") as f:
             ends_cleanly = f.read().endswith(b"\n")
         if bad or not ends_cleanly:
-            _io.write_text(self.path, "".join(_line(r) for r in good))
+            outputs.write_text(self.path, "".join(_line(r) for r in good))
         return bad
 
     def append(self, rec: dict) -> None:
@@ -122,16 +123,14 @@ class RunStore:
 
 
 def _line(rec: dict) -> str:
-    return json.dumps(rec, sort_keys=True, default=_plain) + "\n"
+    return jsonable.dumps(rec, sort_keys=True) + "\n"  # NaN as null (strict JSON)
 
 
-def _plain(v):
-    """numpy scalars and the like as plain JSON numbers (integers stay integers)."""
-    try:
-        return operator.index(v)
-    except TypeError:
-        pass
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        return str(v)
+def from_json(rec):
+    """A record as read from JSON: the numeric fields a run may leave unknown (null) as NaN,
+    as the trial made them."""
+    if isinstance(rec, dict):
+        for name in _NAN_FIELDS:
+            if name in rec and rec[name] is None:
+                rec[name] = math.nan
+    return rec

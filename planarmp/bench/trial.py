@@ -146,7 +146,7 @@ def _killed_by(code: int) -> str:
     return f"worker killed by {exit_text(code)}"
 
 
-_PRELOAD = ["planarmp.bench.trial", "planarmp.planners._ompl", "planarmp.bench.preload"]
+_PRELOAD = ["planarmp.bench.trial", "planarmp.planners.ompl_binding", "planarmp.bench.preload"]
 
 
 #: set by the sweep on Ctrl-C: running trials are killed and return None, queued ones never start
@@ -169,8 +169,8 @@ def _noop() -> None:
 
 def kernel_units(trials: list[Trial]) -> list[tuple[str, str]]:
     """The compiled kernel units the trials' planners use on their robots."""
+    from ..planners.pipeline import kernel_units as units_of
     from ..planners.registry import get
-    from ..planners.registry import kernel_units as units_of
     from ..scene import load_scenario, parse_scenario
     robots, out = {}, {}
     for t in trials:
@@ -303,7 +303,8 @@ def run_isolated(t: Trial) -> dict | None:
     line = next((ln for ln in reversed(out.splitlines()) if ln.startswith("{")), None)
     if proc.returncode == 0 and line is not None:
         try:
-            rec = json.loads(line)
+            from .store import from_json
+            rec = from_json(json.loads(line))
             rec["wall_s"] = wall
             return rec
         except json.JSONDecodeError:

@@ -6,7 +6,7 @@ import warnings
 
 import numpy as np
 
-from .. import _io
+from .. import outputs
 from .mazes import make_maze
 from .search import GridSearcher
 
@@ -40,7 +40,7 @@ def run_bench(sizes, kind, connectivity, seeds, repeats, algorithms, out_dir, qu
                                  "expansions": r.expansions, "time_s": t,
                                  "score": t * r.steps * r.path_length / (n * n)})
                 bar.update(1)
-    _io.write_csv(os.path.join(out_dir, "grid.csv"), COLUMNS, rows)
+    outputs.write_csv(os.path.join(out_dir, "grid.csv"), COLUMNS, rows)
     plot_bench(rows, algorithms, out_dir, f"{kind}, {connectivity}-connected")
     return rows
 

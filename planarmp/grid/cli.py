@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 
-from .. import _io
+from .. import outputs
 from ..errors import GridError
 from .algorithms import ALGORITHMS
 from .command import MAX_SIZE
@@ -71,7 +71,7 @@ def _cell(text: str, what: str, xy: bool = False):
 def _check_outputs(args) -> None:
     for flag, kind in (("json", "json"), ("plot", "plot")):
         path = getattr(args, flag)
-        if path is not None and (why := _io.output_problem(path, kind)):
+        if path is not None and (why := outputs.output_problem(path, kind)):
             raise GridError(f"--{flag} {why}")
 
 
@@ -94,9 +94,9 @@ def cmd_grid_plan(args):
               f"{res.expansions} expansions, {res.time_s * 1e3:.2f} ms")
     else:
         print(f"{args.algorithm}: no path from {start} to {goal} ({res.expansions} expansions)")
-    with _io.OutputSet() as outs:  # both outputs, or none
+    with outputs.OutputSet() as outs:  # both outputs, or none
         if args.json:
-            _io.write_json(outs.tmp(args.json), res.to_json())
+            outputs.write_json(outs.tmp(args.json), res.to_json())
         if args.plot:
             _plot(outs.tmp(args.plot), B, res, start, goal, args)
     return 0 if res.success else 1
@@ -130,7 +130,7 @@ def cmd_grid_maze(args):
         raise GridError("--problems writes a MovingAI .scen beside a .map: use --out X.map")
     if not 0 <= args.problems <= 1_000_000:
         raise GridError(f"--problems must be in [0, 1000000], got {args.problems}")
-    if (why := _io.output_problem(args.out, "map")) is not None:
+    if (why := outputs.output_problem(args.out, "map")) is not None:
         raise GridError(f"--out {why}")
     B = (make_map(args.kind, args.size, args.seed) if args.kind.split(":")[0] in ("maze", "rooms", "random")
          else make_maze(args.size, args.kind, args.seed))
@@ -138,11 +138,11 @@ def cmd_grid_maze(args):
         scen = write_pair(args.out, B, args.problems, args.seed)
         print(f"wrote {args.out}" + (f" and {scen} ({args.problems} problems)" if args.problems else ""))
     elif ext == ".npy":
-        with _io.atomic_output(args.out) as tmp:
+        with outputs.atomic_output(args.out) as tmp:
             np.save(tmp, B)
         print(f"wrote {args.out}")
     else:
-        _io.write_text(args.out, "\n".join("".join("#" if b else "." for b in row) for row in B) + "\n")
+        outputs.write_text(args.out, "\n".join("".join("#" if b else "." for b in row) for row in B) + "\n")
         print(f"wrote {args.out}")
     return 0
 
@@ -169,7 +169,7 @@ def cmd_grid_scen(args):
 
 def cmd_grid_bench(args):
     from .bench import run_bench
-    if (why := _io.output_dir_problem(args.out)) is not None:
+    if (why := outputs.output_dir_problem(args.out)) is not None:
         raise GridError(f"--out {why}")
     if args.scen:
         return cmd_grid_scen(args)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._compiled import njit
+from ..compiled import njit
 from ..errors import GridError
 from .jps import DIRS, _free  # noqa: F401  (DIRS: the tables' column order)
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._compiled import njit
+from ..compiled import njit
 from ..errors import GridError
 
 KINDS = ("seed", "density:P", "perfect", "braided")

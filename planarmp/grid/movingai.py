@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _io
+from .. import outputs
 from ..errors import GridError
 
 PASSABLE, BLOCKED = ".GS", "@OTW"
@@ -101,7 +101,7 @@ def map_text(blocked: np.ndarray) -> str:
 
 
 def write_map(path: str, blocked: np.ndarray) -> None:
-    _io.write_text(path, map_text(blocked))
+    outputs.write_text(path, map_text(blocked))
 
 
 def read_scen(path: str) -> list[ScenProblem]:
@@ -131,7 +131,7 @@ def read_scen(path: str) -> list[ScenProblem]:
 def write_scen(path: str, problems: list[ScenProblem]) -> None:
     lines = ["version 1"] + [f"{p.bucket}\t{p.map}\t{p.width}\t{p.height}\t{p.start[0]}\t{p.start[1]}\t"
                              f"{p.goal[0]}\t{p.goal[1]}\t{p.optimal:.8f}" for p in problems]
-    _io.write_text(path, "\n".join(lines) + "\n")
+    outputs.write_text(path, "\n".join(lines) + "\n")
 
 
 def scen_map_path(scen: str, given: str | None = None) -> str:

@@ -16,7 +16,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from .. import _io
+from .. import outputs
 from ..errors import GridError
 from .algorithms import JUMP
 from .movingai import read_map, read_scen, scen_map_path
@@ -78,8 +78,8 @@ def run_scen_bench(scen: str, map_path: str | None, algorithms: list[str], out_d
     out = {"rows": rows, "buckets": buckets, "prep_s": prep, "mismatches": mismatches}
     if out_dir:
         os.makedirs(out_dir, exist_ok=True)
-        _io.write_csv(os.path.join(out_dir, "queries.csv"), FIELDS, rows)
-        _io.write_text(os.path.join(out_dir, "summary.md"), table(out, algorithms, os.path.basename(scen)))
+        outputs.write_csv(os.path.join(out_dir, "queries.csv"), FIELDS, rows)
+        outputs.write_text(os.path.join(out_dir, "summary.md"), table(out, algorithms, os.path.basename(scen)))
         _plot(os.path.join(out_dir, "time-per-bucket.png"), buckets, algorithms, os.path.basename(scen))
     return out
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._compiled import njit, on_warm_up
+from ..compiled import njit, on_warm_up
 from ..errors import GridError
 from . import jps as _jps
 from . import jps_plus as _jps_plus

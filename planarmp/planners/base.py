@@ -7,12 +7,13 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
+from .. import jsonable
 from ..errors import PlannerError
 from ..scene import Goal, Scenario, Scene
 from ..spaces.base import Robot
 
 if TYPE_CHECKING:
-    from ..validity.batch import NumpyChecker
+    from ..validity.batch import BatchChecker
 
 
 @dataclass
@@ -25,22 +26,22 @@ class Problem:
     goal: Goal
     name: str = "problem"
     goal_index: int = 0
-    checker: NumpyChecker | None = None
+    checker: BatchChecker | None = None
     #: single-state checkers made for this problem (`single_checker`); `run` sums their counts
     single_checkers: list = field(default_factory=list, repr=False)
 
     def __post_init__(self):
         self.start = np.asarray(self.start, float)
         if self.checker is None:
-            from ..validity.batch import NumpyChecker
-            self.checker = NumpyChecker(self.robot, self.scene)
+            from ..validity.batch import BatchChecker
+            self.checker = BatchChecker(self.robot, self.scene)
 
     def single_checker(self, kind: str = "compiled"):
         """A new one-state-at-a-time checker, counted with the problem's batch checker:
         'compiled' (numba; OMPL's callbacks and sequential planners) or 'fcl' (python-fcl)."""
         if kind == "compiled":
-            from ..validity.single import CompiledChecker
-            chk = CompiledChecker(self.robot, self.scene)
+            from ..validity.state import StateChecker
+            chk = StateChecker(self.robot, self.scene)
         elif kind == "fcl":
             from ..validity.fcl_checker import FclChecker
             chk = FclChecker(self.robot, self.scene)
@@ -120,23 +121,13 @@ class Result:
             "states": np.asarray(self.states).tolist() if self.success else [],
             "controls": None if self.controls is None or not self.success else np.asarray(self.controls).tolist(),
             "durations": None if self.durations is None or not self.success else np.asarray(self.durations).tolist(),
-            "stats": {k: _plain(v) for k, v in self.stats.items()},
+            "stats": jsonable.plain(self.stats),
         }
         if self.dense_states is not None and self.success:
             out["dense_states"] = np.asarray(self.dense_states).tolist()
         if not self.success:
             out["reason"] = self.reason or "failed"
         return out
-
-
-def _plain(v):
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, (np.floating,)):
-        return float(v)
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    return v
 
 
 @dataclass(frozen=True)
@@ -218,7 +209,7 @@ class PlannerSpec:
     families: tuple[str, ...] = ()
     #: car-like steerings this planner refuses, with the reason
     refuses: dict = field(default_factory=dict)
-    #: the compiled kernel units it calls (`_compiled.units_for` adds the checker every run uses)
+    #: the compiled kernel units it calls (`compiled.units_for` adds the checker every run uses)
     kernels: tuple[str, ...] = ()
     #: the same seed gives the same path in one process (OMPL's planners: only in a fresh process,
     #: their RNG being process-global)

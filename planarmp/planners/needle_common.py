@@ -9,10 +9,10 @@ import numpy as np
 from ..spaces.needle import Needle
 
 if TYPE_CHECKING:
-    from ..validity.batch import NumpyChecker
+    from ..validity.batch import BatchChecker
 
 
-def arcs_valid(chk: NumpyChecker, S: np.ndarray, omega: np.ndarray, T: np.ndarray) -> np.ndarray:
+def arcs_valid(chk: BatchChecker, S: np.ndarray, omega: np.ndarray, T: np.ndarray) -> np.ndarray:
     """(E,) certified validity of the arcs from tip states S with turn rates omega for times T."""
     return chk.arcs_valid(S, omega, T)
 

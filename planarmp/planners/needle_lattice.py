@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ..spaces.dubins import cs_to_point, shortest_to_disc
+from ..spaces.disc_bounds import cs_to_point, shortest_to_disc
 from .base import Param, Problem, Result, lattice_search_failure, tree_graph
 from .needle_common import ArcChecker, control_result, goal_disc_blocked
 from .registry import register

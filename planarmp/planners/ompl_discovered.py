@@ -14,7 +14,7 @@ from .._lazy import lazy_module
 from .base import CHECKER_PARAM, Param
 from .registry import _REGISTRY, register
 
-O = lazy_module("planarmp.planners._ompl")
+O = lazy_module("planarmp.planners.ompl_binding")
 
 #: planners that optimise path length: planarmp's contract, first solution then `max_time` more
 OPTIMISING = re.compile(r".*star$|^(FMT|BFMT|AORRTC|SST|CForest|LBTRRT)$")

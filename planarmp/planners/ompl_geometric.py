@@ -20,7 +20,7 @@ from .prm import MAX_CANDIDATE_EDGES, default_neighbors, directed, shortest_path
 from .registry import register as _register
 
 #: the OMPL adapters, imported when a plan first needs them
-O = lazy_module("planarmp.planners._ompl")
+O = lazy_module("planarmp.planners.ompl_binding")
 #: OMPL's callbacks call the single-state checker
 register = functools.partial(_register, kernels=("state-checker",), deterministic=False)
 

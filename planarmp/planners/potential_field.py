@@ -14,7 +14,7 @@ exceeds the step's body sweep, else the full conservative-advancement check).
 Local minima: a stall is declared when U drops by less than `stall_drop` (relative once U < 1)
 over `stall_window` steps, or when |grad U| < 1e-3 away from the goal.  Escape in the manner of
 Barraquand and Latombe's randomized potential field planner: a random walk (Gaussian steps,
-each certified; compiled in `_walk`) of 200, 400, ... steps (doubling, at most `escape_walks`
+each certified; compiled in `walk_kernels`) of 200, 400, ... steps (doubling, at most `escape_walks`
 per minimum), then
 descent again; the walk is kept if that reaches the goal or a minimum lower by `accept_drop`,
 otherwise it is undone.  The goal is reached within `goal_tolerance` (position) and
@@ -77,7 +77,7 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
               nav_margin: float) -> Result:
     from ..navigation import NavigationGrid
     from ..potential import CarPotential, FieldParams
-    from . import _walk
+    from . import walk_kernels
     robot, goal = problem.robot, problem.goal.state
     nav = None
     if navigation:
@@ -101,7 +101,7 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
 
     def step_ok(a, b) -> bool:
         """Certified motion a -> b (compiled, on the planner's checker and its counters)."""
-        return _walk.step_ok(np.asarray(a, float), np.asarray(b, float), *kernel_args)
+        return walk_kernels.step_ok(np.asarray(a, float), np.asarray(b, float), *kernel_args)
 
     def budget():
         if counts["descent_steps"] + counts["walk_steps"] >= max_iters:
@@ -153,7 +153,7 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
             m = min(n - done, WALK_CHUNK, max_iters - counts["descent_steps"] - counts["walk_steps"])
             steps = rng.normal(0.0, WALK_SIGMA, (m, 3))
             kept = np.empty((m, 3))
-            k = _walk.walk(np.asarray(q, float), steps, kept, *kernel_args)
+            k = walk_kernels.walk(np.asarray(q, float), steps, kept, *kernel_args)
             if k:
                 out.extend(kept[:k])
                 q = kept[k - 1]

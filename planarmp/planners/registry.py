@@ -1,20 +1,17 @@
-"""Planner registry by name, parameter resolution, and the one `run` every caller uses.
+"""Planners by name: registration, their parameters and the checks of a run's settings.
 
-`run` times the planner, optionally shortcuts the path, and re-verifies every returned path
-with the certified numpy checker: a path that fails verification is reported as a failure.
+Running a planner (`prepare`, `run`, `verify`) is `pipeline`'s job.
 """
 from __future__ import annotations
 
 import importlib
 import os
-import time
 from typing import Any
 
 import numpy as np
 
-from .._compiled import units_for, warm_up
 from ..errors import PlannerError
-from .base import PlannerSpec, Problem, Result
+from .base import PlannerSpec
 
 _REGISTRY: dict[str, PlannerSpec] = {}
 _MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
@@ -26,7 +23,7 @@ def register(name: str, robots, params=(), description: str = "", families=(), r
              deterministic: bool = True):
     """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`.
     `refuses`: {steering: reason} for car-like steerings the planner cannot serve; `kernels`:
-    the compiled kernel units it calls (see `planarmp._compiled`), loaded before its timer."""
+    the compiled kernel units it calls (see `planarmp.compiled`), loaded before its timer."""
     def deco(fn):
         _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families),
                                       dict(refuses or {}), tuple(kernels), bool(deterministic))
@@ -155,76 +152,3 @@ def check_robot(spec: PlannerSpec, robot) -> None:
     if robot.kind == "carlike" and robot.steering in spec.refuses:
         raise PlannerError(f"planner {spec.name!r} refuses steering = {robot.steering!r}: "
                            f"{spec.refuses[robot.steering]}")
-
-
-def kernel_units(spec: PlannerSpec, robot) -> list:
-    """The compiled kernel units a run of `spec` on `robot` loads before its timer starts."""
-    return units_for(spec.kernels, robot.kind)
-
-
-def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30.0,
-        params: dict[str, Any] | None = None, scenario_params: dict[str, dict] | None = None) -> Result:
-    """Solve `problem` with the named planner; the result is verified before it is returned."""
-    spec = get(planner)
-    check_robot(spec, problem.robot)
-    seed, time_limit = check_run_settings(seed, time_limit)
-    vals = resolve_params(spec, check_tables(scenario_params, "scenario "), params)
-    simplify = vals.pop("simplify")
-    if simplify and problem.robot.kind == "needle":
-        raise PlannerError("simplify is not available for the needle (its paths are control sequences)")
-    load_s = warm_up(kernel_units(spec, problem.robot))  # outside the timer, for every planner alike
-    n0, m0 = problem.check_counts()
-    t0 = time.perf_counter()
-    res = spec.solve(problem, time_limit=float(time_limit), seed=int(seed), **vals)
-    if res.success and simplify:
-        from .shortcut import shortcut
-        res.states = shortcut(problem, res.states, np.random.default_rng(seed))
-    res.time_s = time.perf_counter() - t0
-    res.planner, res.seed, res.goal_index = planner, seed, problem.goal_index
-    n1, m1 = problem.check_counts()
-    res.stats["collision_checks"], res.stats["motion_checks"] = n1 - n0, m1 - m0
-    res.stats["load_s"] = load_s
-    res.stats["params"] = {k: v for k, v in vals.items()}
-    if res.success:
-        ok, why = verify(problem, res)
-        if not ok:
-            res.success, res.reason = False, f"returned path failed verification: {why}"
-            res.states = np.zeros((0, problem.robot.dim))
-        else:
-            res.path_length = path_length(problem.robot, res)
-            if problem.robot.kind == "carlike":  # the true motion, for anyone to re-check
-                res.dense_states = problem.robot.dense(res.states, 0.01 * problem.scene.size, np.radians(3.0))
-                res.stats["cusps"] = problem.robot.cusps(res.states)
-    return res
-
-
-def path_length(robot, res: Result) -> float:
-    """Arc length for control paths (the needle), else the metric length of the straight edges."""
-    if res.controls is not None:
-        return float(robot.v * np.sum(res.durations))
-    return robot.path_length(res.states)
-
-
-def verify(problem: Problem, res: Result) -> tuple[bool, str]:
-    """Independent of the planner: endpoints, goal, every state and every motion (certified)."""
-    from ..validity.batch import NumpyChecker
-    Q = np.asarray(res.states, float)
-    robot = problem.robot
-    if Q.ndim != 2 or len(Q) < 1 or Q.shape[1] != robot.dim:
-        return False, "empty or malformed path"
-    if robot.distance(Q[0], problem.start) > 1e-6 * max(1.0, float(np.abs(problem.start).max())):
-        return False, "path does not begin at the start"
-    if not problem.goal.reached(robot, Q[-1]):
-        return False, "path does not end in the goal"
-    chk = NumpyChecker(robot, problem.scene)  # a fresh checker: does not disturb the planner's counts
-    if not chk.valid_mask(Q).all():
-        return False, "a state is in collision or out of bounds"
-    if res.controls is not None:
-        from .needle_common import arcs_valid, controls_reproduce
-        if not controls_reproduce(robot, Q, res.controls, res.durations):
-            return False, "controls and durations do not reproduce the states"
-        if not arcs_valid(chk, Q[:-1], np.asarray(res.controls)[:, 1], np.asarray(res.durations)).all():
-            return False, "an arc between states collides"
-    elif len(Q) > 1 and not chk.motions_valid(Q[:-1], Q[1:]).all():
-        return False, "a motion between states collides"
-    return True, ""

@@ -3,7 +3,7 @@
 Each tree node stores its clearance.  An extension whose sweep bound is below the clearance of
 either end is certified free without any further check (a body that moves less than its
 clearance cannot touch anything), so most small steps cost a single clearance evaluation.
-Both planners run compiled (`_trees`: numba, exact k-d tree nearest neighbours under the
+Both planners run compiled (`tree_kernels`: numba, exact k-d tree nearest neighbours under the
 robot's metric) for the arm and the car; the readable numpy loops below are the same
 algorithms, used when the problem's checker certifies motions by fixed resolution instead.
 

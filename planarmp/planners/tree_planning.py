@@ -1,4 +1,4 @@
-"""The Python side of the compiled tree planners (`_trees`): packing a robot and a scene for
+"""The Python side of the compiled tree planners (`tree_kernels`): packing a robot and a scene for
 the kernels, drawing the targets from the planner's seeded Generator, running the loops in
 chunks against the time limit, and turning trees into paths."""
 from __future__ import annotations
@@ -8,11 +8,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._compiled import on_warm_up
+from ..compiled import on_warm_up
 from ..scene import Scene
 from ..spaces.base import Robot
-from ..validity._single import PackedScene, pack_scene
-from . import _trees as _t
+from ..validity.kernels import PackedScene, pack_scene
+from . import tree_kernels as _t
 
 CHUNK = 256
 #: initial node capacity of a tree's arrays (doubled when full, up to the node budget)

@@ -72,7 +72,7 @@ class Robot(ABC):
 
     def nearest(self, T: np.ndarray, n: int, q: np.ndarray) -> int:
         """Index of the state among T[:n] nearest to q under `distance`."""
-        from ._metric import nearest
+        from .metric_kernels import nearest
         return int(nearest(T, n, np.asarray(q, float), self.angular, self.metric_weights, self.metric_p))
 
     @abstractmethod

@@ -22,10 +22,11 @@ import math
 
 import numpy as np
 
-from .._compiled import njit, on_warm_up
+from ..compiled import njit, on_warm_up
+from .angle_kernels import wrap_angle as _wrap
+from .base import TWO_PI
 
 PI = math.pi
-TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 L_, S_, R_, N_ = 0, 1, 2, 3  # segment kinds: left, straight, right, none
 INF = math.inf
@@ -45,12 +46,6 @@ def _mod2pi(a):
     if TWO_PI - v < 1e-7:
         return 0.0
     return v
-
-
-@njit(cache=True)
-def _wrap(a):
-    """a in [-pi, pi)."""
-    return (a + PI) % TWO_PI - PI
 
 
 # ---- Dubins ------------------------------------------------------------------------------------

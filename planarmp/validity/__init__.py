@@ -2,14 +2,14 @@
 callbacks), FCL (a cross-check) and a numpy reference.  Imported on first use, so that loading
 a scenario never loads compiled code."""
 
-__all__ = ["CompiledChecker", "NumpyChecker"]
+__all__ = ["StateChecker", "BatchChecker"]
 
 
 def __getattr__(name: str):
-    if name == "NumpyChecker":
-        from .batch import NumpyChecker
-        return NumpyChecker
-    if name == "CompiledChecker":
-        from .single import CompiledChecker
-        return CompiledChecker
+    if name == "BatchChecker":
+        from .batch import BatchChecker
+        return BatchChecker
+    if name == "StateChecker":
+        from .state import StateChecker
+        return StateChecker
     raise AttributeError(name)

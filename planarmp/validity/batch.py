@@ -1,7 +1,7 @@
 """Batch validity checker: thousands of states, edges or needle arcs per call.
 
-States, straight motions and arcs are one compiled call each (`_kernels`, which loops the
-per-state and per-motion kernels of `_single`).  Motion checks are certified by conservative
+States, straight motions and arcs are one compiled call each (`batch_kernels`, which loops the
+per-state and per-motion kernels of `kernels`).  Motion checks are certified by conservative
 advancement over clearance ("bisection cover"): a state with clearance c certifies every state
 of the same edge within (c - eps) / M of it, where M (the robot's sweep bound) bounds how far any
 body point travels over the whole edge.  `certify` is the same cover in numpy for any state
@@ -16,20 +16,18 @@ import numpy as np
 
 from .. import geometry as geo
 from ..spaces.base import Robot
-from . import _kernels as _k
-from ._single import pack_scene
+from . import batch_kernels as _k
+from .kernels import MAX_EVALS, pack_scene
 from .reference import ReferenceChecker
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
     from ..scene import Scene
 
-#: clearance evaluations one motion check may spend before it is rejected (conservative)
-MAX_EVALS = 100_000
 
 CHUNK = 4096
 
 
-class NumpyChecker:
+class BatchChecker:
     """Validity of states and motions of `robot` in `scene`, vectorised.
 
     `eps` (workspace units) is the clearance below which a motion counts as touching; default

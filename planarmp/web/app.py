@@ -7,7 +7,6 @@ from __future__ import annotations
 import asyncio
 import functools
 import json
-import math
 import os
 from importlib import resources
 from typing import Any
@@ -20,6 +19,7 @@ from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
+from .. import jsonable
 from ..errors import PlanarmpError
 from . import bench_data
 from .guard import SameOriginGuard
@@ -39,18 +39,7 @@ class ApiError(Exception):
 
 
 def _json(data: Any, status: int = 200) -> JSONResponse:
-    return JSONResponse(_plain(data), status_code=status)
-
-
-def _plain(v):
-    """JSON-safe: NaN and inf become null (the browser's JSON.parse refuses them)."""
-    if isinstance(v, float):
-        return v if math.isfinite(v) else None
-    if isinstance(v, dict):
-        return {k: _plain(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_plain(x) for x in v]
-    return v
+    return JSONResponse(jsonable.plain(data), status_code=status)  # NaN and inf: null
 
 
 async def _body(request: Request) -> dict:
@@ -179,8 +168,10 @@ def _plan_job(data: dict) -> dict:
         v = data.get(k, 0)
         if isinstance(v, bool) or not isinstance(v, int):
             raise ApiError(f"'{k}' must be an integer, got {v!r}")
-    if not 0 <= data.get("goal", 0) < len(sc.goals):
-        raise ApiError(f"goal {data.get('goal')} out of range ({sc.name} has {len(sc.goals)} goals)")
+    from ..planners.pipeline import prepare
+    # the request path every caller takes: a bad value is refused here, before a worker runs
+    prepare(sc, planner, params=params, seed=data.get("seed", 0), time_limit=data.get("time_limit", 10.0),
+            goal=data.get("goal", 0))
     return {"scenario": data.get("scenario"), "text": data.get("text") or "", "planner": planner,
             "params": params, "seed": data.get("seed", 0), "goal": data.get("goal", 0),
             "time_limit": data.get("time_limit", 10.0)}

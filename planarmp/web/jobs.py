@@ -14,7 +14,7 @@ import time
 from typing import Any
 
 #: what the fork server imports once (the benchmark's: planarmp, OMPL, the compiled kernels)
-PRELOAD = ["planarmp.planners._ompl", "planarmp.bench.preload", "planarmp.web.shapes"]
+PRELOAD = ["planarmp.planners.ompl_binding", "planarmp.bench.preload", "planarmp.web.shapes"]
 def slack_s(time_limit: float) -> float:
     """Seconds a worker may take beyond the plan's time limit (verification, drawing, start-up)."""
     return 10.0 + 0.5 * time_limit

@@ -8,12 +8,12 @@ umask), not mkstemp's private 0600, so results copied to a shared folder stay re
 from __future__ import annotations
 
 import csv
-import json
 import os
 import tempfile
 from contextlib import contextmanager
 from typing import Iterator
 
+from . import jsonable
 from .errors import OutputError
 
 
@@ -59,7 +59,7 @@ def write_text(path: str, text: str) -> None:
 
 def write_json(path: str, data, indent: int | None = 1) -> None:
     with atomic_output(path) as tmp, open(tmp, "w") as f:
-        json.dump(data, f, indent=indent)
+        jsonable.dump(data, f, indent=indent)
 
 
 def write_csv(path: str, fieldnames, rows, **kw) -> None:

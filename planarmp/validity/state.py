@@ -1,11 +1,11 @@
 """Compiled validity for one state or one motion at a time: what OMPL's callbacks call.
 
-`CompiledChecker` offers the interface that `FclChecker` offers (`is_valid`, `clearance`,
+`StateChecker` offers the interface that `FclChecker` offers (`is_valid`, `clearance`,
 certified `motion_valid`, and for the needle `arc_valid` and `propagate`), each one compiled
 call with preallocated work arrays, counting what it evaluates in one place:
 `state_checks` (every state whose validity or clearance was evaluated, including those inside
 motion checks) and `motion_checks` (motions and arcs).  It agrees with the batch checker
-(`NumpyChecker`) and with FCL (tests).
+(`BatchChecker`) and with FCL (tests).
 """
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ import numpy as np
 
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
-from . import _single as _s
-from .batch import MAX_EVALS
+from . import kernels as _s
+from .kernels import MAX_EVALS
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
     from ..scene import Scene
@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their ty
 _STACK = 4096
 
 
-class CompiledChecker:
+class StateChecker:
     """Single-state and single-motion validity of `robot` in `scene`, compiled.
 
     `eps` (workspace units): a motion whose clearance drops to eps counts as touching; default

@@ -12,15 +12,17 @@ points are kept coordinate-major, so that a leaf is one vectorised loop, and its
 large (`leaf_size`): a scan at ~0.4 ns a coordinate beats deeper branching, most of all in 7 or
 8 joints, where a tree's nodes prune badly (random targets lie far from them).
 Extensions are certified as everywhere in planarmp: an extension whose sweep bound is below the
-larger end clearance (minus eps) is free; otherwise the bisection cover (`_single`) decides.
+larger end clearance (minus eps) is free; otherwise the bisection cover (`kernels`) decides.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .._compiled import njit
-from ..validity._single import (
-    _wrap,
+from ..compiled import njit
+from ..spaces.angle_kernels import wrap_angle as _wrap
+from ..spaces.base import TWO_PI
+from ..validity.kernels import (
+    MAX_EVALS,
     arm_clearance,
     arm_motion,
     arm_motion_known,
@@ -29,18 +31,12 @@ from ..validity._single import (
     poly_motion_known,
 )
 
-TWO_PI = 2.0 * np.pi
-
 
 def leaf_size(dim: int) -> int:
     """Points per k-d leaf: 128 up to 3 coordinates, 256 above (measured, `nearest` on uniform
     trees of 362 to 20,000 nodes: in SE(2) leaves of 128 took 0.6-1.2 us a query, leaves of 12
     1.1-1.7 us; in 4 joints 256 and 128 tie, smaller leaves are slower)."""
     return 128 if dim <= 3 else 256
-
-
-#: clearance evaluations one motion check may spend (as in the validity checkers)
-MAX_EVALS = 100_000
 
 
 # ---- metric ------------------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 """Compiled (numba) kernels for ONE state or ONE motion: what OMPL's callbacks call.
 
 Same geometry and contact rule as `geometry.py` (numpy): a body touching an obstacle collides.
-The batch kernels (`_kernels.py`) loop over these per-state functions.  Each entry point is one
+The batch kernels (`batch_kernels.py`) loop over these per-state functions.  Each entry point is one
 compiled call with no allocation:
 the caller owns the work arrays (`P` body points, `parts` per-link clearances, `stack` the
 bisection cover's gaps) and an int64 counter array `cnt` = [state evaluations, motions].
@@ -18,23 +18,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._compiled import njit
+from ..compiled import njit
+from ..spaces.angle_kernels import wrap_angle as _wrap
+from ..spaces.base import TWO_PI
 from ..spaces.curves import pose_along_segment, word
 
-TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True)
-def _wrap(a):
-    """a in [-pi, pi).  Angles and their differences here lie within (-3 pi, 3 pi), where one
-    add or subtract does it (a float modulo costs ~8 ns more); anything farther takes the modulo."""
-    if a >= math.pi:
-        a -= TWO_PI
-    elif a < -math.pi:
-        a += TWO_PI
-    if a >= math.pi or a < -math.pi:
-        return (a + math.pi) % TWO_PI - math.pi
-    return a
+#: clearance evaluations one motion check may spend before it is rejected (conservative)
+MAX_EVALS = 100_000
 
 
 # ---- obstacles, packed once -------------------------------------------------------------------

@@ -292,7 +292,7 @@ def all_planner_settings() -> dict[str, dict]:
     import sys
     from importlib.metadata import PackageNotFoundError, version
 
-    from .._compiled import cache_dir
+    from ..compiled import cache_dir
     try:
         ompl_version = version("ompl")
     except PackageNotFoundError:
@@ -302,7 +302,7 @@ def all_planner_settings() -> dict[str, dict]:
         return json.loads(path.read_text())
     except (OSError, ValueError):
         pass
-    code = "from planarmp.planners._ompl import _dump_settings; _dump_settings()"
+    code = "from planarmp.planners.ompl_binding import _dump_settings; _dump_settings()"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     line = next((x for x in p.stdout.splitlines() if x.startswith("{")), None)
     if line is None:  # the binding cannot be probed: no planner beyond the declared ones
@@ -400,7 +400,7 @@ def control_setup(problem, checker, step: float, min_steps: int, max_steps: int,
     to one of the discrete turn rates inside the propagator (OMPL cannot sample discrete controls
     from Python).  A state is valid when its tip is a step's sagitta inside the bounds and its
     clearance exceeds `margin` (half a step's body sweep, so no corner is clipped between checked
-    steps); the start only needs to be valid.  `checker`: a CompiledChecker (propagation and
+    steps); the start only needs to be valid.  `checker`: a StateChecker (propagation and
     clearance compiled, states read by serialization) or an FclChecker (Python propagation).
     Returns (ss, si, goal, counters)."""
     robot: Needle = problem.robot

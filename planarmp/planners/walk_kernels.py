@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._compiled import njit, on_warm_up
-from ..validity._single import poly_clearance, poly_motion
-
-TWO_PI = 2.0 * np.pi
+from ..compiled import njit, on_warm_up
+from ..spaces.base import TWO_PI
+from ..validity.kernels import poly_clearance, poly_motion
 
 
 @njit(cache=True)
@@ -47,7 +46,7 @@ def walk(q0, steps, out, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals
 def _warm_up(kind: str) -> None:
     from ..scene import Scene
     from ..spaces import Car
-    from ..validity.single import CompiledChecker
-    chk = CompiledChecker(Car(1.0, 0.5), Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]]))
+    from ..validity.state import StateChecker
+    chk = StateChecker(Car(1.0, 0.5), Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]]))
     steps = np.random.default_rng(0).normal(0.0, 0.3, (8, 3))
     walk(np.array([2.0, 2.0, 0.0]), steps, np.empty((8, 3)), *chk.polygon_kernel_args())

@@ -45,7 +45,7 @@ def _kernel_sources() -> list[Path]:
     out = []
     for path in sorted(_PACKAGE.rglob("*.py")):
         text = path.read_bytes()
-        if b"_compiled import" in text and b"njit" in text or path.name == "_compiled.py":
+        if b"compiled import" in text and b"njit" in text or path.name == "compiled.py":
             out.append(path)
     return out
 
@@ -164,8 +164,8 @@ def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
 _UNIT_MODULES = {
     "batch-checker": "planarmp.warm", "state-checker": "planarmp.warm",
     "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners.tree_planning",
-    "trees.connect": "planarmp.planners.tree_planning", "metric": "planarmp.spaces._metric",
-    "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners._walk",
+    "trees.connect": "planarmp.planners.tree_planning", "metric": "planarmp.spaces.metric_kernels",
+    "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
     "grid": "planarmp.grid.search",
 }
 
