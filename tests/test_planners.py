@@ -204,7 +204,6 @@ def test_ompl_car_space_weights_rotation_as_the_robot_does():
     import numpy as np
 
     from planarmp.planners import ompl_binding as O
-    from planarmp.planners.rrt import space_extent
     sc = load_scenario("car-slot")
     robot = sc.robot
     sp = O.geometric_space(robot, sc.scene.bounds)
@@ -215,8 +214,10 @@ def test_ompl_car_space_weights_rotation_as_the_robot_does():
     a.setXY(1, 1); a.setYaw(0.0); b.setXY(2, 3); b.setYaw(1.0)  # mixed: L1 vs L2 of the two parts
     d_ompl, d_robot = sp.distance(a, b), float(robot.distance(np.array([1, 1, 0.0]), np.array([2, 3, 1.0])))
     assert d_robot < d_ompl <= math.sqrt(2) * d_robot
-    pb = Problem.from_scenario(sc)
-    assert math.isclose(sp.getMaximumExtent(), space_extent(pb), rel_tol=1e-12)
+    assert math.isclose(sp.getMaximumExtent(), robot.extent(sc.scene.bounds), rel_tol=1e-12)
+    arm = load_scenario("seed-arm")  # the arm's extent is OMPL's too: n half turns
+    assert math.isclose(O.geometric_space(arm.robot, arm.scene.bounds).getMaximumExtent(),
+                        arm.robot.extent(arm.scene.bounds), rel_tol=1e-12)
 
 
 @pytest.mark.parametrize("scenario", ["seed-arm", "seed-car", "parking-garage"])

@@ -32,7 +32,7 @@ def _step(problem: Problem, step: float, step_deg: float) -> float:
     else 0 (OMPL's default range)."""
     if step > 0:
         return step
-    if problem.robot.kind == "arm" and step_deg > 0:
+    if problem.robot.metric_in_radians and step_deg > 0:
         return math.radians(step_deg)
     return 0.0
 
@@ -71,7 +71,7 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, pr
         reproducible = O.seed_ompl(seed)
         thr = 1e-9
         if tolerance:
-            thr = math.radians(p["goal_tolerance_deg"]) if problem.robot.kind == "arm" else p["goal_tolerance"]
+            thr = math.radians(p["goal_tolerance_deg"]) if problem.robot.metric_in_radians else p["goal_tolerance"]
         ss, si, chk = O.geometric_setup(problem, goal_threshold=max(thr, 1e-9), checker=checker)
         if projected:
             O.register_plane_projection(si.getStateSpace(), problem.robot, problem.scene)

@@ -23,25 +23,14 @@ from .base import Param, Problem, Result
 from .registry import register
 
 
-def space_extent(problem: Problem) -> float:
-    """The largest distance between two configurations in the robot's metric (its extent)."""
-    r = problem.robot
-    if r.kind == "arm":
-        return r.dim * math.pi
-    (x0, x1), (y0, y1) = problem.scene.bounds
-    if r.kind == "carlike":  # curve length: the diagonal plus a full turn, roughly the longest curve
-        return math.hypot(x1 - x0, y1 - y0) + 2 * math.pi * r.turning_radius
-    return math.hypot(x1 - x0, y1 - y0) + r.rho * math.pi
-
-
 def metric_step(problem: Problem, step: float, step_deg: float) -> float:
     """Extension step in the robot's metric: `step`, else radians(step_deg) for the arm, else
     0.2 of the space's extent."""
     if step > 0:
         return step
-    if problem.robot.kind == "arm" and step_deg > 0:
+    if problem.robot.metric_in_radians and step_deg > 0:
         return math.radians(step_deg)
-    return 0.2 * space_extent(problem)
+    return 0.2 * problem.robot.extent(problem.scene.bounds)
 
 
 class Tree:
@@ -115,7 +104,8 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
     robot, chk = problem.robot, problem.checker
     rng = np.random.default_rng(seed)
     h = metric_step(problem, step, step_deg)
-    tol = goal_tolerance if goal_tolerance > 0 else (math.radians(goal_tolerance_deg) if robot.kind == "arm" else h)
+    tol = goal_tolerance if goal_tolerance > 0 else (math.radians(goal_tolerance_deg) if robot.metric_in_radians
+                                                     else h)
     goal = problem.goal.state
     if robot.kind == "carlike":  # the curves steer
         from .curve_rrt import curve_rrt
@@ -180,8 +170,7 @@ def _with_closest(problem: Problem, vertices: np.ndarray, why: str, stats: dict)
     says the goal lies beyond a passage the tree does not find, which more time rarely fixes."""
     d = float(np.min(problem.robot.distance(vertices, problem.goal.state[None])))
     stats["closest_to_goal"] = d
-    unit = " rad (joint-space L1)" if problem.robot.kind == "arm" else ""
-    return f"{why}; its closest node is {d:.3g}{unit} from the goal"
+    return f"{why}; its closest node is {d:.3g} {problem.robot.metric_unit} from the goal"
 
 
 def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:

@@ -21,6 +21,7 @@ class Arm(Robot):
 
     kind = "arm"
     body_kind = "segments"
+    metric_unit = "rad (joint-space L1)"
 
     def __init__(self, link_lengths, base=(0.0, 0.0), self_collision: bool = False):
         L = np.asarray(link_lengths, dtype=float)
@@ -40,6 +41,9 @@ class Arm(Robot):
         # at most the distance from joint k to the far end of link i
         C = np.cumsum(L)
         self.lever_parts = np.triu(np.maximum(C[None, :] - np.concatenate([[0.0], C[:-1]])[:, None], 0.0))
+
+    def extent(self, bounds) -> float:
+        return self.dim * float(np.pi)  # every joint half a turn
 
     @property
     def reach(self) -> float:

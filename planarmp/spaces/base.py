@@ -105,6 +105,20 @@ class Robot(ABC):
         One part by default; the arm has one per link (proximal links sweep less)."""
         return self.sweep_bound(A, B)[..., None]
 
+    #: the metric's unit, for messages ("rad" where the metric sums joint angles)
+    metric_unit: str = "workspace units"
+
+    @property
+    def metric_in_radians(self) -> bool:
+        """Whether the metric measures angles (then steps and tolerances may be given in degrees)."""
+        return self.metric_unit.startswith("rad")
+
+    def extent(self, bounds) -> float:
+        """The largest distance between two configurations in the metric (as OMPL's
+        `getMaximumExtent`): what default steps and ranges are fractions of."""
+        (x0, x1), (y0, y1) = bounds
+        return float(np.hypot(x1 - x0, y1 - y0) + self.rho * np.pi)
+
     @abstractmethod
     def describe(self) -> dict:
         """Parameters as plain data (for JSON and figure titles)."""

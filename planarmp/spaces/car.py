@@ -143,6 +143,11 @@ class CarLike(Car):
     def sweep_bound(self, A, B):
         return self.distance(A, B) * (1.0 + self.rho / self.turning_radius)
 
+    def extent(self, bounds) -> float:
+        """Curve length: the diagonal plus a full turn, roughly the longest shortest curve."""
+        (x0, x1), (y0, y1) = bounds
+        return float(np.hypot(x1 - x0, y1 - y0) + 2 * np.pi * self.turning_radius)
+
     def curve(self, a, b):
         from .curves import Curve
         return Curve(self.steering, a, b, self.turning_radius)
