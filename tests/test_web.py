@@ -428,6 +428,23 @@ def test_browser_plans_seed_arm_with_prm_and_animates_it(page):
     assert data["planner"] == "prm" and data["success"] and len(data["states"]) >= 2
 
 
+def test_browser_draws_the_kinematic_chains_walls_and_plans_through_the_horn(page):
+    sc = load_scenario("kinematic-chain-10")
+    page.click("#scene-list button[data-scenario='kinematic-chain-10']")
+    page.wait_for_function("document.getElementById('scene-title').textContent === 'kinematic-chain-10'")
+    walls = page.locator("#scene-svg polyline.obstacle.wall")
+    assert walls.count() == 2 and page.locator("#scene-svg polygon.obstacle").count() == 0
+    for i, P in enumerate(sc.scene.outlines):
+        np.testing.assert_allclose(_points(page, f"#scene-svg polyline.obstacle.wall >> nth={i}"), P, atol=1e-5)
+    assert walls.first.evaluate("e => getComputedStyle(e).fill") == "none"  # a wall, not a filled polygon
+    row = _plan(page, "kinematic-chain-10", "rrt-connect")
+    assert row.locator(".stat-success").inner_text() == "ok"
+    np.testing.assert_allclose(_points(page, "#plan-svg .robot-anim"), sc.robot.joints(sc.goals[0].state)[0],
+                               atol=1e-3)
+    page.screenshot(path=str(SHOTS / "serve-kinematic-chain.png"))
+    page.click("#clear-btn")
+
+
 def test_browser_plans_seed_needle_with_the_lattice(page):
     page.click("#clear-btn")
     row = _plan(page, "seed-needle-1", "needle-lattice")
