@@ -113,7 +113,7 @@ def main() -> int:
         for p in alive:
             rs = cells.get((n, p), [])
             ok = sum(r["success"] for r in rs)
-            if rs and ok < args.drop_below * len(rs):
+            if rs and ok < args.drop_below * len(rs) and n < max(links):
                 dropped[p] = (n, ok, len(rs))
         print(f"kinematic-chain-{n}: {len(recs)} runs", flush=True)
     lines = ["# OMPL's kinematic-chain benchmark", "",
