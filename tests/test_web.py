@@ -430,6 +430,7 @@ def test_browser_plans_seed_arm_with_prm_and_animates_it(page):
 
 def test_browser_draws_the_kinematic_chains_walls_and_plans_through_the_horn(page):
     sc = load_scenario("kinematic-chain-10")
+    page.goto(page.url.split("#")[0] + "#scenes")
     page.click("#scene-list button[data-scenario='kinematic-chain-10']")
     page.wait_for_function("document.getElementById('scene-title').textContent === 'kinematic-chain-10'")
     walls = page.locator("#scene-svg polyline.obstacle.wall")

@@ -20,7 +20,7 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
 from .. import jsonable
-from ..errors import PlanarmpError
+from ..errors import PlanarmpError, PlannerError
 from . import bench_data
 from .guard import SameOriginGuard
 from .jobs import JobRefused, PlanRunner
@@ -168,10 +168,14 @@ def _plan_job(data: dict) -> dict:
         v = data.get(k, 0)
         if isinstance(v, bool) or not isinstance(v, int):
             raise ApiError(f"'{k}' must be an integer, got {v!r}")
+    if not 0 <= data.get("goal", 0) < len(sc.goals):
+        raise ApiError(f"goal {data.get('goal')} out of range ({sc.name} has {len(sc.goals)} goals)")
     from ..planners.pipeline import prepare
-    # the request path every caller takes: a bad value is refused here, before a worker runs
-    prepare(sc, planner, params=params, seed=data.get("seed", 0), time_limit=data.get("time_limit", 10.0),
-            goal=data.get("goal", 0))
+    try:  # the request path every caller takes: a value that cannot run is refused before a worker starts
+        prepare(sc, planner, params=params, seed=data.get("seed", 0), time_limit=data.get("time_limit", 10.0),
+                goal=data.get("goal", 0))
+    except PlannerError as exc:
+        raise ApiError(str(exc), 422) from None
     return {"scenario": data.get("scenario"), "text": data.get("text") or "", "planner": planner,
             "params": params, "seed": data.get("seed", 0), "goal": data.get("goal", 0),
             "time_limit": data.get("time_limit", 10.0)}
