@@ -232,8 +232,6 @@ def test_hand_planners_solve_the_shipped_car_like_scenes_feasibly(scene, planner
     """Every returned path, checked from its dense_states alone: kinematically feasible (no
     sideways motion, radius respected, no reversing for Dubins) and collision-free (shapely)."""
     from planarmp.scene import load_scenario
-    if planner == "prm" and scene == "parking-parallel":
-        pytest.skip("prm needs ~12 s here (a dense roadmap for the parking manoeuvre); covered by the benchmark")
     sc = load_scenario(scene)
     pb = Problem.from_scenario(sc)
     res = run(pb, planner, seed=0, time_limit=30)
