@@ -8,12 +8,11 @@ import math
 import operator
 from typing import Any
 
-import numpy as np
-
 
 def plain(v: Any) -> Any:
     """`v` with numpy scalars and arrays as Python numbers and lists, tuples as lists, and
     non-finite floats as None, recursively."""
+    import numpy as np  # here, not at import: `planarmp --help` loads no numpy
     if isinstance(v, bool) or v is None or isinstance(v, str):
         return v
     if isinstance(v, dict):
