@@ -322,6 +322,7 @@ def _points(pg, selector):
 
 
 def test_browser_scenes_page_draws_every_scene_and_shows_parse_errors(page):
+    page.goto(page.url.split("#")[0] + "#scenes")  # each browser test opens its own tab (any order)
     for name in ("seed-arm", "seed-car", "seed-needle-1", "parking-parallel"):
         page.click(f"#scene-list button[data-scenario='{name}']")
         page.wait_for_function(f"document.getElementById('scene-title').textContent === '{name}'")
@@ -447,6 +448,7 @@ def test_browser_draws_the_kinematic_chains_walls_and_plans_through_the_horn(pag
 
 
 def test_browser_plans_seed_needle_with_the_lattice(page):
+    page.goto(page.url.split("#")[0] + "#plan")
     page.click("#clear-btn")
     row = _plan(page, "seed-needle-1", "needle-lattice")
     assert row.locator(".stat-success").inner_text() == "ok"
@@ -463,6 +465,7 @@ def test_browser_shows_a_failed_plan_and_keeps_working(page):
     page.goto(page.url.split("#")[0] + "#plan")
     page.select_option("#plan-scene", "seed-arm")
     page.dispatch_event("#plan-scene", "change")
+    page.wait_for_function("[...document.querySelectorAll('#plan-planner option')].some(o => o.value === 'prm')")
     page.fill("#plan-time", "3600")
     page.click("#plan-btn")
     page.wait_for_function("document.getElementById('plan-status').classList.contains('error')")
