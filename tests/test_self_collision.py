@@ -32,13 +32,17 @@ def all_valid(robot, scene, Q):
             "single": np.array([single.is_valid(q) for q in Q]), "fcl": np.array([fc.is_valid(q) for q in Q])}
 
 
+def chain(links):
+    """OMPL's kinematic-chain scene, its self-colliding arm and the demo's start joints."""
+    scene = parse_scenario(scenario_toml(links), "kc.toml").scene
+    return scene, Arm([1.0 / links] * links, self_collision=True), start_goal(links)[0]
+
+
 def test_random_chain_states_agree_with_shapely_in_every_checker():
     links = 7
-    scene = parse_scenario(scenario_toml(links), "kc.toml").scene
-    arm = Arm([1.0 / links] * links, self_collision=True)
+    scene, arm, q0 = chain(links)
     rng = np.random.default_rng(1)
     # joint angles near the start's curl, so that states inside the horn (valid or not) are common
-    q0, _ = start_goal(links)
     Q = np.vstack([q0 + rng.normal(0, s, (1500, links)) for s in (0.15, 0.6, 2.0)])
     expect = shapely_state_valid(arm, scene, Q)
     assert 0.1 < expect.mean() < 0.9
@@ -139,10 +143,8 @@ def test_clearance_counts_half_the_distance_between_links():
 
 def test_certified_chain_motions_never_pass_through_the_chain_or_the_horn():
     links = 6
-    scene = parse_scenario(scenario_toml(links), "kc.toml").scene
-    arm = Arm([1.0 / links] * links, self_collision=True)
+    scene, arm, q0 = chain(links)
     rng = np.random.default_rng(4)
-    q0, _ = start_goal(links)
     batch, single, fc = BatchChecker(arm, scene), StateChecker(arm, scene), FclChecker(arm, scene)
     Q = q0 + rng.normal(0, 0.5, (4000, links))
     Q = Q[batch.valid_mask(Q)][:300]
