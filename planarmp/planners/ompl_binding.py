@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import itertools
 import math
 import os
 import re
@@ -565,15 +566,22 @@ def planner_data(robot: Robot, si, planner, full: bool = False) -> dict[str, np.
     planner.getPlannerData(pd)
     n = pd.numVertices()
     small = full or n <= MAX_GRAPH
-    keep = range(n) if small else range(0, n, -(-n // MAX_GRAPH))
-    V = np.array([from_ompl(robot, pd.getVertex(i).getState()) for i in keep], float)
+    keep = np.arange(n) if small else np.arange(0, n, -(-n // MAX_GRAPH))
+    buf = StateBuffer(si.getStateSpace(), robot.dim)
+    V = np.empty((len(keep), robot.dim))
+    for row, i in enumerate(keep):  # one serialize per vertex: ~1 us, against ~5 us component-wise
+        buf.load(pd.getVertex(int(i)).getState())
+        V[row] = buf.array
     if small:
         # PlannerData lists each undirected edge from both ends: keep one copy
-        E = {(min(i, j), max(i, j)) for i in range(n) for j in pd.getEdges(i)}
-        E = np.array(sorted(E), int).reshape(-1, 2)
+        ends = [pd.getEdges(int(i)) for i in range(n)]
+        J = np.fromiter(itertools.chain.from_iterable(ends), dtype=np.int64)
+        I = np.repeat(np.arange(n, dtype=np.int64), np.fromiter(map(len, ends), dtype=np.int64, count=n))
+        key = np.unique(np.minimum(I, J) * n + np.maximum(I, J))
+        E = np.column_stack([key // max(n, 1), key % max(n, 1)])
     else:
-        E = np.zeros((0, 2), int)
-    return {"vertices": V.reshape(-1, robot.dim), "edges": E, "count": n}
+        E = np.zeros((0, 2), np.int64)
+    return {"vertices": V, "edges": E, "count": n}
 
 
 def ptc_time(seconds: float):
