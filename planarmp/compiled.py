@@ -148,7 +148,51 @@ def njit(*args, **kwargs):
     import numba
     _install_locator()
     kwargs.setdefault("cache", True)
-    return numba.njit(*args, **kwargs)
+    if os.environ.get("PLANARMP_SUBROUTINES", "1") == "0" or kwargs.get("inline") == "always":
+        return numba.njit(*args, **kwargs)
+    if args and callable(args[0]):
+        return _kernel(args[0], kwargs)
+    return lambda fn: _kernel(fn, kwargs)
+
+
+def _kernel(fn, kwargs):
+    import functools
+    import inspect
+
+    import numba
+    from numba.extending import overload
+    disp = numba.njit(**kwargs)(fn)
+
+    @functools.wraps(fn)
+    def entry(*args, **kws):
+        return disp(*args, **kws)
+
+    def typer(*args, **kws):
+        return fn
+
+    sig = inspect.signature(fn)
+    entry.__signature__ = typer.__signature__ = sig
+    entry.dispatcher = disp
+    opts = {k: v for k, v in kwargs.items() if k not in ("cache",)}
+    overload(entry, jit_options=opts)(typer)
+    return entry
+
+
+def direct(module):
+    """`module`'s compiled kernels as their numba dispatchers (a Python caller then calls
+    machine code without `njit`'s entry function in between: ~0.1 us less a call)."""
+    return _Direct(module)
+
+
+class _Direct:
+    def __init__(self, module):
+        self._module = module
+
+    def __getattr__(self, name: str):
+        value = getattr(self._module, name)
+        value = getattr(value, "dispatcher", value)
+        setattr(self, name, value)
+        return value
 
 
 # ---- warm-up units --------------------------------------------------------------------------

@@ -1,10 +1,11 @@
 """Compiled tree planners (numba): RRT and RRT-Connect for the arm and the car, one loop each.
 
-The robot enters through a `kind` (0: arm, line-segment links; 1: rigid polygon in SE(2)) and
-its packed geometry, the metric through (angular mask, weights, p): weighted L1 (p = 1, the
-arm's) or L2 (p = 2, the car's), angles wrapped.  Trees live in caller-owned arrays so the
-loops run in chunks (the caller checks its time limit between chunks); random targets are
-drawn by the caller's numpy Generator, so results depend only on the seed.
+The robot enters as its packed geometry (the arm's line-segment links, or a rigid polygon in
+SE(2); told apart by the tuple's type, at compile time), the metric through (angular mask,
+weights, p): weighted L1 (p = 1, the arm's) or L2 (p = 2, the car's), angles wrapped.  Trees
+live in caller-owned arrays so the loops run in chunks (the caller checks its time limit
+between chunks); random targets are drawn by the caller's numpy Generator, so results depend
+only on the seed.
 
 Nearest neighbours are exact: a k-d tree over each tree's older nodes (branch and bound on box
 distances under the same metric) plus a scan of the nodes added since its last rebuild.  Its
@@ -17,6 +18,7 @@ larger end clearance (minus eps) is free; otherwise the bisection cover (`kernel
 from __future__ import annotations
 
 import numpy as np
+from numba.extending import overload
 
 from ..compiled import njit
 from ..spaces.angle_kernels import wrap_angle as _wrap
@@ -239,58 +241,129 @@ def kd_arrays(capacity: int, dim: int):
 
 
 # ---- the robot: clearance, sweep bound, certified motion ------------------------------------------
-@njit(cache=True)
-def clearance(kind, q, rb, G, K, lo, hi, W, cnt, cap=np.inf):
-    """min(clearance, cap); kind 0 (arm) or 1 (polygon); rb: the robot's packed arrays; W: work arrays."""
-    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
-    P, parts, Wm, stack, Pp = W
-    if kind == 0:
-        return arm_clearance(q, cap, base, L, sc, bounds, G, K, lo, hi, P, parts, cnt)
-    return poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, Pp, cnt)
+# A robot enters as its packed tuple `rb`, whose length says what it is: ARM_RB items for the arm
+# (base, L, lever, lever_parts, bounds, self_collision), POLY_RB for a rigid polygon (local body,
+# walls in clearance, rho, bounds).  The dispatch is on the tuple's type, at compile time: a car's
+# loops compile none of the arm's kernels, and the reverse.
+ARM_RB, POLY_RB = 6, 4
 
 
-@njit(cache=True)
-def _sweep(kind, a, b, rb):
-    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
-    if kind == 0:
-        s = 0.0
-        for j in range(a.shape[0]):
-            s += abs(_wrap(b[j] - a[j])) * lever[j]
-        return s
-    return np.hypot(b[0] - a[0], b[1] - a[1]) + rho * abs(_wrap(b[2] - a[2]))
+def _is_arm(rb) -> bool:
+    """At compile time: does the numba type of a packed robot tuple describe the arm?"""
+    if len(rb) not in (ARM_RB, POLY_RB):
+        raise TypeError(f"a packed robot has {ARM_RB} (arm) or {POLY_RB} (polygon) items, not {len(rb)}")
+    return len(rb) == ARM_RB
 
 
-@njit(cache=True)
-def motion(kind, a, b, rb, G, K, lo, hi, eps, W, cnt):
-    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
-    P, parts, Wm, stack, Pp = W
-    if kind == 0:
-        return arm_motion(a, b, base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P, parts, Wm, stack,
-                          cnt)
-    return poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack, cnt)
+def _robot_clearance(rb, q, G, K, lo, hi, W, cnt, cap):
+    """min(clearance, cap) of the robot at q; W: work arrays."""
 
 
-@njit(cache=True)
-def motion_known(kind, a, b, ca, cb, rb, G, K, lo, hi, eps, W, cnt):
-    """`motion` for ends whose clearance rows (see `store_clearance`) are known."""
-    base, L, lever, lever_parts, local, walls, rho, bounds, sc = rb
-    P, parts, Wm, stack, Pp = W
-    if kind == 0:
-        return arm_motion_known(a, b, ca[1:], cb[1:], base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P,
-                                Wm, stack, cnt)
-    return poly_motion_known(a, b, ca[0], cb[0], rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, Pp, stack,
-                             cnt)
+def _robot_sweep(rb, a, b):
+    """An upper bound on how far any body point moves along the motion a -> b."""
 
 
-@njit(cache=True)
-def store_clearance(kind, c, W, row):
+def _robot_motion(rb, a, b, G, K, lo, hi, eps, W, cnt):
+    """Certified motion a -> b."""
+
+
+def _robot_motion_known(rb, a, b, ca, cb, G, K, lo, hi, eps, W, cnt):
+    """`_robot_motion` for ends whose clearance rows (see `store_clearance`) are known."""
+
+
+def _robot_store(rb, c, W, row):
     """A node's clearance row: [0] the body's clearance c; for the arm [1:] its per-link
-    clearances (left in W by the last `clearance` call)."""
-    row[0] = c
-    if kind == 0:
-        parts = W[1]
-        for i in range(parts.shape[0]):
-            row[1 + i] = parts[i]
+    clearances (left in W by the last clearance call)."""
+
+
+@overload(_robot_clearance)
+def _ol_clearance(rb, q, G, K, lo, hi, W, cnt, cap):
+    if _is_arm(rb):
+        def arm(rb, q, G, K, lo, hi, W, cnt, cap):
+            base, L, lever, lever_parts, bounds, sc = rb
+            return arm_clearance(q, cap, base, L, sc, bounds, G, K, lo, hi, W[0], W[1], cnt)
+        return arm
+
+    def poly(rb, q, G, K, lo, hi, W, cnt, cap):
+        local, walls, rho, bounds = rb
+        return poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, W[4], cnt)
+    return poly
+
+
+@overload(_robot_sweep)
+def _ol_sweep(rb, a, b):
+    if _is_arm(rb):
+        def arm(rb, a, b):
+            lever = rb[2]
+            s = 0.0
+            for j in range(a.shape[0]):
+                s += abs(_wrap(b[j] - a[j])) * lever[j]
+            return s
+        return arm
+
+    def poly(rb, a, b):
+        return np.hypot(b[0] - a[0], b[1] - a[1]) + rb[2] * abs(_wrap(b[2] - a[2]))
+    return poly
+
+
+@overload(_robot_motion)
+def _ol_motion(rb, a, b, G, K, lo, hi, eps, W, cnt):
+    if _is_arm(rb):
+        def arm(rb, a, b, G, K, lo, hi, eps, W, cnt):
+            base, L, lever, lever_parts, bounds, sc = rb
+            P, parts, Wm, stack, Pp = W
+            return arm_motion(a, b, base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, MAX_EVALS, P, parts, Wm,
+                              stack, cnt)
+        return arm
+
+    def poly(rb, a, b, G, K, lo, hi, eps, W, cnt):
+        local, walls, rho, bounds = rb
+        return poly_motion(a, b, rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, W[4], W[3], cnt)
+    return poly
+
+
+@overload(_robot_motion_known)
+def _ol_motion_known(rb, a, b, ca, cb, G, K, lo, hi, eps, W, cnt):
+    if _is_arm(rb):
+        def arm(rb, a, b, ca, cb, G, K, lo, hi, eps, W, cnt):
+            base, L, lever, lever_parts, bounds, sc = rb
+            P, parts, Wm, stack, Pp = W
+            return arm_motion_known(a, b, ca[1:], cb[1:], base, L, sc, bounds, G, K, lo, hi, lever_parts, eps,
+                                    MAX_EVALS, P, Wm, stack, cnt)
+        return arm
+
+    def poly(rb, a, b, ca, cb, G, K, lo, hi, eps, W, cnt):
+        local, walls, rho, bounds = rb
+        return poly_motion_known(a, b, ca[0], cb[0], rho, local, walls, bounds, G, K, lo, hi, eps, MAX_EVALS, W[4],
+                                 W[3], cnt)
+    return poly
+
+
+@overload(_robot_store)
+def _ol_store(rb, c, W, row):
+    if _is_arm(rb):
+        def arm(rb, c, W, row):
+            row[0] = c
+            parts = W[1]
+            for i in range(parts.shape[0]):
+                row[1 + i] = parts[i]
+        return arm
+
+    def poly(rb, c, W, row):
+        row[0] = c
+    return poly
+
+
+@njit(cache=True)
+def clearance(rb, q, G, K, lo, hi, W, cnt, cap):
+    """min(clearance, cap) of the packed robot rb at q (for Python callers)."""
+    return _robot_clearance(rb, q, G, K, lo, hi, W, cnt, cap)
+
+
+@njit(cache=True)
+def store_clearance(rb, c, W, row):
+    """A node's clearance row (see `_robot_store`), for Python callers."""
+    _robot_store(rb, c, W, row)
 
 
 @njit(cache=True)
@@ -312,7 +385,7 @@ def _steer(a, tgt, h, ang, w, p, out):
 
 
 @njit(cache=True)
-def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
+def _extend(Q, parent, clear, n, kd, tgt, h, ccap, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
     """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1.
     Node clearances are stored capped at `ccap`, the most any motion of one step can sweep
     (plus a margin): a larger value certifies nothing more, and the cap lets the distance
@@ -323,14 +396,14 @@ def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, 
     _steer(a, tgt, h, ang, w, p, q)
     # every attempted extension is one motion check, as OMPL's validator counts it: also one
     # whose new end state is invalid, and one certified by an end clearance alone
-    cq = clearance(kind, q, rb, G, K, lo, hi, W, cnt, ccap)
+    cq = _robot_clearance(rb, q, G, K, lo, hi, W, cnt, ccap)
     if cq <= eps:
         cnt[1] += 1
         return -1
-    store_clearance(kind, cq, W, clear[n])  # row n is free: the new node's, if it is kept
-    if _sweep(kind, a, q, rb) < max(clear[near, 0], cq) - eps:
+    _robot_store(rb, cq, W, clear[n])  # row n is free: the new node's, if it is kept
+    if _robot_sweep(rb, a, q) < max(clear[near, 0], cq) - eps:
         cnt[1] += 1
-    elif not motion_known(kind, a, q, clear[near], clear[n], rb, G, K, lo, hi, eps, W, cnt):
+    elif not _robot_motion_known(rb, a, q, clear[near], clear[n], G, K, lo, hi, eps, W, cnt):
         return -1
     Q[n] = q
     kd_append(kd, n, q)
@@ -340,7 +413,7 @@ def _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, 
 
 # ---- planners ----------------------------------------------------------------------------------
 @njit(cache=True)
-def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, ccap, tol, max_nodes, kind, rb, G, K, lo, hi, eps,
+def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, ccap, tol, max_nodes, rb, G, K, lo, hi, eps,
               ang, w, p, W, cnt):
     """One RRT iteration per row of `targets` (the goal where use_goal).  Returns (node count,
     index of the node joined to the goal or -1, goal appended?, iterations)."""
@@ -349,7 +422,7 @@ def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, ccap, tol, ma
         if n >= max_nodes or n >= Q.shape[0]:  # the budget, or the arrays, are full
             return n, -1, False, it
         tgt = goal if use_goal[it] else targets[it]
-        i = _extend(Q, parent, clear, n, kd, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+        i = _extend(Q, parent, clear, n, kd, tgt, h, ccap, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
         if i < 0:
             continue
         n += 1
@@ -357,24 +430,24 @@ def rrt_chunk(Q, parent, clear, n, kd, goal, targets, use_goal, h, ccap, tol, ma
         if dg <= tol:
             if dg <= 1e-12:
                 return n, i, False, it + 1
-            if motion(kind, Q[i], goal, rb, G, K, lo, hi, eps, W, cnt):
+            if _robot_motion(rb, Q[i], goal, G, K, lo, hi, eps, W, cnt):
                 return n, i, True, it + 1
     return n, -1, False, targets.shape[0]
 
 
 @njit(cache=True)
-def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, ccap, max_nodes, kind, rb, G, K, lo, hi, eps,
+def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, ccap, max_nodes, rb, G, K, lo, hi, eps,
                    ang, w, p, W, q, qn, cnt):
     """One RRT-Connect round: extend tree X one step toward tgt, then extend tree Y greedily
     toward the new node until it is reached or blocked.  Returns (nX, nY, node of X, node of Y),
     the two nodes the same configuration when connected, else -1 for the second."""
-    i = _extend(QX, PX, CX, nX, kdX, tgt, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+    i = _extend(QX, PX, CX, nX, kdX, tgt, h, ccap, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
     if i < 0:
         return nX, nY, -1, -1
     nX += 1
     qn[:] = QX[i]
     while nX + nY < max_nodes and nX < QX.shape[0] and nY < QY.shape[0]:
-        j = _extend(QY, PY, CY, nY, kdY, qn, h, ccap, kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
+        j = _extend(QY, PY, CY, nY, kdY, qn, h, ccap, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
         if j < 0:
             break
         nY += 1
@@ -384,8 +457,8 @@ def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, ccap, max_n
 
 
 @njit(cache=True)
-def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, ccap, max_nodes, kind, rb, G, K, lo, hi,
-                  eps, ang, w, p, W, cnt):
+def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, ccap, max_nodes, rb, G, K, lo, hi, eps,
+                  ang, w, p, W, cnt):
     """RRT-Connect: per target, one `_connect_round`; the trees swap roles every iteration
     (iteration it0 + i extends A when even).  Returns (nA, nB, node of A, node of B, iterations):
     the two nodes are the same configuration when connected, else both -1."""
@@ -396,12 +469,12 @@ def connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it0, h, cca
             return nA, nB, -1, -1, it
         if (it0 + it) % 2 == 0:
             nA, nB, i, j = _connect_round(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets[it], h, ccap, max_nodes,
-                                          kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
+                                          rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
             if j >= 0:
                 return nA, nB, i, j, it + 1
         else:
             nB, nA, j, i = _connect_round(QB, PB, CB, nB, kdB, QA, PA, CA, nA, kdA, targets[it], h, ccap, max_nodes,
-                                          kind, rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
+                                          rb, G, K, lo, hi, eps, ang, w, p, W, q, qn, cnt)
             if i >= 0:
                 return nA, nB, i, j, it + 1
     return nA, nB, -1, -1, targets.shape[0]

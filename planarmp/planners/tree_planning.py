@@ -42,16 +42,15 @@ class TreeKernel:
         bounds, self.G, self.K, self.lo, self.hi = packed if packed is not None else pack_scene(scene)
         n = robot.dim
         if robot.body_kind == "segments":
-            self.kind = 0
+            self.arm = True
             self.rb = (np.asarray(robot.base, float), np.asarray(robot.lengths, float),
-                       np.asarray(robot.lever, float), np.ascontiguousarray(robot.lever_parts, float),
-                       np.zeros((3, 2)), False, 0.0, bounds, bool(robot.self_collision))
+                       np.asarray(robot.lever, float), np.ascontiguousarray(robot.lever_parts, float), bounds,
+                       bool(robot.self_collision))
             kb = 3
         else:
-            self.kind = 1
+            self.arm = False
             local = np.ascontiguousarray(robot.local_polygon, float)
-            self.rb = (np.zeros(2), np.zeros(1), np.zeros(1), np.zeros((1, 1)), local, bool(robot.walls_in_clearance),
-                       float(robot.rho), bounds, False)
+            self.rb = (local, bool(robot.walls_in_clearance), float(robot.rho), bounds)
             kb = len(local)
         self.W = (np.empty((n + 1, 2)), np.empty(n), np.empty((3, n)), np.empty((4096, 2)), np.empty((kb, 2)))
         self.ang = np.asarray(robot.angular, bool)
@@ -59,29 +58,29 @@ class TreeKernel:
         self.p = int(robot.metric_p)
         self.cnt = np.zeros(2, np.int64)
         #: a node's clearance row: the body's, then (arm) each link's, so covers start from them
-        self.clear_width = 1 + n if self.kind == 0 else 1
+        self.clear_width = 1 + n if self.arm else 1
 
     def clearance_cap(self, h: float) -> float:
         """The farthest any body point moves in one extension of metric length h, plus 2 eps:
         arm (weighted L1), the largest lever over its weight; car (L2 with heading weight rho),
         |dxy| + rho |dth| <= sqrt(2) times the metric."""
-        if self.kind == 0:
+        if self.arm:
             f = float(np.max(self.rb[2] / self.w))
         else:
-            f = float(np.hypot(1.0, self.rb[6] / self.w[2]))
+            f = float(np.hypot(1.0, self.rb[2] / self.w[2]))
         return h * f * (1.0 + 1e-9) + 2.0 * self.eps
 
     def _geo(self):
-        return self.kind, self.rb, self.G, self.K, self.lo, self.hi, self.eps
+        return self.rb, self.G, self.K, self.lo, self.hi, self.eps
 
     def _tree(self, root: np.ndarray, capacity: int):
         Q = np.empty((capacity, self.robot.dim))
         parent = np.full(capacity, -1, np.int64)
         clear = np.empty((capacity, self.clear_width))
         Q[0] = root
-        c = _t.clearance(self.kind, np.ascontiguousarray(root, float), self.rb, self.G, self.K, self.lo, self.hi,
-                         self.W, self.cnt)
-        _t.store_clearance(self.kind, c, self.W, clear[0])
+        c = _t.clearance(self.rb, np.ascontiguousarray(root, float), self.G, self.K, self.lo, self.hi, self.W,
+                         self.cnt, np.inf)
+        _t.store_clearance(self.rb, c, self.W, clear[0])
         kd = _t.kd_arrays(capacity, self.robot.dim)
         _t.kd_append(kd, 0, Q[0])
         return Q, parent, clear, kd

@@ -13,15 +13,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..compiled import direct
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
-from . import kernels as _s
+from . import kernels
 from .kernels import MAX_EVALS
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
     from ..scene import Scene
 
 _STACK = 4096
+_s = direct(kernels)  # the OMPL callbacks' kernels, called as directly as Python can
 
 
 class StateChecker:
