@@ -9,10 +9,11 @@ import sys
 
 def sweep(scenarios, planners, runs: int, jobs: int, out: str, time_limit: float, params=(), env=None,
           extra=()) -> list[dict]:
-    """`planarmp bench SCENARIOS --planners P,... --runs R --jobs J --time-limit T --out OUT`
-    (with `--param` for each of `params`); resumes when OUT already holds runs."""
+    """`planarmp bench SCENARIOS --planners P,... --runs R --jobs J --time-limit T --out OUT
+    --fresh-process` (with `--param` for each of `params`); resumes when OUT already holds runs."""
     cmd = [sys.executable, "-m", "planarmp.cli", "bench", *scenarios, "--planners", ",".join(planners),
-           "--runs", str(runs), "--jobs", str(jobs), "--time-limit", str(time_limit), "--out", out, "--quiet"]
+           "--runs", str(runs), "--jobs", str(jobs), "--time-limit", str(time_limit), "--out", out, "--quiet",
+           "--fresh-process"]  # as the published tables were measured
     for p in params:
         cmd += ["--param", p]
     cmd += list(extra)

@@ -277,8 +277,7 @@ def test_damaged_records_are_reported_and_rerun(tmp_path):
     assert "damaged" not in bench(base + ["--resume"]).stderr
 
 
-def test_warm_run_plans_once_untimed_before_the_timed_run(tmp_path):
-    (tmp_path / "seed_log_planner.py").write_text('''
+SEED_LOG_PLANNER = '''
 import os
 from planarmp.planners.registry import register
 from planarmp.planners.rrt import solve_rrt_connect
@@ -288,20 +287,45 @@ def _logged(problem, *, time_limit, seed):
     with open(os.environ["SEED_LOG"], "a") as f:
         f.write(f"{os.getpid()} {seed}\\n")
     return solve_rrt_connect(problem, time_limit=time_limit, seed=seed, max_nodes=200000, step_deg=0.0, step=0.0)
-''')
+'''
+
+
+def _seed_log_env(tmp_path):
+    """A plugin planner that logs (pid, seed) of every call to the returned env's SEED_LOG."""
+    (tmp_path / "seed_log_planner.py").write_text(SEED_LOG_PLANNER)
+    return dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+                PLANARMP_PLUGINS="seed_log_planner", SEED_LOG=str(tmp_path / "seeds.txt"))
+
+
+def _calls_by_pid(log) -> dict[str, list[int]]:
+    by_pid: dict[str, list[int]] = {}
+    for pid, seed in (line.split() for line in log.read_text().splitlines()):
+        by_pid.setdefault(pid, []).append(int(seed))
+    return by_pid
+
+
+def test_fresh_process_forks_a_worker_per_trial_and_workers_otherwise_run_many(tmp_path):
+    env = _seed_log_env(tmp_path)
     log = tmp_path / "seeds.txt"
-    env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
-               PLANARMP_PLUGINS="seed_log_planner", SEED_LOG=str(log))
+    bench(["seed-arm", "--planners", "test:logged", "--runs", "3", "--quiet", "--out", str(tmp_path / "a"),
+           "--fresh-process"], env=env)
+    assert sorted(_calls_by_pid(log).values()) == [[0], [1], [2]]
+    log.unlink()
+    bench(["seed-arm", "--planners", "test:logged", "--runs", "4", "--quiet", "--out", str(tmp_path / "b")], env=env)
+    assert len(_calls_by_pid(log)) == 1 and sorted(_calls_by_pid(log).popitem()[1]) == [0, 1, 2, 3]
+
+
+def test_warm_run_plans_once_untimed_before_the_timed_run(tmp_path):
+    env = _seed_log_env(tmp_path)
+    log = tmp_path / "seeds.txt"
     out = tmp_path / "b"
     base = ["seed-arm", "--planners", "test:logged", "--runs", "2", "--quiet", "--out", str(out)]
     bench(base + ["--warm-run"], env=env)
-    calls = [line.split() for line in log.read_text().splitlines()]
     from planarmp.bench.trial import WARM_SEED_OFFSET
-    # per trial, in its own process: the warm run (another seed), then the timed one
-    by_pid = {}
-    for pid, seed in calls:
-        by_pid.setdefault(pid, []).append(int(seed))
-    assert sorted(by_pid.values()) == [[WARM_SEED_OFFSET, 0], [WARM_SEED_OFFSET + 1, 1]]
+    # per trial, in its worker process: the warm run (another seed), then at once the timed one
+    by_pid = _calls_by_pid(log)
+    pairs = [tuple(seeds[i:i + 2]) for seeds in by_pid.values() for i in range(0, len(seeds), 2)]
+    assert sorted(pairs) == [(WARM_SEED_OFFSET, 0), (WARM_SEED_OFFSET + 1, 1)]
     recs = [json.loads(x) for x in open(out / "runs.jsonl")]
     assert all(r["warm_run"] and r["key"].endswith("|warm") and r["success"] for r in recs)
     assert sorted(r["seed"] for r in recs) == [0, 1]

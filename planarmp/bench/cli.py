@@ -1,5 +1,5 @@
 """`planarmp bench SCENARIO... --planners A,B --runs N --out DIR [--jobs N] [--resume]
-[--scheduler ADDRESS]`: every (scenario, goal, planner, run) trial in its own process."""
+[--scheduler ADDRESS]`: every (scenario, goal, planner, run) trial in a worker process."""
 from __future__ import annotations
 
 import json
@@ -161,7 +161,7 @@ def _shipped():
     return set(shipped_scenarios())
 
 
-def _run_local(todo, jobs, on_done):
+def _run_local(todo, jobs, on_done, fresh: bool = False):
     """Run the trials `jobs` at a time.  On Ctrl-C: queued trials are cancelled, running ones
     killed (they poll trial.STOP), and KeyboardInterrupt goes on to the caller."""
     if todo:
@@ -173,7 +173,7 @@ def _run_local(todo, jobs, on_done):
         trial.start_server(units)
     pool = ThreadPoolExecutor(max_workers=jobs)
     try:
-        futs = [pool.submit(run_forked, t) for t in todo]
+        futs = [pool.submit(run_forked, t, fresh) for t in todo]
         for f in as_completed(futs):
             on_done(f.result())
     except KeyboardInterrupt:
@@ -181,6 +181,7 @@ def _run_local(todo, jobs, on_done):
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        trial.close_workers()
 
 
 def _run_dask(todo, address, on_done):
@@ -239,7 +240,7 @@ def cmd_bench(args) -> int:
         if args.scheduler:
             _run_dask(todo, args.scheduler, on_done)
         else:
-            _run_local(todo, args.jobs, on_done)
+            _run_local(todo, args.jobs, on_done, args.fresh_process)
     except KeyboardInterrupt:
         interrupted = True
     finally:

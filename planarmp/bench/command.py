@@ -36,5 +36,8 @@ def add_bench_command(sub) -> None:
                         "(same problem, another seed), so that the timing excludes the process's one-time costs "
                         "(cold caches and lazy set-up; the fork's page faults are pre-paid without it) on every side "
                         "alike")
+    s.add_argument("--fresh-process", action="store_true",
+                   help="fork a process for every trial (default: each of the --jobs workers runs trial after "
+                        "trial; every run seeds itself, so results are the same, but a worker's caches are warm)")
     s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
     s.set_defaults(fn=lazy_command("planarmp.bench.cli", "cmd_bench"))

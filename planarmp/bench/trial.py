@@ -155,12 +155,20 @@ STOP = threading.Event()
 _POLL = 0.2
 
 
-def _forked_child(t: Trial, conn) -> None:
+def _worker_loop(conn) -> None:
+    """A trial worker forked from the server: pre-fault once, then run the trials it is sent,
+    one at a time, until it is sent None or its pipe closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the sweep decides what a Ctrl-C stops
     from .prefault import prefault
     prefault()  # the fork's copy-on-write faults are paid here, before any clock starts
-    conn.send(run_one(t))
-    conn.close()
+    while True:
+        try:
+            t = conn.recv()
+        except EOFError:
+            return
+        if t is None:
+            return
+        conn.send(run_one(t))
 
 
 def _noop() -> None:
@@ -202,11 +210,11 @@ def start_server(units: list[tuple[str, str]] = ()) -> None:
     p.join()
 
 
-def await_child(p, recv, deadline: float, stop: threading.Event | None = None):
-    """Wait for child process p's report on the pipe end `recv` (closed on return) or for its
-    end, whichever comes first, until `deadline` (a time.perf_counter time) or until `stop` is
-    set.  Returns (the report or None, whether the process ended): a process that did neither is
-    still running, and the caller decides whether to kill it."""
+def await_child(p, recv, deadline: float, stop: threading.Event | None = None, close: bool = True):
+    """Wait for child process p's report on the pipe end `recv` (closed on return unless not
+    `close`) or for its end, whichever comes first, until `deadline` (a time.perf_counter time)
+    or until `stop` is set.  Returns (the report or None, whether the process ended): a process
+    that did neither is still running, and the caller decides whether to kill it."""
     from multiprocessing.connection import wait
     rec, ended, eof = None, False, False
     try:
@@ -222,7 +230,8 @@ def await_child(p, recv, deadline: float, stop: threading.Event | None = None):
                 except EOFError:  # died without a word: its sentinel follows
                     eof = True
     finally:
-        recv.close()
+        if close:
+            recv.close()
     return rec, ended
 
 
@@ -234,11 +243,59 @@ def reap(p) -> None:
         p.join()
 
 
-def run_forked(t: Trial) -> dict | None:
-    """Run the trial in a process forked from a server that has planarmp, OMPL and numba already
-    imported (a fresh process per trial, without ~0.7 s of imports each; OMPL's RNG is never
-    touched in the server, so every trial still seeds it first).  Same records as
-    `run_isolated`; falls back to it where forkserver is unavailable."""
+#: each sweep thread's worker process and its pipe end (`run_forked`)
+_local = threading.local()
+_workers: list = []
+_workers_lock = threading.Lock()
+
+
+def _worker(ctx):
+    """This thread's live worker (process, pipe end), forked from the server when it has none."""
+    w = getattr(_local, "worker", None)
+    if w is not None and w[0].is_alive():
+        return w
+    here, there = ctx.Pipe(duplex=True)
+    p = ctx.Process(target=_worker_loop, args=(there,), daemon=True)
+    p.start()
+    there.close()
+    _local.worker = w = (p, here)
+    with _workers_lock:
+        _workers.append(w)
+    return w
+
+
+def _drop_worker(kill: bool) -> None:
+    p, conn = _local.worker
+    _local.worker = None
+    if kill:
+        p.kill()
+        p.join()
+    else:
+        reap(p)
+    conn.close()
+
+
+def close_workers() -> None:
+    """End every trial worker (after a sweep): each is told to stop, and killed if it lingers."""
+    with _workers_lock:
+        ws, _workers[:] = list(_workers), []
+    for _p, conn in ws:
+        try:
+            conn.send(None)
+        except (OSError, ValueError):
+            pass
+    for p, conn in ws:
+        reap(p)
+        conn.close()
+
+
+def run_forked(t: Trial, fresh: bool = False) -> dict | None:
+    """Run the trial in a worker process forked from a server that has planarmp, OMPL and the
+    compiled kernels already loaded.  Each sweep thread keeps its worker for trial after trial
+    (each run seeds its planner and OMPL's RNG itself, so a run's result does not depend on what
+    the process ran before); a crash or a hard timeout ends the worker, the trial is recorded as
+    such, and the next trial gets a fresh one.  `fresh`: a worker of its own for this trial.
+    Same records as `run_isolated`; falls back to it where forkserver is unavailable."""
     import multiprocessing as mp
     if STOP.is_set():
         return None
@@ -248,23 +305,28 @@ def run_forked(t: Trial) -> dict | None:
         return run_isolated(t)
     ctx.set_forkserver_preload(_PRELOAD)
     t0 = time.perf_counter()
-    recv, send = ctx.Pipe(duplex=False)
-    p = ctx.Process(target=_forked_child, args=(t, send), daemon=True)
-    p.start()
-    send.close()
-    rec, ended = await_child(p, recv, t0 + t.hard_timeout(), STOP)
+    p, conn = _worker(ctx)
+    try:
+        conn.send(t)
+    except (OSError, ValueError):  # it died between trials: a fresh one takes the trial
+        _drop_worker(kill=True)
+        p, conn = _worker(ctx)
+        conn.send(t)
+    rec, ended = await_child(p, conn, t0 + t.hard_timeout(), STOP, close=False)
     wall = time.perf_counter() - t0
     if rec is None and not ended:
-        p.kill()
-        p.join()
+        _drop_worker(kill=True)
         if STOP.is_set():
             return None  # interrupted: not a finished trial
         return _record(t, status="timeout", reason=f"killed after the hard timeout of {t.hard_timeout():.0f} s",
                        wall_s=wall)
-    reap(p)
     if rec is not None:
         rec["wall_s"] = wall
+        if fresh:
+            conn.send(None)
+            _drop_worker(kill=False)
         return rec
+    _drop_worker(kill=False)
     code = p.exitcode
     why = _killed_by(code) if code is not None and code < 0 else f"worker exited with status {code} before reporting"
     return _record(t, status="crash", reason=why, wall_s=wall)
