@@ -405,7 +405,8 @@ def _extend(Q, parent, clear, n, kd, tgt, h, ccap, rb, G, K, lo, hi, eps, ang, w
         cnt[1] += 1
     elif not _robot_motion_known(rb, a, q, clear[near], clear[n], G, K, lo, hi, eps, W, cnt):
         return -1
-    Q[n] = q
+    for j in range(q.shape[0]):  # a loop: an array assignment compiles numba's shape checks (seconds)
+        Q[n, j] = q[j]
     kd_append(kd, n, q)
     parent[n] = near
     return n
@@ -445,7 +446,8 @@ def _connect_round(QX, PX, CX, nX, kdX, QY, PY, CY, nY, kdY, tgt, h, ccap, max_n
     if i < 0:
         return nX, nY, -1, -1
     nX += 1
-    qn[:] = QX[i]
+    for j in range(qn.shape[0]):  # a loop: an array assignment compiles numba's shape checks (seconds)
+        qn[j] = QX[i, j]
     while nX + nY < max_nodes and nX < QX.shape[0] and nY < QY.shape[0]:
         j = _extend(QY, PY, CY, nY, kdY, qn, h, ccap, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt)
         if j < 0:

@@ -94,7 +94,8 @@ class TreeKernel:
         Q2, P2, C2 = np.empty((cap, Q.shape[1])), np.full(cap, -1, np.int64), np.empty((cap, clear.shape[1]))
         Q2[:n], P2[:n], C2[:n] = Q[:n], parent[:n], clear[:n]
         kd = _t.kd_arrays(cap, Q.shape[1])
-        _t.kd_build(Q2, n, kd)
+        kd[0][:n] = np.arange(n)  # every node in the unindexed tail (`kd_append`): the loop's next
+        kd[8][:, :n] = Q2[:n].T   # extension rebuilds the k-d tree over them
         return Q2, P2, C2, kd
 
     def rrt(self, start, goal, rng: np.random.Generator, *, step: float, tol: float, max_nodes: int,
@@ -174,9 +175,6 @@ def _warm_tree(kind: str, op: str) -> None:
                deadline=np.inf)
     else:
         tk.connect(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, max_nodes=8, deadline=np.inf)
-    # a full tree's k-d rebuild, as a long run reaches it
-    kd = _t.kd_arrays(16, robot.dim)
-    _t.kd_build(np.zeros((16, robot.dim)), 16, kd)
 
 
 @on_warm_up("trees.rrt", ("arm", "car"))

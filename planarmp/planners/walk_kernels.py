@@ -36,8 +36,9 @@ def walk(q0, steps, out, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals
         nq[1] = q[1] + steps[i, 1]
         nq[2] = (q[2] + steps[i, 2] + np.pi) % TWO_PI - np.pi
         if step_ok(q, nq, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt):
-            q[:] = nq
-            out[k] = q
+            for j in range(3):  # loops: array assignments compile numba's shape checks (seconds)
+                q[j] = nq[j]
+                out[k, j] = nq[j]
             k += 1
     return k
 
