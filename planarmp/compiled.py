@@ -144,15 +144,26 @@ def _install_locator() -> None:
 
 
 def njit(*args, **kwargs):
-    """numba.njit with planarmp's cache (`cache=True` unless said otherwise)."""
+    """numba.njit with planarmp's cache (`cache=True` unless said otherwise).
+
+    A kernel called from another kernel is compiled as part of its caller (an overload), not as
+    a dispatcher of its own with its own machine code and cache entry: numba would otherwise
+    optimise and generate code again for every callee, each with all of its own callees linked
+    in, which made most of a first run's compile time.  Python callers get the dispatcher."""
     import numba
     _install_locator()
     kwargs.setdefault("cache", True)
-    if os.environ.get("PLANARMP_SUBROUTINES", "1") == "0" or kwargs.get("inline") == "always":
+    if kwargs.get("inline") == "always":  # numba inlines these into their callers itself
         return numba.njit(*args, **kwargs)
     if args and callable(args[0]):
         return _kernel(args[0], kwargs)
     return lambda fn: _kernel(fn, kwargs)
+
+
+class _Entry:
+    """A compiled kernel as Python calls it: its numba dispatcher (`dispatcher`), called through
+    the class's static `__call__` (no Python frame in between).  Compiled callers see an
+    overload instead, which numba compiles as part of the caller (see `njit`)."""
 
 
 def _kernel(fn, kwargs):
@@ -162,19 +173,15 @@ def _kernel(fn, kwargs):
     import numba
     from numba.extending import overload
     disp = numba.njit(**kwargs)(fn)
-
-    @functools.wraps(fn)
-    def entry(*args, **kws):
-        return disp(*args, **kws)
+    entry = type(fn.__name__, (_Entry,), {"__call__": staticmethod(disp)})()
+    functools.update_wrapper(entry, fn)
+    entry.dispatcher = disp
 
     def typer(*args, **kws):
         return fn
 
-    sig = inspect.signature(fn)
-    entry.__signature__ = typer.__signature__ = sig
-    entry.dispatcher = disp
-    opts = {k: v for k, v in kwargs.items() if k not in ("cache",)}
-    overload(entry, jit_options=opts)(typer)
+    typer.__signature__ = inspect.signature(fn)
+    overload(entry, jit_options={k: v for k, v in kwargs.items() if k != "cache"})(typer)
     return entry
 
 

@@ -18,6 +18,10 @@ when it is free it ends the path; the curve is also tried from every node within
 radii and a car length of the goal.  Every primitive is certified by the compiled cover
 (clearance over the body's travel bound), so nothing is clipped.
 
+The path found is shortcut (`smooth`): random pairs of its states, then a greedy pass from the
+start, joined by their shortest curve where it is free, which never lengthens it (the shortest
+curve is the shortest of all feasible ones between two poses).
+
 When a search exhausts its lattice without reaching the goal (a resolution too coarse for a
 tight slot), the search is repeated finer, until the time limit: cells and primitives 1.5x
 shorter, 1.5x the heading bins, and half-lock arcs beside full lock and straight.  The result's
@@ -55,12 +59,14 @@ def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
     Param("weight", float, 1.0, "heuristic weight (1: the heuristic is a lower bound; > 1 faster)", lo=1, hi=100),
     Param("shot_every", int, 1, "try the analytic curve to the goal every this many expansions", lo=1, hi=1_000_000),
     Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
+    Param("smooth", bool, True, "shortcut the lattice path with shortest curves (certified; seeded by `seed`): "
+                                "a fine resolution's many short primitives become a few curves"),
 ), "hand-written Hybrid A*: full-lock and straight arcs (reverse too for Reeds-Shepp), cusp and steering costs, "
    "max(curve, 2D grid) heuristic, analytic curve shots to the goal",
    families=(), kernels=("state-checker", "navigation"))
 def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float, heading_bins: int, step: float,
                  reverse_cost: float, switch_cost: float, steer_cost: float, weight: float, shot_every: int,
-                 max_expansions: int) -> Result:
+                 max_expansions: int, smooth: bool) -> Result:
     robot = problem.robot
     chk = problem.single_checker()
     # defaults from the car: cells of width / 4.5 (0.4 for a 1.8-wide car), primitives 1.5 cell
@@ -73,6 +79,11 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
                                f"({problem.scene.size:g}): a lattice that fine cannot be searched")
     bins0 = max(heading_bins, min(3600, int(math.ceil(2 * math.pi * robot.turning_radius / step0))))
     deadline = time.perf_counter() + time_limit
+    # the grid heuristic keeps the first resolution's cell at every level: its job is the way
+    # around obstacles, which a finer lattice does not change (and a grid of the finest cells
+    # took most of a tight slot's search to build)
+    from ..navigation import NavigationGrid
+    nav = Heuristic(NavigationGrid(problem.scene, cell0, 0.45 * robot.width, penalty=1e6))
     stats: dict = {"expansions": 0, "nodes": 0, "attempts": 0}
     level, res, exhausted_levels = 0, None, 0
     while True:
@@ -85,7 +96,7 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
         # that exhausts its lattice proves the resolution too coarse (a tight parking slot is
         # exhausted from its own side in a few hundred expansions) and both move on, finer
         sides = [(problem, False)] + ([(_swapped(problem), True)] if robot.reverses else [])
-        running = [(_search(pb, chk, resolution, deadline, reverse_cost, switch_cost, steer_cost, weight,
+        running = [(_search(pb, chk, nav, resolution, deadline, reverse_cost, switch_cost, steer_cost, weight,
                             shot_every, max_expansions - stats["expansions"], backward), backward)
                    for pb, backward in sides]
         stats["attempts"] += len(running)
@@ -118,6 +129,9 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
         level += 1
     res.stats.update(stats)
     res.stats["resolution"] = resolution
+    if res.success and smooth:
+        from .shortcut import shortcut
+        res.states = shortcut(problem, res.states, np.random.default_rng(seed))
     if not res.success and exhausted_levels:
         fine = (f"cell {resolution['cell']:.3g}, step {resolution['step']:.3g}, "
                 f"{resolution['heading_bins']} heading bins")
@@ -163,21 +177,36 @@ def _reversed(robot, Q: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def _search(problem: Problem, chk, resolution: dict, deadline: float, reverse_cost: float, switch_cost: float,
-            steer_cost: float, weight: float, shot_every: int, max_expansions: int, backward: bool = False):
+class Heuristic:
+    """A navigation grid and its distance fields, one per goal point (built once a plan)."""
+
+    def __init__(self, grid):
+        self.grid = grid
+        self._fields: dict = {}
+
+    def field(self, point) -> np.ndarray:
+        key = (float(point[0]), float(point[1]))
+        if key not in self._fields:
+            self._fields[key] = self.grid.field(key)
+        return self._fields[key]
+
+
+def _search(problem: Problem, chk, heuristic: Heuristic, resolution: dict, deadline: float, reverse_cost: float,
+            switch_cost: float, steer_cost: float, weight: float, shot_every: int, max_expansions: int,
+            backward: bool = False):
     """One Hybrid A* search at one resolution, as a generator that pauses every 32 expansions
     (so that two searches interleave); it returns (result, was the lattice exhausted?).
     `backward`: the search runs from the goal, so the path will be driven the other way: its
     forward primitives are the car's reverse motions and carry `reverse_cost`."""
     reverse = 1.0 if backward else -1.0  # the primitive direction that the car drives in reverse
-    robot, scene = problem.robot, problem.scene
+    robot = problem.robot
     R = robot.turning_radius
     cell, step, heading_bins = resolution["cell"], resolution["step"], resolution["heading_bins"]
     goal = np.asarray(problem.goal.state, float)
 
-    from ..navigation import NavigationGrid, distance_and_gradient
-    nav = NavigationGrid(scene, cell, 0.45 * robot.width, penalty=1e6)
-    F = nav.field(goal[:2])
+    from ..navigation import distance_and_gradient
+    nav = heuristic.grid
+    F = heuristic.field(goal[:2])
     gx, gy = float(goal[0]), float(goal[1])
     #: a node this near the goal tries the analytic curve whether or not the goal is in plain view
     near = 2.0 * R + robot.length
