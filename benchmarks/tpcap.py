@@ -99,8 +99,11 @@ def main() -> int:
     if sampling:
         recs += sweep(scenarios, sampling, args.sampling_runs, args.jobs, os.path.join(args.out, "bench-sampling"),
                       args.time_limit, extra=["--paths", "on"])
+    # the last record of each (case, planner, run): an --out reused with other settings or another
+    # planarmp keeps its older runs under other keys, which must not mix into this table
+    last = {(r["scenario"], r["planner"], r["run"]): r for r in recs}
     cells: dict = {}
-    for r in recs:
+    for r in last.values():
         cells.setdefault((os.path.basename(r["scenario"]).replace(".toml", ""), r["planner"]), []).append(r)
     cases = [os.path.basename(s).replace(".toml", "") for s in scenarios]
     lines = ["# TPCAP parking cases", "",
