@@ -38,19 +38,27 @@ def polygon_area2(P: np.ndarray) -> float:
 MAX_COORD = 1e9
 
 
+def point_array(points, at_least: int, shape: str, what: str, coords: str) -> np.ndarray:
+    """`points` as a (k, 2) float array of at least `at_least` finite points within
+    +-MAX_COORD; ValueError naming the defect otherwise, in the caller's words: `shape` (what
+    the list must be, e.g. "vertices"), `what` (e.g. "a polygon needs at least 3 vertices") and
+    `coords` (e.g. "vertex coordinates")."""
+    P = np.asarray(points, dtype=float)
+    if P.ndim != 2 or P.shape[1] != 2:
+        raise ValueError(f"{shape} must be a list of [x, y] pairs")
+    if len(P) < at_least:
+        raise ValueError(f"{what}, got {len(P)}")
+    if not np.all(np.isfinite(P)):
+        raise ValueError(f"{coords} must be finite (no NaN or inf)")
+    if np.abs(P).max() > MAX_COORD:
+        raise ValueError(f"{coords} must lie within +-{MAX_COORD:g}")
+    return P
+
+
 def polygon_array(vertices) -> np.ndarray:
     """`vertices` as a (k, 2) float array of at least 3 finite points within +-MAX_COORD;
     ValueError naming the defect otherwise."""
-    P = np.asarray(vertices, dtype=float)
-    if P.ndim != 2 or P.shape[1] != 2:
-        raise ValueError("vertices must be a list of [x, y] pairs")
-    if len(P) < 3:
-        raise ValueError(f"a polygon needs at least 3 vertices, got {len(P)}")
-    if not np.all(np.isfinite(P)):
-        raise ValueError("vertex coordinates must be finite (no NaN or inf)")
-    if np.abs(P).max() > MAX_COORD:
-        raise ValueError(f"vertex coordinates must lie within +-{MAX_COORD:g}")
-    return P
+    return point_array(vertices, 3, "vertices", "a polygon needs at least 3 vertices", "vertex coordinates")
 
 
 def as_ccw_convex(vertices, *, tol: float = 1e-12) -> np.ndarray:

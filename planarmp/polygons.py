@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geometry import MAX_COORD, as_ccw_convex, polygon_area2, polygon_array
+from .geometry import as_ccw_convex, point_array, polygon_area2, polygon_array
 
 
 def _cross(o, a, b) -> float:
@@ -35,15 +35,7 @@ def polyline(points, *, tol: float = 1e-12) -> np.ndarray:
     """Check that `points` is a finite polyline wall (two or more points, consecutive points
     joined); return it as (k, 2).  ValueError names the defect (too few points, non-finite or
     too large coordinates, a segment of zero length).  It may cross itself: walls are walls."""
-    P = np.asarray(points, dtype=float)
-    if P.ndim != 2 or P.shape[1] != 2:
-        raise ValueError("segments must be a list of [x, y] pairs")
-    if len(P) < 2:
-        raise ValueError(f"a polyline needs at least 2 points, got {len(P)}")
-    if not np.all(np.isfinite(P)):
-        raise ValueError("coordinates must be finite (no NaN or inf)")
-    if np.abs(P).max() > MAX_COORD:
-        raise ValueError(f"coordinates must lie within +-{MAX_COORD:g}")
+    P = point_array(points, 2, "segments", "a polyline needs at least 2 points", "coordinates")
     scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
     short = np.flatnonzero(np.hypot(*np.diff(P, axis=0).T) <= tol * scale)
     if len(short):
