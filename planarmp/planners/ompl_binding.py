@@ -567,11 +567,7 @@ def planner_data(robot: Robot, si, planner, full: bool = False) -> dict[str, np.
     n = pd.numVertices()
     small = full or n <= MAX_GRAPH
     keep = np.arange(n) if small else np.arange(0, n, -(-n // MAX_GRAPH))
-    buf = StateBuffer(si.getStateSpace(), robot.dim)
-    V = np.empty((len(keep), robot.dim))
-    for row, i in enumerate(keep):  # one serialize per vertex: ~1 us, against ~5 us component-wise
-        buf.load(pd.getVertex(int(i)).getState())
-        V[row] = buf.array
+    V = np.array([from_ompl(robot, pd.getVertex(int(i)).getState()) for i in keep], float).reshape(-1, robot.dim)
     if small:
         # PlannerData lists each undirected edge from both ends: keep one copy
         ends = [pd.getEdges(int(i)) for i in range(n)]
