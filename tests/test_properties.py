@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -40,11 +43,21 @@ def _cases():
 CASES = _cases()
 
 
+def test_any_parameter_value_gives_a_result_or_one_clean_error():
+    """The property below, run in an interpreter of its own (as every `planarmp plan` runs): in
+    a suite worker that had run hundreds of other tests, one of its OMPL runs crashed inside
+    OMPL's solve (an RRT*-family planner; not reproduced in a fresh process)."""
+    code = "import test_properties as t; t.any_parameter_value_property(); print('property holds')"
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=os.path.dirname(__file__),
+                       env=dict(os.environ, MPLBACKEND="Agg"))
+    assert p.returncode == 0 and "property holds" in p.stdout, p.stdout[-2000:] + p.stderr[-3000:]
+
+
 @settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(case=st.sampled_from(CASES), value=_VALUES,
        seed=st.one_of(st.integers(0, 100), st.integers(0, 100), st.integers(-5, 2**33)),
        limit=st.sampled_from(["0.2"] * 6 + ["-1", "nan", "1e10", "0"]))
-def test_any_parameter_value_gives_a_result_or_one_clean_error(case, value, seed, limit):
+def any_parameter_value_property(case, value, seed, limit):
     planner, robot, key = case
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
