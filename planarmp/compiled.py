@@ -186,8 +186,8 @@ def _kernel(fn, kwargs):
 
 
 def direct(module):
-    """`module`'s compiled kernels as their numba dispatchers (a Python caller then calls
-    machine code without `njit`'s entry function in between: ~0.1 us less a call)."""
+    """`module`'s compiled kernels as their numba dispatchers (a Python caller then skips the
+    entry object's `__call__`: ~30 ns less a call, for OMPL's per-state callbacks)."""
     return _Direct(module)
 
 

@@ -265,8 +265,10 @@ def _worker(ctx):
 
 
 def _drop_worker(kill: bool) -> None:
-    p, conn = _local.worker
+    w = p, conn = _local.worker
     _local.worker = None
+    with _workers_lock:
+        _workers.remove(w)
     if kill:
         p.kill()
         p.join()

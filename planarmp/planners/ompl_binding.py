@@ -566,11 +566,11 @@ def planner_data(robot: Robot, si, planner, full: bool = False) -> dict[str, np.
     planner.getPlannerData(pd)
     n = pd.numVertices()
     small = full or n <= MAX_GRAPH
-    keep = np.arange(n) if small else np.arange(0, n, -(-n // MAX_GRAPH))
-    V = np.array([from_ompl(robot, pd.getVertex(int(i)).getState()) for i in keep], float).reshape(-1, robot.dim)
+    keep = range(n) if small else range(0, n, -(-n // MAX_GRAPH))
+    V = np.array([from_ompl(robot, pd.getVertex(i).getState()) for i in keep], float).reshape(-1, robot.dim)
     if small:
         # PlannerData lists each undirected edge from both ends: keep one copy
-        ends = [pd.getEdges(int(i)) for i in range(n)]
+        ends = [pd.getEdges(i) for i in range(n)]
         J = np.fromiter(itertools.chain.from_iterable(ends), dtype=np.int64)
         I = np.repeat(np.arange(n, dtype=np.int64), np.fromiter(map(len, ends), dtype=np.int64, count=n))
         key = np.unique(np.minimum(I, J) * n + np.maximum(I, J))
