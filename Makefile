@@ -1,6 +1,8 @@
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+# one test process more than cores: many tests wait on a subprocess (the CLI, OMPL's workers, a browser)
+TEST_JOBS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 2) + 1 )))
 
 .PHONY: demo test install install-test browser clean bench bench-defaults serve warmup
 
@@ -12,8 +14,10 @@ install: $(BIN)/python
 	$(BIN)/pip install -q -e .
 
 install-test: $(BIN)/python
-	$(BIN)/pip install -q -e ".[test,cluster,web,browser-test]"
-	@# bytecode for the editable tree, also where PYTHONDONTWRITEBYTECODE is set: every test process imports it
+	$(BIN)/pip install -q --no-compile -e ".[test,cluster,web,browser-test]"
+	@# bytecode, also where PYTHONDONTWRITEBYTECODE is set (every test process imports these), on
+	@# every core and without the dependencies' own test suites: pip's serial compile took 40 s
+	$(BIN)/python -m compileall -q -j 0 -x '/tests?/' $$($(BIN)/python -c "import sysconfig; print(sysconfig.get_path('purelib'))") >/dev/null || true
 	$(BIN)/python -m compileall -q planarmp tests >/dev/null
 
 # Debian's Chromium for the browser tests (root on a fresh machine installs it); without it
@@ -31,7 +35,7 @@ demo: install
 
 test: install-test browser
 	$(BIN)/ruff check .
-	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup
 
 bench: install
 	$(BIN)/python benchmarks/ompl_callbacks.py

@@ -3,6 +3,9 @@ the first (cold: empty kernel cache) and later (warm) commands, wall clock, in n
 
     python benchmarks/startup.py [--out benchmarks/results/startup.md] [--repeats 5] [--suite]
 
+The wheel is built as `pip wheel` builds it, so it carries its compiled kernels (setup.py); the
+"cold, compiles" rows use a second wheel built without them (`PLANARMP_SHIP_KERNELS=0`: what a
+machine without a portable target, or a source checkout, pays on a first run).
 `--suite` also times `make test` on a fresh clone of this repository (install included).
 Each cold row starts from an empty kernel cache of its own; warm rows reuse one cache and report
 the median of `--repeats` runs.
@@ -49,24 +52,32 @@ def main() -> int:
     work = Path(tempfile.mkdtemp(prefix="planarmp-startup-"))
     rows = []
     try:
-        print("building the wheel and a fresh venv ...", flush=True)
-        subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(work / "wheel"), str(ROOT)],
-                       check=True)
-        subprocess.run([sys.executable, "-m", "venv", str(work / "venv")], check=True)
-        pip = work / "venv" / "bin" / "pip"
-        t0 = time.perf_counter()
-        subprocess.run([str(pip), "install", "-q", *map(str, (work / "wheel").glob("planarmp-*.whl"))], check=True)
-        install_s = time.perf_counter() - t0
-        exe = str(work / "venv" / "bin" / "planarmp")
         env = {k: v for k, v in os.environ.items() if not k.startswith(("PLANARMP_", "NUMBA_"))}
         env["MPLBACKEND"] = "Agg"
         run_dir = work / "run"
         run_dir.mkdir()
-        rows.append(("install the wheel and its dependencies (pip)", "once", install_s))
-        for cmd in COLD:
-            cold_env = {**env, "PLANARMP_CACHE_DIR": str(work / f"cache-{len(rows)}")}
-            rows.append((f"planarmp {' '.join(cmd)}", "cold", timed([exe, *cmd], cold_env, run_dir)))
-            print(f"  {rows[-1][2]:7.2f} s  cold  {rows[-1][0]}", flush=True)
+        exes = {}
+        for flavour, ship in (("wheel", "1"), ("source", "0")):
+            print(f"building the {flavour} wheel and a fresh venv ...", flush=True)
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(work / flavour), str(ROOT)],
+                           check=True, env={**env, "PLANARMP_SHIP_KERNELS": ship}, stdout=subprocess.DEVNULL)
+            if flavour == "wheel":
+                rows.append(("build the wheel (pip wheel: compiles every kernel, portable target)", "once",
+                             time.perf_counter() - t0))
+            subprocess.run([sys.executable, "-m", "venv", str(work / f"venv-{flavour}")], check=True)
+            t0 = time.perf_counter()
+            subprocess.run([str(work / f"venv-{flavour}" / "bin" / "pip"), "install", "-q",
+                            *map(str, (work / flavour).glob("planarmp-*.whl"))], check=True)
+            if flavour == "wheel":
+                rows.append(("install the wheel and its dependencies (pip)", "once", time.perf_counter() - t0))
+            exes[flavour] = str(work / f"venv-{flavour}" / "bin" / "planarmp")
+        exe = exes["wheel"]
+        for flavour, kind in (("wheel", "cold"), ("source", "cold, compiles")):
+            for cmd in COLD:
+                cold_env = {**env, "PLANARMP_CACHE_DIR": str(work / f"cache-{len(rows)}")}
+                rows.append((f"planarmp {' '.join(cmd)}", kind, timed([exes[flavour], *cmd], cold_env, run_dir)))
+                print(f"  {rows[-1][2]:7.2f} s  {kind:15s}  {rows[-1][0]}", flush=True)
         warm_env = {**env, "PLANARMP_CACHE_DIR": str(work / "cache-warm")}
         subprocess.run([exe, "warmup", "--all"], env=warm_env, cwd=run_dir, check=True, capture_output=True)
         for cmd in WARM:

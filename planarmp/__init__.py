@@ -1,4 +1,5 @@
 """planarmp: motion planning for planar robots, OMPL and hand-written planners under one contract."""
+from . import _target  # noqa: F401  (numba's compile target, before anything imports numba)
 from .errors import GridError, IKError, InvalidStartError, PlanarmpError, PlannerError, ScenarioError
 
 __version__ = "0.1.0"

@@ -156,6 +156,8 @@ def cmd_warmup(args):
         print(f"  {'compiled' if fresh else 'cached  '} {unit[0]:14s} {unit[1]:8s} {seconds:6.1f} s", flush=True)
 
     t = compiled.warm_up(units, report)
+    if args.all:
+        compiled.mark_all_built()
     print(f"{len(units)} kernel units ready ({sum(built)} compiled) in {t:.1f} s")
     return 0
 

@@ -8,6 +8,15 @@ kernel is compiled anew; an unchanged tree finds its kernels again.  The directo
 user's cache (`$PLANARMP_CACHE_DIR`, else `$XDG_CACHE_HOME/planarmp` or `~/.cache/planarmp`),
 never in the package, so a read-only site-packages works.
 
+**A portable target and shipped kernels.**  On x86-64 machines that have its instructions (every
+x86-64 CPU since about 2009), kernels are compiled for the portable `x86-64-v2` target instead of
+this machine's exact CPU (same paths and no measurable loss of speed on planarmp's scalar loops),
+so that machine code built once serves every such machine.  A wheel built from this tree carries
+its kernels for that target (`planarmp/_kernels/`, written at build time); a first run on a
+matching machine copies them into the user's cache instead of compiling.  Elsewhere (another CPU
+family, `NUMBA_CPU_NAME` set by the user, numba imported before planarmp) kernels are compiled
+for the host as before.
+
 **Warm-up units.**  numba compiles (or loads from the cache) a kernel on its first call.  Each
 kernel module registers *units*: a function that calls its kernels once on a tiny input for one
 robot kind.  `warm_up(units)` runs the units a planner needs for a robot (see `units_for`),
@@ -23,9 +32,11 @@ import time
 from pathlib import Path
 from typing import Callable, Iterable
 
-from . import __version__
+from . import __version__, _target
 
 _PACKAGE = Path(__file__).resolve().parent
+#: kernels built into a wheel, one directory per cache key (see `_shipped`)
+SHIPPED = _PACKAGE / "_kernels"
 #: a unit name and the robot kind it is warmed for ("any" for kind-free units)
 Unit = tuple[str, str]
 _UNITS: dict[str, tuple[Callable[[str], None], tuple[str, ...]]] = {}
@@ -35,8 +46,18 @@ _installed = False
 #: measured compile seconds of each unit on a 2-core machine (the compile notice's estimate)
 ESTIMATE_S: dict[str, float] = {
     "batch-checker": 9.0, "state-checker": 8.0, "curves": 12.0, "trees.rrt": 8.0, "trees.connect": 9.0,
-    "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 25.0,
+    "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0,
 }
+
+
+# ---- the compile target (pinned in `_target`, which the package imports first) ----------------
+TARGET = _target.TARGET
+
+
+def target_tag() -> str:
+    """What a shipped cache must match: the compile target and the Python it was built by."""
+    import sys
+    return f"{TARGET}-py{sys.version_info[0]}{sys.version_info[1]}"
 
 
 # ---- the cache ------------------------------------------------------------------------------
@@ -51,7 +72,17 @@ def _kernel_sources() -> list[Path]:
 
 
 def cache_key() -> str:
-    """The package version, numba's, and a hash of every kernel module's source."""
+    """The package version, numba's, and a hash of every kernel module's source (computed once)."""
+    global _key
+    if _key is None:
+        _key = _compute_key()
+    return _key
+
+
+_key: str | None = None
+
+
+def _compute_key() -> str:
     from importlib.metadata import PackageNotFoundError, version
     try:
         numba_version = version("numba")  # without importing numba (half a second)
@@ -86,13 +117,40 @@ def cache_dir() -> Path:
     global _cache_dir
     if _cache_dir is None:
         d = _cache_base() / f"kernels-{cache_key()}"
-        if not d.exists():
+        fresh = not d.exists()
+        if fresh:
             _prune(d.parent)
         if not _writable(d):
             d = Path(tempfile.gettempdir()) / f"planarmp-{os.getuid() if hasattr(os, 'getuid') else 0}" / d.name
+            fresh = not d.exists() or not any(d.iterdir())
             _writable(d)
+        if fresh:
+            _adopt_shipped(d)
         _cache_dir = d
     return _cache_dir
+
+
+def _shipped() -> Path | None:
+    """The kernels this installed package carries for this tree's key and target, if any."""
+    d = SHIPPED / f"kernels-{cache_key()}"
+    try:
+        ok = TARGET is not None and (d / "TARGET").read_text().strip() == target_tag()
+    except OSError:
+        return None
+    return d if ok else None
+
+
+def _adopt_shipped(dest: Path) -> None:
+    """Copy the package's shipped kernels into a new cache directory (a first run after installing
+    a wheel loads them instead of compiling)."""
+    import shutil
+    src = _shipped()
+    if src is None:
+        return
+    try:
+        shutil.copytree(src, dest, dirs_exist_ok=True, ignore=shutil.ignore_patterns("TARGET"))
+    except OSError:
+        pass  # an incomplete copy costs a compile, never a wrong result: numba checks each entry
 
 
 _cache_dir: Path | None = None
@@ -130,6 +188,10 @@ def _install_locator() -> None:
 
         def get_cache_path(self):
             return self._cache_path
+
+        def get_source_stamp(self):
+            # the key already hashes every kernel source; a file's mtime would differ per install
+            return cache_key()
 
         @classmethod
         def from_function(cls, py_func, py_file):
@@ -264,6 +326,17 @@ def _marker(unit: Unit) -> Path:
 def is_built(unit: Unit) -> bool:
     """True when this unit's kernels were compiled into this tree's cache on this machine."""
     return _marker(unit).exists()
+
+
+def mark_all_built() -> None:
+    """Record that every unit of this tree is in the cache (`warmup --all`, the wheel's build)."""
+    _marker(("all", "units")).parent.mkdir(parents=True, exist_ok=True)
+    _marker(("all", "units")).touch()
+
+
+def all_built() -> bool:
+    """True when every unit of this tree was compiled into this cache (no numba import needed)."""
+    return _marker(("all", "units")).exists()
 
 
 def pending(units: Iterable[Unit]) -> list[Unit]:

@@ -178,6 +178,21 @@ def cli_process(*args, env: dict | None = None, **kw):
                           env=full_env, **kw)
 
 
+def pytest_configure(config):
+    """Compile the kernels once, before the test processes start, when this tree's cache lacks
+    them (a fresh machine or an edited kernel): two compiles at once instead of one per test
+    process."""
+    import os
+    import sys
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    from planarmp import _ship, compiled
+    if not compiled.all_built():
+        sys.stderr.write(f"compiling planarmp's kernels into {compiled.cache_dir()} (once, about 90 s) ...\n")
+        if not _ship.build_all():
+            raise pytest.UsageError("compiling planarmp's kernels failed")
+
+
 def pytest_sessionfinish(session, exitstatus):
     session.config._planarmp_exit = int(exitstatus)
 

@@ -115,3 +115,56 @@ def test_a_new_key_prunes_all_but_the_most_recent_other_keys(tmp_path):
     left = sorted(d.name for d in base.iterdir())
     assert len(left) == compiled.KEEP_OTHER_KEYS + 1 and Path(p.stdout.strip()).name in left
     assert {f"kernels-old-{i}" for i in range(3, 7)} <= set(left)  # the most recent ones stay
+
+
+def _scratch_package(tmp_path: Path, name: str) -> Path:
+    src = tmp_path / name
+    shutil.copytree(PACKAGE, src / "planarmp", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc", "_kernels"))
+    (src / "planarmp" / "_scratch_kernel.py").write_text(
+        "from .compiled import njit\n\n\n@njit\ndef triple(x):\n    return 3.0 * x\n")
+    return src
+
+
+_SCRATCH = "from planarmp._scratch_kernel import triple; print(triple(2.0))"
+
+
+@pytest.mark.skipif(compiled.TARGET is None, reason="skipped, because this machine has no portable compile target")
+def test_kernels_shipped_in_the_package_load_in_a_fresh_cache_without_compiling(tmp_path):
+    """A wheel carries its kernels (planarmp/_kernels/kernels-KEY/); a first run copies them into
+    the user's cache and loads them, wherever the package is installed and whatever the files'
+    times; kernels built for another target are not taken."""
+    build = _scratch_package(tmp_path, "build")
+    p = _python(_SCRATCH, {"PLANARMP_CACHE_DIR": str(tmp_path / "c0"), "PYTHONPATH": str(build)}, cwd=tmp_path)
+    assert p.stdout.strip() == "6.0", p.stderr
+    (built,) = (tmp_path / "c0").iterdir()
+    site = tmp_path / "site"  # "installed" elsewhere, every file newer than the cache
+    shutil.copytree(build, site)
+    for f in (site / "planarmp").rglob("*.py"):
+        os.utime(f, (f.stat().st_mtime + 1000, f.stat().st_mtime + 1000))
+    shipped = site / "planarmp" / "_kernels" / built.name
+    shutil.copytree(built, shipped)
+    (shipped / "TARGET").write_text(compiled.target_tag() + "\n")
+    env = {"PLANARMP_CACHE_DIR": str(tmp_path / "c1"), "PYTHONPATH": str(site), "NUMBA_DEBUG_CACHE": "1"}
+    p = _python(_SCRATCH, env, cwd=tmp_path)
+    assert p.stdout.splitlines()[-1] == "6.0", p.stderr
+    assert "data loaded" in p.stdout and "_scratch_kernel.triple" in p.stdout
+    assert "data saved" not in p.stdout  # nothing compiled
+    assert (tmp_path / "c1" / built.name / "TARGET").exists() is False
+    (shipped / "TARGET").write_text("another-cpu-py311\n")
+    env["PLANARMP_CACHE_DIR"] = str(tmp_path / "c2")
+    p = _python(_SCRATCH, env, cwd=tmp_path)
+    assert p.stdout.splitlines()[-1] == "6.0", p.stderr
+    assert "data saved" in p.stdout  # compiled: the shipped kernels were for another target
+
+
+@pytest.mark.skipif(compiled.TARGET is None, reason="skipped, because this machine has no portable compile target")
+def test_kernels_compile_for_the_portable_target_unless_the_user_chose_one():
+    code = "import planarmp, numba; from planarmp import compiled; print(compiled.TARGET, numba.config.CPU_NAME, repr(numba.config.CPU_FEATURES))"
+    clean = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CPU")}
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=clean)
+    assert p.stdout.split() == ["x86-64-v2", "x86-64-v2", "''"], p.stderr
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env={**clean, "NUMBA_CPU_NAME": "generic"})
+    assert p.stdout.split() == ["None", "generic", "''"], p.stderr
+    p = subprocess.run([sys.executable, "-c", "import numba; " + code], capture_output=True, text=True, env=clean)
+    assert p.stdout.split()[:2] == ["None", "None"], p.stderr  # numba came first: the host's CPU

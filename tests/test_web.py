@@ -25,6 +25,8 @@ from planarmp.scene import load_scenario, shipped_scenarios  # noqa: E402
 from planarmp.web.app import MAX_UPLOAD, create_app  # noqa: E402
 
 SHOTS = Path(os.environ.get("PLANARMP_SCREENSHOTS", "out/screenshots"))
+#: one test process runs this module, so its server, browser and bench sweep start once
+pytestmark = pytest.mark.xdist_group("web")
 
 
 def bench_dir(tmp: Path) -> Path:

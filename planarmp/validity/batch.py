@@ -128,8 +128,9 @@ class BatchChecker:
         times T: the tip stays in the bounds (exact), the body touches nothing (bisection cover)."""
         r, ob = self.robot, self.obstacles
         S = np.ascontiguousarray(np.atleast_2d(np.asarray(S, float)))
-        omega = np.ascontiguousarray(np.broadcast_to(np.asarray(omega, float), (len(S),)))
-        T = np.ascontiguousarray(np.broadcast_to(np.asarray(T, float), (len(S),)))
+        # copies: a broadcast view is read-only, and numba compiles read-only arrays apart
+        omega = np.array(np.broadcast_to(np.asarray(omega, float), (len(S),)))
+        T = np.array(np.broadcast_to(np.asarray(T, float), (len(S),)))
         out = np.empty(len(S), bool)
         cnt = np.zeros(2, np.int64)
         _k.needle_arcs(S, omega, T, float(r.v), float(r.rho), self._local, self._bounds, self._G, ob.K, ob.lo, ob.hi,

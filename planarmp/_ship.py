@@ -1,0 +1,65 @@
+"""Compile every kernel unit for the portable target and store the cache in a package tree
+(`planarmp/_kernels/kernels-<key>/`), for a wheel to carry.  Run by the build (setup.py):
+
+    python -m planarmp._ship BUILD_LIB/planarmp
+
+The grid units and all others use disjoint cache files, so they compile in two processes at once.
+Where no portable target applies (another CPU family) or numba is missing from the build
+environment, the wheel ships no kernels, says so, and the build goes on.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+_COMPILE = ("import sys; from planarmp import compiled; "
+            "compiled.warm_up([u for u in compiled.all_units() if (u[0] == 'grid') == (sys.argv[1] == 'grid')])")
+
+
+def build_all(cache_dir: str | None = None) -> bool:
+    """Compile every unit into the kernel cache (`cache_dir`: a `PLANARMP_CACHE_DIR`; default the
+    user's), the grid units and the others in two processes at once; True on success."""
+    env = dict(os.environ, **({"PLANARMP_CACHE_DIR": cache_dir} if cache_dir else {}))
+    procs = [subprocess.Popen([sys.executable, "-c", _COMPILE, group], env=env) for group in ("grid", "other")]
+    ok = all([p.wait() == 0 for p in procs])
+    if ok:
+        subprocess.run([sys.executable, "-c", "from planarmp import compiled; compiled.mark_all_built()"], env=env,
+                       check=True)
+    return ok
+
+
+def main(argv: list[str]) -> int:
+    package = Path(argv[0]).resolve()
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        print("planarmp: numba is not in the build environment: the wheel ships no compiled kernels")
+        return 0
+    from planarmp import compiled
+    if compiled.TARGET is None:
+        print("planarmp: no portable CPU target on this machine: the wheel ships no compiled kernels")
+        return 0
+    key = compiled.cache_key()
+    with tempfile.TemporaryDirectory(prefix="planarmp-ship-") as tmp:
+        t0 = time.perf_counter()
+        print(f"planarmp: compiling every kernel for {compiled.TARGET} (about two minutes) ...", flush=True)
+        if not build_all(tmp):
+            print("planarmp: compiling the kernels failed", file=sys.stderr)
+            return 1
+        src = Path(tmp) / f"kernels-{key}"
+        dest = package / "_kernels" / f"kernels-{key}"
+        shutil.rmtree(package / "_kernels", ignore_errors=True)
+        shutil.copytree(src, dest, ignore=shutil.ignore_patterns("*.json", "*.tmp"))
+        (dest / "TARGET").write_text(compiled.target_tag() + "\n")
+    n = sum(1 for p in dest.rglob("*") if p.is_file())
+    print(f"planarmp: {n} kernel cache files for {compiled.target_tag()} in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
