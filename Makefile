@@ -16,8 +16,8 @@ install: $(BIN)/python
 install-test: $(BIN)/python
 	$(BIN)/pip install -q --no-compile -e ".[test,cluster,web,browser-test]"
 	@# bytecode, also where PYTHONDONTWRITEBYTECODE is set (every test process imports these), on
-	@# every core and without the dependencies' own test suites: pip's serial compile took 40 s
-	$(BIN)/python -m compileall -q -j 0 -x '/tests?/' $$($(BIN)/python -c "import sysconfig; print(sysconfig.get_path('purelib'))") >/dev/null || true
+	@# every core, without the dependencies' test suites and what no test imports (pip's serial compile: 40 s)
+	$(BIN)/python -m compileall -q -j 0 -x '/(tests?|pip|setuptools|Cython|pygments|plotly/(validators|graph_objs))/' $$($(BIN)/python -c "import sysconfig; print(sysconfig.get_path('purelib'))") >/dev/null || true
 	$(BIN)/python -m compileall -q planarmp tests >/dev/null
 
 # Debian's Chromium for the browser tests (root on a fresh machine installs it); without it
