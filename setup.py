@@ -21,7 +21,8 @@ class BuildPyWithKernels(build_py):
         shutil.rmtree(lib / "planarmp" / "_kernels", ignore_errors=True)  # an earlier build's
         if getattr(self, "editable_mode", False) or os.environ.get("PLANARMP_SHIP_KERNELS", "1") == "0":
             return
-        env = dict(os.environ, PYTHONPATH=str(lib))
+        # prepended: pip's isolated build environment lives on PYTHONPATH too
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(lib), os.environ.get("PYTHONPATH")])))
         subprocess.run([sys.executable, "-m", "planarmp._ship", str(lib / "planarmp")], env=env, check=True)
 
 

@@ -58,7 +58,7 @@ def main() -> int:
         run_dir.mkdir()
         exes = {}
         for flavour, ship in (("wheel", "1"), ("source", "0")):
-            print(f"building the {flavour} wheel and a fresh venv ...", flush=True)
+            print(f"building a wheel ({'with' if ship == '1' else 'without'} kernels) and a fresh venv ...", flush=True)
             t0 = time.perf_counter()
             subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(work / flavour), str(ROOT)],
                            check=True, env={**env, "PLANARMP_SHIP_KERNELS": ship}, stdout=subprocess.DEVNULL)
