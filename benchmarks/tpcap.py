@@ -139,6 +139,8 @@ def main() -> int:
     with open(args.results, "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))
+    if "hybrid-astar" not in planners:  # the figures draw hybrid-astar's paths
+        return 0
     fig_dir = os.path.join(HERE, "results", "tpcap")
     os.makedirs(fig_dir, exist_ok=True)
     n = len(cases)
