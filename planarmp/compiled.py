@@ -117,15 +117,14 @@ def cache_dir() -> Path:
     global _cache_dir
     if _cache_dir is None:
         d = _cache_base() / f"kernels-{cache_key()}"
-        fresh = not d.exists()
-        if fresh:
+        if not d.exists():
             _prune(d.parent)
+            _adopt_shipped(d)
         if not _writable(d):
             d = Path(tempfile.gettempdir()) / f"planarmp-{os.getuid() if hasattr(os, 'getuid') else 0}" / d.name
-            fresh = not d.exists() or not any(d.iterdir())
+            if not d.exists():
+                _adopt_shipped(d)
             _writable(d)
-        if fresh:
-            _adopt_shipped(d)
         _cache_dir = d
     return _cache_dir
 
@@ -147,10 +146,18 @@ def _adopt_shipped(dest: Path) -> None:
     src = _shipped()
     if src is None:
         return
-    try:
-        shutil.copytree(src, dest, dirs_exist_ok=True, ignore=shutil.ignore_patterns("TARGET"))
+    tmp = None
+    try:  # copied beside it, then renamed: a process starting at the same time sees all or nothing
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(dir=dest.parent, prefix=".adopting-"))
+        shutil.copytree(src, tmp, dirs_exist_ok=True, ignore=shutil.ignore_patterns("TARGET"))
+        os.rename(tmp, dest)
+        tmp = None
     except OSError:
-        pass  # an incomplete copy costs a compile, never a wrong result: numba checks each entry
+        pass  # another process adopted first, or no space: a compile, never a wrong result
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 _cache_dir: Path | None = None

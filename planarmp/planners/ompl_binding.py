@@ -580,6 +580,17 @@ def planner_data(robot: Robot, si, planner, full: bool = False) -> dict[str, np.
     return {"vertices": V, "edges": E, "count": n}
 
 
+#: share of a time limit (past 2 s) kept for what follows OMPL's search: reading a planner's tree
+#: or roadmap costs ~6 us a vertex in C++ (KPIECE1 on a 30-s parking case: 370,000 vertices, 2.1 s),
+#: and the call must return within its limit plus max(1 s, 10%)
+FINISH_RESERVE = 0.06
+
+
+def search_budget(time_limit: float) -> float:
+    """Seconds of a `time_limit` OMPL's search may use (the rest reads its result)."""
+    return time_limit * (1.0 - FINISH_RESERVE) if time_limit > 2.0 else time_limit
+
+
 def ptc_time(seconds: float):
     return ob.timedPlannerTerminationCondition(float(seconds))
 
@@ -590,4 +601,4 @@ def ptc_fn(fn):
 
 __all__ = ["oc", "control_setup", "control_path", "control_planner", "og", "ob", "ou", "math", "seed_ompl",
            "geometric_setup", "path_array", "exact_solution", "planner_data", "to_ompl", "from_ompl", "ptc_time",
-           "ptc_fn", "geometric_space", "make_checker"]
+           "ptc_fn", "geometric_space", "make_checker", "search_budget"]

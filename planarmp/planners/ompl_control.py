@@ -55,7 +55,7 @@ def _make(kind: str, settings: dict | None = None, projected: bool = False):
         if settings:
             O.apply_settings(planner, settings, values)
         ss.setPlanner(planner)
-        ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
+        ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(O.search_budget(time_limit)),
                                                  O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
         status = ss.solve(ptc)
         stats = {"propagations": counters["propagations"], "reproducible_seed": reproducible}

@@ -89,10 +89,10 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, pr
             ss.setOptimizationObjective(O.path_length_objective(si, problem.robot))
         ss.setPlanner(planner)
         if objective:
-            status, first = O.solve_then_optimise(ss, planner, time_limit, p["max_time"])
+            status, first = O.solve_then_optimise(ss, planner, O.search_budget(time_limit), p["max_time"])
             extra["first_solution_s"] = first
         else:
-            ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(time_limit),
+            ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(O.search_budget(time_limit)),
                                                      O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
             status = ss.solve(ptc)
         return _finish(problem, name, ss, si, status, chk, planner, reproducible, extra)
