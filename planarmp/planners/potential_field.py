@@ -78,6 +78,7 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
     from ..navigation import NavigationGrid
     from ..potential import CarPotential, FieldParams
     from . import walk_kernels
+    deadline = time.perf_counter() + time_limit  # building the fields is the planner's time too
     robot, goal = problem.robot, problem.goal.state
     nav = None
     if navigation:
@@ -86,7 +87,6 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
     field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal, eta, q_star), navigation=nav)
     chk = problem.single_checker()
     rng = np.random.default_rng(seed)
-    deadline = time.perf_counter() + time_limit
     htol = math.radians(goal_heading_tol_deg)
     counts = {"descent_steps": 0, "walk_steps": 0, "minima": 0, "walks": 0, "escapes": 0, "backtracks": 0}
     corners = robot.local_corners
