@@ -57,6 +57,18 @@ def _draw(ax, sc, path):
     ax.set_title(f"{sc.name}: {len(cusp)} cusps", fontsize=8)
 
 
+def _recorded(out: str) -> list[dict]:
+    """The runs on record in a sweep's --out directory (both of its sweeps)."""
+    import json
+    recs = []
+    for part in ("bench-lattice", "bench-sampling"):
+        path = os.path.join(out, part, "runs.jsonl")
+        if os.path.exists(path):
+            with open(path) as f:
+                recs += [json.loads(line) for line in f if line.strip()]
+    return recs
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("cases", help="a directory of TPCAP CaseN.csv files")
@@ -68,6 +80,11 @@ def main() -> int:
     ap.add_argument("--planners", default=",".join(PLANNERS))
     ap.add_argument("--out", default="out/bench-tpcap")
     ap.add_argument("--results", default=os.path.join(HERE, "results", "tpcap.md"))
+    ap.add_argument("--also", action="append", default=[], metavar="OUT",
+                    help="another sweep's --out over the same cases: its runs join the table, and its planners "
+                         "are not run again (repeatable)")
+    ap.add_argument("--also-jobs", type=int, default=1, help="the --jobs of the --also sweeps (for the table's note)")
+    ap.add_argument("--table-only", action="store_true", help="run nothing: the table from the runs on record")
     args = ap.parse_args()
     import matplotlib
     matplotlib.use("Agg")
@@ -90,15 +107,22 @@ def main() -> int:
         scenarios.append(path)
         print(f"{f}: {report}", flush=True)
     planners = args.planners.split(",")
-    lattice = [p for p in planners if p == "hybrid-astar"]
-    sampling = [p for p in planners if p != "hybrid-astar"]
     recs = []
-    if lattice:
-        recs += sweep(scenarios, lattice, args.runs, args.jobs, os.path.join(args.out, "bench-lattice"),
-                      args.time_limit, extra=["--paths", "on"])
-    if sampling:
-        recs += sweep(scenarios, sampling, args.sampling_runs, args.jobs, os.path.join(args.out, "bench-sampling"),
-                      args.time_limit, extra=["--paths", "on"])
+    for out in args.also:
+        recs += _recorded(out)
+    elsewhere = {r["planner"] for r in recs}
+    lattice = [p for p in planners if p == "hybrid-astar" and p not in elsewhere]
+    sampling = [p for p in planners if p != "hybrid-astar" and p not in elsewhere]
+    if args.table_only:
+        recs += _recorded(args.out)
+    else:
+        if lattice:
+            recs += sweep(scenarios, lattice, args.runs, args.jobs, os.path.join(args.out, "bench-lattice"),
+                          args.time_limit, extra=["--paths", "on"])
+        if sampling:
+            recs += sweep(scenarios, sampling, args.sampling_runs, args.jobs,
+                          os.path.join(args.out, "bench-sampling"), args.time_limit, extra=["--paths", "on"])
+    recs = [r for r in recs if r["planner"] in planners]
     # the last record of each (case, planner, run): an --out reused with other settings or another
     # planarmp keeps its older runs under other keys, which must not mix into this table
     last = {(r["scenario"], r["planner"], r["run"]): r for r in recs}
@@ -106,31 +130,48 @@ def main() -> int:
     for r in last.values():
         cells.setdefault((os.path.basename(r["scenario"]).replace(".toml", ""), r["planner"]), []).append(r)
     cases = [os.path.basename(s).replace(".toml", "") for s in scenarios]
+    also = sorted({r["planner"] for r in recs} & elsewhere)
     lines = ["# TPCAP parking cases", "",
              f"Reproduce: `python benchmarks/tpcap.py DIR --runs {args.runs} --sampling-runs {args.sampling_runs} "
              f"--time-limit {args.time_limit:g} "
-             f"--jobs {args.jobs} --planners {args.planners}` (DIR: the 20 `CaseN.csv` of the public TPCAP set). "
+             f"--jobs {args.jobs} --planners {args.planners}` (DIR: the 20 `CaseN.csv` of the public TPCAP set)" +
+             (f"; {', '.join(also)} ran in sweeps of their own with the same settings, `--planners NAME --out OUT "
+              f"--jobs {args.also_jobs}`, joined with `--also OUT`" if also else "") + ". "
              f"Machine: {platform.machine()}, {os.cpu_count()} cores. TPCAP's car (length 4.689, width 1.942, "
              "rear-axle pose point, turning radius 2.8 / tan 0.75), Reeds-Shepp; every planner on the compiled "
-             "checker, every returned path re-verified along its curves; times exclude kernel loading.", "",
-             "| case | " + " | ".join(planners) + " | shortest | hybrid-astar / shortest |",
-             "|---|" + "---|" * (len(planners) + 2)]
+             "checker, every returned path re-verified along its curves; times exclude kernel loading.", ""]
+    best = {case: min((r["path_length"] for p in planners for r in cells.get((case, p), []) if r["success"]),
+                      default=math.nan) for case in cases}
+    lines += ["| planner | runs parked | cases parked in every run / in any | median time [s] | "
+              "median length / the case's shortest | median cusps |", "|---|---|---|---:|---:|---:|"]
+    for p in planners:
+        rs = [r for case in cases for r in cells.get((case, p), [])]
+        ok = [r for r in rs if r["success"]]
+        every = sum(1 for c in cases if cells.get((c, p)) and all(r["success"] for r in cells[(c, p)]))
+        anyc = sum(1 for c in cases if any(r["success"] for r in cells.get((c, p), [])))
+        ratio = [r["path_length"] / best[os.path.basename(r["scenario"]).replace(".toml", "")] for r in ok]
+        lines.append(f"| {p} | {len(ok)}/{len(rs)} | {every} / {anyc} | {_median(ok, 'time_s'):.2f} | "
+                     f"{float(np.median(ratio)) if ratio else math.nan:.2f} | {_median(ok, 'cusps'):.0f} |")
     summary = {p: [0, 0] for p in planners}
     sheet_paths = {}
+    for group in range(0, len(planners), 6):  # per-case tables, six planners each
+        cols = planners[group:group + 6]
+        lines += ["", "| case | " + " | ".join(cols) + " | shortest | hybrid-astar / shortest |",
+                  "|---|" + "---|" * (len(cols) + 2)]
+        for case in cases:
+            row = [case]
+            for p in cols:
+                rs = cells.get((case, p), [])
+                ok = sum(r["success"] for r in rs)
+                summary[p][0] += ok == len(rs) and len(rs) > 0
+                summary[p][1] += ok > 0
+                row.append(f"{ok}/{len(rs)}, {_median(rs, 'time_s'):.2f} s, {_median(rs, 'path_length'):.1f} m, "
+                           f"{_median(rs, 'cusps'):.0f} cusps" if ok else f"0/{len(rs)}")
+            ha = _median(cells.get((case, "hybrid-astar"), []), "path_length")
+            row += [f"{best[case]:.2f}",
+                    f"{ha / best[case]:.3f}" if math.isfinite(ha) and math.isfinite(best[case]) else "-"]
+            lines.append("| " + " | ".join(row) + " |")
     for case in cases:
-        best = min((r["path_length"] for p in planners for r in cells.get((case, p), []) if r["success"]),
-                   default=math.nan)
-        row = [case]
-        for p in planners:
-            rs = cells.get((case, p), [])
-            ok = sum(r["success"] for r in rs)
-            summary[p][0] += ok == len(rs) and len(rs) > 0
-            summary[p][1] += ok > 0
-            row.append(f"{ok}/{len(rs)}, {_median(rs, 'time_s'):.2f} s, {_median(rs, 'path_length'):.1f} m, "
-                       f"{_median(rs, 'cusps'):.0f} cusps" if ok else f"0/{len(rs)}")
-        ha = _median(cells.get((case, "hybrid-astar"), []), "path_length")
-        row += [f"{best:.2f}", f"{ha / best:.3f}" if math.isfinite(ha) and math.isfinite(best) else "-"]
-        lines.append("| " + " | ".join(row) + " |")
         good = [r for r in cells.get((case, "hybrid-astar"), []) if r["success"] and "path" in r]
         sheet_paths[case] = min(good, key=lambda r: r["path_length"])["path"] if good else None
     lines += ["", f"Cases parked (of {len(cases)}), in every run and in at least one run: " +
