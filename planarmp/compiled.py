@@ -176,6 +176,12 @@ def _prune(base: Path) -> None:
         return
     for p in old[KEEP_OTHER_KEYS:]:
         shutil.rmtree(p, ignore_errors=True)
+    for p in base.glob(".adopting-*"):  # a copy of shipped kernels cut short an hour ago or more
+        try:
+            if time.time() - p.stat().st_mtime > 3600:
+                shutil.rmtree(p, ignore_errors=True)
+        except OSError:
+            pass
 
 
 def _install_locator() -> None:
