@@ -110,11 +110,15 @@ def test_a_new_key_prunes_all_but_the_most_recent_other_keys(tmp_path):
         d = base / f"kernels-old-{i}"
         d.mkdir(parents=True)
         os.utime(d, (1_000_000 + i, 1_000_000 + i))
+    (base / ".adopting-cut-short").mkdir()  # a copy of shipped kernels killed half-way, long ago
+    os.utime(base / ".adopting-cut-short", (1_000_000, 1_000_000))
+    (base / ".adopting-now").mkdir()  # another process's copy, under way
     p = _python("from planarmp import compiled; print(compiled.cache_dir())", {"PLANARMP_CACHE_DIR": str(base)})
     assert p.returncode == 0, p.stderr
-    left = sorted(d.name for d in base.iterdir())
+    left = sorted(d.name for d in base.iterdir() if not d.name.startswith("."))
     assert len(left) == compiled.KEEP_OTHER_KEYS + 1 and Path(p.stdout.strip()).name in left
     assert {f"kernels-old-{i}" for i in range(3, 7)} <= set(left)  # the most recent ones stay
+    assert not (base / ".adopting-cut-short").exists() and (base / ".adopting-now").exists()
 
 
 def _scratch_package(tmp_path: Path, name: str) -> Path:
