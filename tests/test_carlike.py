@@ -254,6 +254,37 @@ def test_hybrid_astar_reverses_into_the_parking_spot():
     assert any(v < 0 for v in pb.robot.directions(res.states))
 
 
+# three-point-turn's shortcut path is already the shortest manoeuvre (4.5 pi: a half turn at full lock)
+@pytest.mark.parametrize("scene,shorter", [("parking-parallel", True), ("three-point-turn", False)])
+def test_polishing_moves_poses_to_shorten_a_path_and_keeps_it_valid(scene, shorter):
+    """hybrid-astar's smoothing (shortcut, then poses moved where that shortens the curves meeting
+    there) never lengthens a path, keeps it valid under the independent dense check, and on a
+    lattice path with room to improve does better than shortcutting alone."""
+    from conftest import assert_path_valid
+
+    from planarmp.planners.shortcut import perturb, polish, shortcut
+    from planarmp.scene import load_scenario
+    pb = Problem.from_scenario(load_scenario(scene))
+    raw = run(pb, "hybrid-astar", seed=0, time_limit=30, params={"smooth": False})
+    assert raw.success, raw.reason
+
+    def length(Q):
+        return float(pb.robot.distance(Q[:-1], Q[1:]).sum())
+
+    cut = shortcut(pb, raw.states, np.random.default_rng(0))
+    scale = pb.robot.length / 2
+    moved = perturb(pb, cut, np.random.default_rng(0), scale)
+    assert length(moved) <= length(cut) + 1e-9 and len(moved) == len(cut)
+    assert np.array_equal(moved[0], cut[0]) and np.array_equal(moved[-1], cut[-1])
+    polished = polish(pb, raw.states, np.random.default_rng(0), scale)
+    assert length(polished) <= length(cut) + 1e-9 and length(cut) <= length(raw.states) + 1e-9
+    assert pb.checker.motions_valid(polished[:-1], polished[1:]).all()
+    res = run(pb, "hybrid-astar", seed=0, time_limit=30)
+    assert_path_valid(pb, res)
+    if shorter:
+        assert length(polished) < length(cut) - 1e-6 and length(res.states) < length(cut) - 1e-6
+
+
 DEAD_END = """
 format = 1
 name = "dead-end"

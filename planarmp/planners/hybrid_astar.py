@@ -18,9 +18,13 @@ when it is free it ends the path; the curve is also tried from every node within
 radii and a car length of the goal.  Every primitive is certified by the compiled cover
 (clearance over the body's travel bound), so nothing is clipped.
 
-The path found is shortcut (`smooth`): random pairs of its states, then a greedy pass from the
-start, joined by their shortest curve where it is free, which never lengthens it (the shortest
-curve is the shortest of all feasible ones between two poses).
+The path found is then polished (`smooth`): shortcut (random pairs of its states, then a greedy
+pass from the start, joined by their shortest curve where it is free, which never lengthens it:
+the shortest curve is the shortest of all feasible ones between two poses), resampled half a car
+length apart, and twice its poses moved at random where that shortens the two curves meeting
+there (certified), then shortcut again.  The lattice fixes where a manoeuvre's cusps and turns
+may lie; moving them is what brings a path to within a few per cent of the shortest any planner
+finds (TPCAP case 1: 11.4 m shortcut, 9.8 m polished).
 
 When a search exhausts its lattice without reaching the goal (a resolution too coarse for a
 tight slot), the search is repeated finer, until the time limit: cells and primitives 1.5x
@@ -59,8 +63,8 @@ def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
     Param("weight", float, 1.0, "heuristic weight (1: the heuristic is a lower bound; > 1 faster)", lo=1, hi=100),
     Param("shot_every", int, 1, "try the analytic curve to the goal every this many expansions", lo=1, hi=1_000_000),
     Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
-    Param("smooth", bool, True, "shortcut the lattice path with shortest curves (certified; seeded by `seed`): "
-                                "a fine resolution's many short primitives become a few curves"),
+    Param("smooth", bool, True, "polish the lattice path: shortcut with shortest curves, then move its poses "
+                                "where that shortens it (certified; seeded by `seed`)"),
 ), "hand-written Hybrid A*: full-lock and straight arcs (reverse too for Reeds-Shepp), cusp and steering costs, "
    "max(curve, 2D grid) heuristic, analytic curve shots to the goal",
    families=(), kernels=("state-checker", "navigation"))
@@ -130,8 +134,9 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
     res.stats.update(stats)
     res.stats["resolution"] = resolution
     if res.success and smooth:
-        from .shortcut import shortcut
-        res.states = shortcut(problem, res.states, np.random.default_rng(seed))
+        from .shortcut import polish
+        res.states = polish(problem, res.states, np.random.default_rng(seed), scale=robot.length / 2,
+                            deadline=deadline)
     if not res.success and exhausted_levels:
         fine = (f"cell {resolution['cell']:.3g}, step {resolution['step']:.3g}, "
                 f"{resolution['heading_bins']} heading bins")

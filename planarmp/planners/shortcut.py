@@ -77,3 +77,64 @@ def thin(problem: Problem, Q: np.ndarray) -> np.ndarray:
             lo = hi
         out.append(lo)
     return Q[out]
+
+
+def perturb(problem: Problem, Q: np.ndarray, rng: np.random.Generator, scale: float, rounds: int = 40,
+            batch: int = 32) -> np.ndarray:
+    """Shorten path Q by moving its interior states: each round proposes `batch` random moves of
+    random interior states (Gaussian, `scale` in the robot's metric units, shrinking over the
+    rounds), keeps those that shorten the two motions meeting at the state, checks both motions
+    of each in one batched call and applies the best valid ones that touch no common motion.
+    Shortcutting only joins states the path already has; this moves them, e.g. a car's poses
+    between cusps, towards a shorter manoeuvre."""
+    robot, chk = problem.robot, problem.checker
+    Q = np.array(Q, float)
+    dim = Q.shape[1]
+    for r in range(rounds):
+        k = len(Q)
+        if k < 3:
+            break
+        s = scale * (1.0 - r / rounds) + 1e-3 * scale
+        i = rng.integers(1, k - 1, batch)
+        step = rng.normal(0.0, s, (batch, dim))
+        if robot.kind in ("car", "carlike"):
+            step[:, 2] /= max(robot.length, 1e-9)  # heading in radians: a body-length lever
+        C = Q[i] + step
+        C = robot.normalize(C)
+        old = robot.distance(Q[i - 1], Q[i]) + robot.distance(Q[i], Q[i + 1])
+        new = robot.distance(Q[i - 1], C) + robot.distance(C, Q[i + 1])
+        gain = old - new
+        good = np.flatnonzero(gain > 1e-9)
+        if not len(good):
+            continue
+        A = np.concatenate([Q[i[good] - 1], C[good]])
+        B = np.concatenate([C[good], Q[i[good] + 1]])
+        ok = chk.motions_valid(A, B)
+        ok = ok[:len(good)] & ok[len(good):]
+        good = good[ok]
+        taken = np.zeros(k, bool)
+        for a in good[np.argsort(-gain[good])]:
+            j = i[a]
+            if taken[j - 1:j + 2].any():
+                continue
+            taken[j] = True
+            Q[j] = C[a]
+    return Q
+
+
+def polish(problem: Problem, Q: np.ndarray, rng: np.random.Generator, scale: float, cycles: int = 2,
+           deadline: float = np.inf) -> np.ndarray:
+    """Shortcut Q, then `cycles` times move its states (`perturb`, `scale` in the robot's metric)
+    and shortcut again, stopping at `deadline` (a `time.perf_counter()` time).  The path is
+    first resampled along its motions (about `scale` apart) where the resampled motions are all
+    certified, so that there are states to move between its original ones."""
+    import time
+    Q = shortcut(problem, Q, rng)
+    D = problem.robot.dense(Q, scale, np.radians(20.0)) if hasattr(problem.robot, "dense") else Q
+    if len(D) > len(Q) and problem.checker.motions_valid(D[:-1], D[1:]).all():
+        Q = D
+    for _ in range(cycles):
+        if time.perf_counter() > deadline:
+            break
+        Q = shortcut(problem, perturb(problem, Q, rng, scale), rng, rounds=20)
+    return Q
