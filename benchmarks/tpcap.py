@@ -83,7 +83,7 @@ def main() -> int:
     ap.add_argument("--also", action="append", default=[], metavar="OUT",
                     help="another sweep's --out over the same cases: its runs join the table, and its planners "
                          "are not run again (repeatable)")
-    ap.add_argument("--also-jobs", type=int, default=1, help="the --jobs of the --also sweeps (for the table's note)")
+    ap.add_argument("--also-jobs", default="1", help="the --jobs of the --also sweeps (for the table's note)")
     ap.add_argument("--table-only", action="store_true", help="run nothing: the table from the runs on record")
     args = ap.parse_args()
     import matplotlib
@@ -113,8 +113,8 @@ def main() -> int:
     elsewhere = {r["planner"] for r in recs}
     lattice = [p for p in planners if p == "hybrid-astar" and p not in elsewhere]
     sampling = [p for p in planners if p != "hybrid-astar" and p not in elsewhere]
-    if args.table_only:
-        recs += _recorded(args.out)
+    if args.table_only:  # a planner swept again elsewhere: those runs, not --out's older ones
+        recs += [r for r in _recorded(args.out) if r["planner"] not in elsewhere]
     else:
         if lattice:
             recs += sweep(scenarios, lattice, args.runs, args.jobs, os.path.join(args.out, "bench-lattice"),
