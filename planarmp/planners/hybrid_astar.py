@@ -21,10 +21,10 @@ radii and a car length of the goal.  Every primitive is certified by the compile
 The path found is then polished (`smooth`): shortcut (random pairs of its states, then a greedy
 pass from the start, joined by their shortest curve where it is free, which never lengthens it:
 the shortest curve is the shortest of all feasible ones between two poses), resampled half a car
-length apart, and twice its poses moved at random where that shortens the two curves meeting
-there (certified), then shortcut again.  The lattice fixes where a manoeuvre's cusps and turns
-may lie; moving them is what brings a path to within a few per cent of the shortest any planner
-finds (TPCAP case 1: 11.4 m shortcut, 9.8 m polished).
+length apart, and its poses moved at random where that shortens the two curves meeting there
+(certified), then shortcut again, until a round gains less than 0.5% (at most four).  The lattice
+fixes where a manoeuvre's cusps and turns may lie; moving them is what brings a path to within a
+few per cent of the shortest any planner finds (TPCAP case 1: 11.4 m shortcut, 9.9 m polished).
 
 When a search exhausts its lattice without reaching the goal (a resolution too coarse for a
 tight slot), the search is repeated finer, until the time limit: cells and primitives 1.5x

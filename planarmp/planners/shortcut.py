@@ -122,19 +122,30 @@ def perturb(problem: Problem, Q: np.ndarray, rng: np.random.Generator, scale: fl
     return Q
 
 
-def polish(problem: Problem, Q: np.ndarray, rng: np.random.Generator, scale: float, cycles: int = 2,
-           deadline: float = np.inf) -> np.ndarray:
-    """Shortcut Q, then `cycles` times move its states (`perturb`, `scale` in the robot's metric)
-    and shortcut again, stopping at `deadline` (a `time.perf_counter()` time).  The path is
-    first resampled along its motions (about `scale` apart) where the resampled motions are all
-    certified, so that there are states to move between its original ones."""
+def polish(problem: Problem, Q: np.ndarray, rng: np.random.Generator, scale: float, cycles: int = 4,
+           deadline: float = np.inf, min_gain: float = 0.005) -> np.ndarray:
+    """Shortcut Q, then up to `cycles` times move its states (`perturb`, `scale` in the robot's
+    metric) and shortcut again, until a cycle shortens the path by less than `min_gain` of its
+    length or `deadline` (a `time.perf_counter()` time) passes.  The path is first resampled
+    along its motions (about `scale` apart) where the resampled motions are all certified, so
+    that there are states to move between its original ones."""
     import time
-    Q = shortcut(problem, Q, rng)
-    D = problem.robot.dense(Q, scale, np.radians(20.0)) if hasattr(problem.robot, "dense") else Q
+    robot = problem.robot
+
+    def length(P):
+        return float(robot.distance(P[:-1], P[1:]).sum())
+
+    Q = shortcut(problem, Q, rng, rounds=30)
+    D = robot.dense(Q, scale, np.radians(20.0)) if hasattr(robot, "dense") else Q
     if len(D) > len(Q) and problem.checker.motions_valid(D[:-1], D[1:]).all():
         Q = D
+    before = length(Q)
     for _ in range(cycles):
         if time.perf_counter() > deadline:
             break
-        Q = shortcut(problem, perturb(problem, Q, rng, scale), rng, rounds=20)
+        Q = shortcut(problem, perturb(problem, Q, rng, scale, rounds=15), rng, rounds=8)
+        now = length(Q)
+        if before - now < min_gain * before:
+            break
+        before = now
     return Q
