@@ -172,3 +172,27 @@ def test_kernels_compile_for_the_portable_target_unless_the_user_chose_one():
     assert p.stdout.split() == ["None", "generic", "''"], p.stderr
     p = subprocess.run([sys.executable, "-c", "import numba; " + code], capture_output=True, text=True, env=clean)
     assert p.stdout.split()[:2] == ["None", "None"], p.stderr  # numba came first: the host's CPU
+
+
+def test_a_cpu_without_the_portable_instructions_compiles_for_itself(monkeypatch):
+    """x86-64-v2 code on a CPU without SSE4.2 or POPCNT would die of an illegal instruction:
+    such a host (or another CPU family) keeps numba's own host target."""
+    import builtins
+    import io
+    import platform
+
+    from planarmp import _target
+    real_open = builtins.open
+    flags = "fpu sse sse2 pni ssse3 cx16 lahf_lm sse4_1"  # no sse4_2, no popcnt
+
+    def fake_open(path, *a, **k):
+        return io.StringIO(f"processor\t: 0\nflags\t\t: {flags}\n") if path == "/proc/cpuinfo" else real_open(path, *a, **k)
+
+    monkeypatch.setattr(builtins, "open", fake_open)
+    monkeypatch.setattr(platform, "machine", lambda: "x86_64")
+    monkeypatch.setattr(sys, "platform", "linux")
+    assert _target.host_runs_portable() is False
+    flags += " sse4_2 popcnt"
+    assert _target.host_runs_portable() is True
+    monkeypatch.setattr(platform, "machine", lambda: "aarch64")
+    assert _target.host_runs_portable() is False
