@@ -15,7 +15,7 @@ so that machine code built once serves every such machine.  A wheel built from t
 its kernels for that target (`planarmp/_kernels/`, written at build time); a first run on a
 matching machine copies them into the user's cache instead of compiling.  Elsewhere (another CPU
 family, `NUMBA_CPU_NAME` set by the user, numba imported before planarmp) kernels are compiled
-for the host as before.
+for the host.
 
 **Warm-up units.**  numba compiles (or loads from the cache) a kernel on its first call.  Each
 kernel module registers *units*: a function that calls its kernels once on a tiny input for one

@@ -131,20 +131,16 @@ def polish(problem: Problem, Q: np.ndarray, rng: np.random.Generator, scale: flo
     that there are states to move between its original ones."""
     import time
     robot = problem.robot
-
-    def length(P):
-        return float(robot.distance(P[:-1], P[1:]).sum())
-
     Q = shortcut(problem, Q, rng, rounds=30)
     D = robot.dense(Q, scale, np.radians(20.0)) if hasattr(robot, "dense") else Q
     if len(D) > len(Q) and problem.checker.motions_valid(D[:-1], D[1:]).all():
         Q = D
-    before = length(Q)
+    before = robot.path_length(Q)
     for _ in range(cycles):
         if time.perf_counter() > deadline:
             break
         Q = shortcut(problem, perturb(problem, Q, rng, scale, rounds=15), rng, rounds=8)
-        now = length(Q)
+        now = robot.path_length(Q)
         if before - now < min_gain * before:
             break
         before = now
