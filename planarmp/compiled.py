@@ -290,7 +290,8 @@ def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
 _UNIT_MODULES = {
     "batch-checker": "planarmp.warm", "state-checker": "planarmp.warm",
     "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners.tree_planning",
-    "trees.connect": "planarmp.planners.tree_planning", "metric": "planarmp.spaces.metric_kernels",
+    "trees.connect": "planarmp.planners.tree_planning", "trees.kpiece": "planarmp.planners.kpiece",
+    "metric": "planarmp.spaces.metric_kernels",
     "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
     "grid": "planarmp.grid.search",
 }

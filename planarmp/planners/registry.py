@@ -14,7 +14,7 @@ from ..errors import PlannerError
 from .base import PlannerSpec
 
 _REGISTRY: dict[str, PlannerSpec] = {}
-_MODULES = ("prm", "rrt", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
+_MODULES = ("prm", "rrt", "kpiece", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
             "hybrid_astar", "ompl_discovered")
 _loaded = False
 
