@@ -10,7 +10,7 @@ roadmap planners and the demo's own set as far as the wheel has it (KPIECE1, RRT
 are not in the ompl 2.0.1 wheel) plus RRTConnect and the KPIECE family; `--planners all` runs
 every arm planner registered.  A planner solving fewer than --drop-below of its runs at one N
 is not run at the larger ones (it is marked "not run").  Writes benchmarks/results/kinematic-chain.md (success, median time,
-median length, median collision checks per N and planner; the hand rrt-connect against the fastest
+median length, median collision checks per N and planner; each hand tree planner against the fastest
 OMPL planner that solves in at least 95% of runs) and docs/figures/kinematic-chain.gif (the chain
 of the largest N along a hand rrt-connect path).
 """
@@ -27,13 +27,32 @@ from _bench import sweep
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-PLANNERS = ["rrt-connect", "rrt", "prm", "ompl:RRTConnect", "ompl:KPIECE1", "ompl:BKPIECE1", "ompl:LBKPIECE1",
+PLANNERS = ["rrt-connect", "kpiece", "rrt", "prm", "ompl:RRTConnect", "ompl:KPIECE1", "ompl:BKPIECE1", "ompl:LBKPIECE1",
             "ompl:RRT", "ompl:PRM"]
 
 
 def _median(rs, key):
     vals = [r[key] for r in rs if r.get("success") and r.get(key) is not None]
     return float(np.median(vals)) if vals else math.nan
+
+
+def _versus(cells: dict, planners: list[str], n: int, hand_name: str) -> str:
+    """One line: a hand planner's success and median time at N against the fastest OMPL planner
+    that solves at least 95% of its runs there."""
+    hand = cells.get((n, hand_name), [])
+    if not hand:
+        return f"- N = {n}: hand {hand_name} not run."
+    rate = sum(r["success"] for r in hand) / len(hand)
+    t_hand = _median(hand, "time_s")
+    omplers = [(p, _median(cells[(n, p)], "time_s")) for p in planners if p.startswith("ompl")
+               and (n, p) in cells and sum(r["success"] for r in cells[(n, p)]) >= 0.95 * len(cells[(n, p)])]
+    omplers = [(p, t) for p, t in omplers if math.isfinite(t)]
+    head = f"- N = {n}: hand {hand_name} solves {rate:.0%} of runs, median {t_hand:.3g} s"
+    if not omplers:
+        return head + "; no OMPL planner solves >= 95% of runs."
+    p, t = min(omplers, key=lambda x: x[1])
+    return (head + f"; the fastest OMPL planner solving >= 95% is {p} at {t:.3g} s: the hand planner is "
+            f"{t / t_hand:.1f}x as fast.")
 
 
 def _animate(scenario: str, path: dict, out: str) -> None:
@@ -140,22 +159,10 @@ def main() -> int:
     if dropped:
         lines += ["Not run at larger N (below --drop-below " + f"{args.drop_below:g} of runs solved): " +
                   "; ".join(f"{p} ({ok}/{k} at N = {n})" for p, (n, ok, k) in dropped.items()) + ".", ""]
-    for n in links:
-        hand = cells.get((n, "rrt-connect"), [])
-        if not hand:
-            continue
-        rate = sum(r["success"] for r in hand) / len(hand)
-        omplers = [(p, _median(cells[(n, p)], "time_s")) for p in planners if p.startswith("ompl")
-                   and (n, p) in cells and sum(r["success"] for r in cells[(n, p)]) >= 0.95 * len(cells[(n, p)])]
-        omplers = [(p, t) for p, t in omplers if math.isfinite(t)]
-        if omplers:
-            p, t = min(omplers, key=lambda x: x[1])
-            lines.append(f"- N = {n}: hand rrt-connect solves {rate:.0%} of runs, median "
-                         f"{_median(hand, 'time_s'):.3g} s; the fastest OMPL planner solving >= 95% is {p} at "
-                         f"{t:.3g} s: {t / _median(hand, 'time_s'):.1f}x the hand planner's median time.")
-        else:
-            lines.append(f"- N = {n}: hand rrt-connect solves {rate:.0%} of runs, median "
-                         f"{_median(hand, 'time_s'):.3g} s; no OMPL planner solves >= 95% of runs.")
+    for hand_name in ("rrt-connect", "kpiece"):
+        for n in links:
+            lines.append(_versus(cells, planners, n, hand_name))
+        lines.append("")
     os.makedirs(os.path.dirname(args.results), exist_ok=True)
     with open(args.results, "w") as f:
         f.write("\n".join(lines) + "\n")

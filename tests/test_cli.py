@@ -138,3 +138,8 @@ def test_grid_plan_with_jps_plus_returns_jps_path_and_reports_its_table_reads(tm
     assert b["table_reads"] > 0 and "cells_scanned" in a and b["prep_s"] > 0
     p = cli("grid", "plan", "--map", str(maze), "--algorithm", "jps+", "--connectivity", "4")
     assert p.returncode == 2 and "jps+ searches 8-connected grids only" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_python_dash_m_planarmp_is_the_command():
+    r = subprocess.run([sys.executable, "-m", "planarmp", "plan", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and r.stdout.startswith("usage: planarmp plan") and "--time-limit S" in r.stdout

@@ -1,0 +1,4 @@
+"""`python -m planarmp ...`: the `planarmp` command."""
+from .cli import entry
+
+entry()
