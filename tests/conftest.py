@@ -8,12 +8,30 @@ import shapely
 from planarmp.scene import load_scenario
 
 
+def _boxes_overlap(lo_a, hi_a, lo_b, hi_b) -> np.ndarray:
+    """Do axis-aligned boxes (..., 2) overlap (touching counts)?  A numpy prefilter: shapely
+    decides every pair whose boxes overlap, and no other pair can touch."""
+    return ((lo_a <= hi_b) & (lo_b <= hi_a)).all(-1)
+
+
+def _intersects_where(make, other, mask) -> np.ndarray:
+    """shapely.intersects(make(rows), other) for the rows where mask holds (False elsewhere):
+    geometries are made only for those rows (making them is most of shapely's cost)."""
+    out = np.zeros(len(mask), bool)
+    idx = np.flatnonzero(mask)
+    if len(idx):
+        out[idx] = shapely.intersects(make(idx), other if isinstance(other, shapely.Geometry) else other(idx))
+    return out
+
+
 def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
     """Validity of states Q (m, dim) computed with shapely only (not planarmp's kernels)."""
     Q = np.atleast_2d(Q)
     closed = scene.closed or (True,) * len(scene.outlines)
     # the user's polygons and polyline walls, not planarmp's parts
     obstacles = [shapely.Polygon(P) if c else shapely.LineString(P) for P, c in zip(scene.outlines, closed)]
+    for P in obstacles:
+        shapely.prepare(P)
     (x0, x1), (y0, y1) = scene.bounds
     ok = np.ones(len(Q), bool)
     if robot.kind == "arm":
@@ -22,13 +40,17 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
                               np.cumsum(np.stack([robot.lengths * np.cos(th), robot.lengths * np.sin(th)], -1), 1)], 1)
         pts = pts + robot.base
         inside = pts[:, 1:]
-        geoms = shapely.linestrings(pts)
+
+        def body(rows):
+            return shapely.linestrings(pts[rows])
         if robot.self_collision:  # links that are not neighbours may not touch
             n = robot.dim
-            links = shapely.linestrings(np.stack([pts[:, :-1], pts[:, 1:]], 2).reshape(-1, 2, 2)).reshape(len(Q), n)
+            lo, hi = np.minimum(pts[:, :-1], pts[:, 1:]), np.maximum(pts[:, :-1], pts[:, 1:])
             for i in range(n):
                 for j in range(i + 2, n):
-                    ok &= ~shapely.intersects(links[:, i], links[:, j])
+                    near = _boxes_overlap(lo[:, i], hi[:, i], lo[:, j], hi[:, j])
+                    ok &= ~_intersects_where(lambda rows, i=i: shapely.linestrings(pts[rows, i:i + 2]),
+                                             lambda rows, j=j: shapely.linestrings(pts[rows, j:j + 2]), near & ok)
     else:
         c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
         if robot.kind in ("car", "carlike"):
@@ -40,10 +62,14 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
         Y = Q[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
         pts = np.stack([X, Y], -1)
         inside = pts if robot.kind in ("car", "carlike") else Q[:, None, :2]
-        geoms = shapely.polygons(pts)
+
+        def body(rows):
+            return shapely.polygons(pts[rows])
     ok &= ((inside[..., 0] >= x0) & (inside[..., 0] <= x1) & (inside[..., 1] >= y0) & (inside[..., 1] <= y1)).all(1)
+    body_lo, body_hi = pts.min(1), pts.max(1)
     for P in obstacles:
-        ok &= ~shapely.intersects(geoms, P)
+        b = np.asarray(shapely.bounds(P))
+        ok &= ~_intersects_where(body, P, _boxes_overlap(body_lo, body_hi, b[:2], b[2:]) & ok)
     return ok
 
 
