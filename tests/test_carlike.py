@@ -309,7 +309,7 @@ def test_a_goal_behind_a_forward_only_car_in_a_narrow_street_fails_cleanly(plann
     it is unreachable.  The lattice search says so when it has exhausted what it can reach; the
     sampling planners run out of time; none returns a path."""
     pb = Problem.from_scenario(parse_scenario(DEAD_END))
-    res = run(pb, planner, seed=0, time_limit=3)
+    res = run(pb, planner, seed=0, time_limit=1.5)
     assert not res.success and res.reason and len(res.states) == 0
     if planner == "hybrid-astar":
         assert "unreachable" in res.reason
@@ -406,9 +406,10 @@ def test_every_car_like_planner_returns_within_its_time_limit_on_an_unsolvable_s
     import time
     sc = parse_scenario(WALLED_IN, "walled-in.toml")
     t0 = time.perf_counter()
-    res = run(Problem.from_scenario(sc), planner, seed=0, time_limit=2.0)
+    limit = 1.0
+    res = run(Problem.from_scenario(sc), planner, seed=0, time_limit=limit)
     assert not res.success and res.reason
-    assert time.perf_counter() - t0 <= 2.0 + 1.0, res.reason
+    assert time.perf_counter() - t0 <= limit + max(1.0, 0.1 * limit), res.reason
 
 
 GAP = """format = 1

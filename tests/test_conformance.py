@@ -134,12 +134,13 @@ def test_an_out_of_range_parameter_is_one_line(planner):
 def test_returns_within_its_time_limit_on_an_unsolvable_scene(planner, robot):
     pb = Problem.from_scenario(_scenario(robot, UNSOLVABLE[robot]))
     warm_up(kernel_units(planners()[planner], pb.robot))  # a first compile is not the planner's time
+    limit = 0.5
     t0, c0 = time.perf_counter(), time.thread_time()
-    res = run(pb, planner, seed=0, time_limit=1.0)
+    res = run(pb, planner, seed=0, time_limit=limit)
     assert not res.success and res.reason
     # the work this thread did (planning, then reading the graph, verifying): within the limit
     # plus 1 s.  CPU time, not wall time: on a loaded machine (the parallel suite's other worker
     # and its subprocesses on 2 cores) wall time measures the scheduler; a planner that ignores
     # its limit spins and shows here all the same.  The wall bound only catches a hang.
-    assert time.thread_time() - c0 <= 1.0 + 1.0, res.reason
-    assert time.perf_counter() - t0 <= 1.0 + 10.0, res.reason
+    assert time.thread_time() - c0 <= limit + 1.0, res.reason
+    assert time.perf_counter() - t0 <= limit + 10.0, res.reason

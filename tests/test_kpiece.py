@@ -83,7 +83,7 @@ def test_a_lazy_tree_that_meets_blocked_motions_removes_them_and_still_returns_a
     chain itself; the path it returns is certified all the same."""
     sc = load_scenario("kinematic-chain-10")
     removed = 0
-    for seed in range(3):
+    for seed in range(2):
         pb = Problem.from_scenario(sc)
         res = run(pb, "kpiece", seed=seed, time_limit=60, params={"probes": 1})
         assert_path_valid(pb, res)

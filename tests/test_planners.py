@@ -160,9 +160,11 @@ def test_compiled_arm_rrt_is_deterministic_and_the_numpy_loop_still_plans(seed_a
     assert_path_valid(pb, a)
     pb2 = Problem(seed_arm.scene, seed_arm.robot, seed_arm.start, seed_arm.goals[0],
                   checker=BatchChecker(seed_arm.robot, seed_arm.scene, method="resolution"))
-    # the numpy loop is slow (seconds) and tested for its path, not its speed: a limit no busy machine hits
-    c = run(pb2, "rrt", seed=7, time_limit=300, params={"step_deg": 10, "max_nodes": 40000})
+    # the numpy loop is slow (seconds) and tested for its path, not its speed: a limit no busy machine hits;
+    # 30-degree steps grow it to hundreds of nodes (10-degree steps: thousands, 20 s)
+    c = run(pb2, "rrt", seed=7, time_limit=300, params={"step_deg": 30, "max_nodes": 40000})
     assert_path_valid(pb2, c)
+    assert c.stats["nodes"] > 100
     short = run(pb2, "rrt", seed=7, params={"step_deg": 1, "max_nodes": 50})
     assert not short.success and short.stats["nodes"] == 50
     V = short.graph["vertices"]
