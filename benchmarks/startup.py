@@ -31,6 +31,17 @@ COLD = [["plan", "seed-car", "--planner", "rrt-connect"],
 WARM = [["plan", "seed-arm", "--planner", "rrt-connect"],
         ["plan", "seed-car", "--planner", "rrt-connect"],
         ["--help"], ["planners"], ["scenarios"]]
+#: the floor under any warm plan: a fresh interpreter importing numpy, numba, and calling one
+#: trivial cached numba kernel (numba's import, its type registries -- which import scipy.linalg
+#: to find a BLAS -- and one cache load)
+FLOOR_KERNEL = """from numba import njit
+
+@njit(cache=True)
+def one(x):
+    return x + 1.0
+"""
+FLOORS = [("python -c 'import numpy'", "import numpy"), ("python -c 'import numba'", "import numba"),
+          ("python: one cached numba kernel, called", "import floor_kernel; floor_kernel.one(1.0)")]
 BENCH = ["bench", "seed-car", "--planners", "rrt-connect", "--runs", "100", "--jobs", "2", "--quiet"]
 
 
@@ -84,12 +95,19 @@ def main() -> int:
             ts = [timed([exe, *cmd], warm_env, run_dir) for _ in range(args.repeats)]
             rows.append((f"planarmp {' '.join(cmd)}", "warm", statistics.median(ts)))
             print(f"  {rows[-1][2]:7.2f} s  warm  {rows[-1][0]}", flush=True)
+        py = str(Path(exe).parent / "python")
+        (run_dir / "floor_kernel.py").write_text(FLOOR_KERNEL)
+        subprocess.run([py, "-c", FLOORS[-1][1]], env=warm_env, cwd=run_dir, check=True)  # its cache, untimed
+        for name, code in FLOORS:
+            ts = [timed([py, "-c", code], warm_env, run_dir) for _ in range(args.repeats)]
+            rows.append((name, "warm", statistics.median(ts)))
+            print(f"  {rows[-1][2]:7.2f} s  warm  {rows[-1][0]}", flush=True)
         ts = []
         for i in range(max(1, args.repeats // 2)):
             ts.append(timed([exe, *BENCH, "--out", str(work / f"bench-{i}")], warm_env, run_dir))
         rows.append((f"planarmp {' '.join(BENCH)} --out DIR", "warm", statistics.median(ts)))
         print(f"  {rows[-1][2]:7.2f} s  warm  {rows[-1][0]}", flush=True)
-        if args.suite:
+        if args.suite:  # an empty kernel cache: a fresh machine compiles every kernel once
             clone = work / "clone"
             subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
             t0 = time.perf_counter()
