@@ -20,7 +20,7 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-CASES = [("seed-arm", "prm,rrt,rrt-connect"), ("seed-car", "prm,rrt-connect"), ("kinematic-chain-10", "rrt-connect"),
+CASES = [("seed-arm", "prm,rrt,rrt-connect"), ("seed-car", "prm,rrt-connect"), ("kinematic-chain-10", "rrt-connect,kpiece"),
          ("parking-parallel", "hybrid-astar,prm"), ("seed-needle-1", "needle-lattice,needle-rrt")]
 
 
