@@ -64,7 +64,11 @@ class KpieceRun:
 
     @property
     def n(self) -> int:
-        return int(self.st[0])
+        return int(self.st[self._k.N_NODES])
+
+    @property
+    def cell_count(self) -> int:
+        return int(self.st[self._k.N_CELLS])
 
     def grow(self, limit: int) -> None:
         """Double the node arrays (up to `limit`) when full."""
@@ -87,7 +91,7 @@ class KpieceRun:
         radius = coordinate_radius(robot, range_)
         ccap = tk.clearance_cap(range_)
         it, timed_out = 0, False
-        while self.st[4] < 0 and self.n < max_nodes:
+        while self.st[self._k.GOAL_NODE] < 0 and self.n < max_nodes:
             if time.perf_counter() > deadline:
                 timed_out = True
                 break
@@ -98,13 +102,11 @@ class KpieceRun:
                                        self.grid, self.origin, self.size, self.cells, self.cellf, self.st, goal, U, Z,
                                        radius, border, goal_bias, fail_factor, lazy, probes, ccap, tk.rb, tk.G, tk.K,
                                        tk.lo, tk.hi, tk.eps, tk.ang, tk.w, tk.p, tk.W, tk.cnt, self.chain)
-        return int(self.st[4]), timed_out, it
+        return int(self.st[self._k.GOAL_NODE]), timed_out, it
 
     def path_to(self, i: int) -> np.ndarray:
-        chain = [i]
-        while self.parent[chain[-1]] >= 0:
-            chain.append(int(self.parent[chain[-1]]))
-        return self.Q[chain[::-1]].copy()
+        from .tree_planning import _chain
+        return self.Q[_chain(self.parent, i)[::-1]]
 
     def graph(self) -> dict:
         """The tree's live nodes and edges (a lazy tree's blocked subtrees are left out)."""
@@ -150,22 +152,18 @@ def solve_kpiece(problem: Problem, *, time_limit: float, seed: int, max_nodes: i
     problem.checker.state_checks += int(d[0])
     problem.checker.motion_checks += int(d[1])
     removed = int(np.count_nonzero(run.flag[:run.n] == run._k.DEAD))
-    stats = {"nodes": run.n - removed, "removed": removed, "iterations": it, "cells": int(run.st[1])}
+    stats = {"nodes": run.n - removed, "removed": removed, "iterations": it, "cells": run.cell_count}
     if found < 0:
         why = (f"time limit reached with {run.n} nodes" if timed_out else
                f"node budget exhausted: {max_nodes} nodes without reaching the goal")
-        return Result.failure("kpiece", f"{why} in {int(run.st[1])} cells", stats=stats, graph=run.graph())
+        return Result.failure("kpiece", f"{why} in {run.cell_count} cells", stats=stats, graph=run.graph())
     return Result(planner="kpiece", success=True, states=run.path_to(found), stats=stats, graph=run.graph())
 
 
 @on_warm_up("trees.kpiece", ("arm", "car"))
 def _warm_kpiece(kind: str) -> None:
-    from ..scene import Scene
-    from ..spaces import Arm, Car
-    from .tree_planning import TreeKernel
-    scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
-    robot, a, b = ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]) if kind == "arm" else
-                   (Car(1.0, 0.5), [2.0, 2.0, 0.0], [2.5, 2.0, 0.1]))
-    run = KpieceRun(TreeKernel(robot, scene), np.array(a, float), np.array(b, float), cell=1.0, capacity=8)
+    from .tree_planning import warm_case
+    tk, a, b = warm_case(kind)
+    run = KpieceRun(tk, a, b, cell=1.0, capacity=8)
     run.run(np.random.default_rng(0), range_=0.5, border=0.9, goal_bias=0.5, fail_factor=0.5, lazy=True, probes=2,
             max_nodes=8, deadline=np.inf)

@@ -91,12 +91,6 @@ def _blocked_fast(rb, a, b, probes, ang, G, K, lo, hi, W, cnt, q):
 
 
 @njit(cache=True)
-def project(rb, q):
-    """`_robot_project` for Python callers."""
-    return _robot_project(rb, q)
-
-
-@njit(cache=True)
 def _cell_at(grid, origin, size, x, y):
     """The grid indices of a plane point (points outside the grid's box go to its border cells)."""
     gx, gy = grid.shape
@@ -256,7 +250,6 @@ def kpiece_chunk(Q, parent, clear, nxt, node_cell, flag, grid, origin, size, cel
     tests); the motions of a path to the goal are certified when it is found, and the first
     blocked one takes its subtree out of the tree."""
     dim = Q.shape[1]
-    q = np.empty(dim)
     qp = np.empty(dim)
     for it in range(U.shape[0]):
         n = st[N_NODES]
@@ -271,35 +264,24 @@ def kpiece_chunk(Q, parent, clear, nxt, node_cell, flag, grid, origin, size, cel
         cells[c, 5] += 1
         a = _pick_node(cells, nxt, flag, c, Z[it])
         to_goal = U[it, 1] < goal_bias
+        q = Q[n]  # the candidate is drawn into row n, which is the new node's when it is kept
         for j in range(dim):
             if to_goal:
                 q[j] = goal[j]
             else:
                 v = Q[a, j] + (2.0 * U[it, 2 + j] - 1.0) * radius[j]
                 q[j] = _wrap(v) if ang[j] else v
+        clear[n, 0] = -1.0  # not known yet
         if lazy:
             ok = _robot_valid(rb, q, G, K, lo, hi, W, cnt) and not _blocked_fast(rb, Q[a], q, probes, ang, G, K, lo,
                                                                                  hi, W, cnt, qp)
             cnt[1] += 1
-            clear[n, 0] = -1.0  # not known yet
         else:
-            ok = False
-            cq = _robot_clearance(rb, q, G, K, lo, hi, W, cnt, ccap)
-            if cq > eps:
-                _robot_store(rb, cq, W, clear[n])
-                if _robot_sweep(rb, Q[a], q) < max(clear[a, 0], cq) - eps:
-                    cnt[1] += 1
-                    ok = True
-                else:
-                    ok = _robot_motion_known(rb, Q[a], q, clear[a], clear[n], G, K, lo, hi, eps, W, cnt)
-            else:
-                cnt[1] += 1
+            ok = _certify(a, n, Q, clear, ccap, rb, G, K, lo, hi, eps, W, cnt)
         if not ok:
             cellf[c, 0] *= fail_factor
             _importance(cells, cellf, c)
             continue
-        for j in range(dim):  # a loop: an array assignment compiles numba's shape checks (seconds)
-            Q[n, j] = q[j]
         st[N_NODES] += 1
         flag[n] = UNCHECKED if lazy else CERTIFIED
         dg = 0.0 if to_goal else _dist(q, goal, ang, w, p)

@@ -157,24 +157,31 @@ class TreeKernel:
 
 
 def _chain(parent: np.ndarray, i: int) -> list[int]:
+    """Node i's chain of parents: i, its parent, ..., the root."""
     out = [int(i)]
     while parent[out[-1]] >= 0:
         out.append(int(parent[out[-1]]))
     return out
 
 
-def _warm_tree(kind: str, op: str) -> None:
+def warm_case(kind: str):
+    """A tiny scene with a robot of `kind` ("arm" or "car") packed for the tree kernels, and a
+    start and goal in it: what the tree planners' warm-up units run on."""
     from ..scene import Scene
     from ..spaces import Arm, Car
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     robot, a, b = ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]) if kind == "arm" else
                    (Car(1.0, 0.5), [2.0, 2.0, 0.0], [2.5, 2.0, 0.1]))
-    tk = TreeKernel(robot, scene)
+    return TreeKernel(robot, scene), np.array(a, float), np.array(b, float)
+
+
+def _warm_tree(kind: str, op: str) -> None:
+    tk, a, b = warm_case(kind)
     if op == "rrt":
-        tk.rrt(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, tol=0.1, max_nodes=8, goal_bias=0.5,
+        tk.rrt(a, b, np.random.default_rng(0), step=0.5, tol=0.1, max_nodes=8, goal_bias=0.5,
                deadline=np.inf)
     else:
-        tk.connect(np.array(a), np.array(b), np.random.default_rng(0), step=0.5, max_nodes=8, deadline=np.inf)
+        tk.connect(a, b, np.random.default_rng(0), step=0.5, max_nodes=8, deadline=np.inf)
 
 
 @on_warm_up("trees.rrt", ("arm", "car"))
