@@ -252,7 +252,7 @@ def test_prm_grows_its_roadmap_incrementally_with_every_edge_of_a_fresh_one(scen
 
 @pytest.mark.parametrize("name,goal,planner", [
     (name, g, p) for name, kind, g in shipped_by_robot() if kind in ("arm", "car")
-    for p in ("prm", "rrt", "rrt-connect") + (("potential",) if kind == "car" else ())])
+    for p in ("prm", "rrt", "rrt-connect", "kpiece") + (("potential",) if kind == "car" else ())])
 def test_hand_planners_at_their_defaults_solve_every_shipped_arm_and_car_scenario(name, goal, planner):
     """Defaults plus the scenario's own tables, one fixed seed: a path, and it passes the
     independent dense check (shapely, 2e-4 of the scene per step)."""
