@@ -256,17 +256,21 @@ def main(argv=None) -> int:
 
 
 def entry() -> None:
-    """The `planarmp` command: `main`, then exit without Python's teardown once OMPL is loaded,
-    whose nanobind bindings otherwise print dozens of "leaked ..." lines at every exit (noise:
-    the process is ending; every output file is already complete and closed).  `kill -USR1 PID`
+    """The `planarmp` command: `main`, then the interpreter's exit handlers, and an exit without
+    its teardown of every module and object: numba's and LLVM's take 0.15 s, a quarter of a warm
+    plan, and OMPL's nanobind bindings print dozens of "leaked ..." lines there (noise: the
+    process is ending; every output file is already complete and closed).  `kill -USR1 PID`
     prints every thread's stack to stderr: where a long run is, without stopping it."""
+    import atexit
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     rc = main()
-    if "ompl" in sys.modules:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(rc)
-    sys.exit(rc)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except OSError:  # a closed pipe (`planarmp planners | head -1`): nothing more to say
+            pass
+    os._exit(rc)
 
 
 if __name__ == "__main__":

@@ -218,6 +218,39 @@ def _install_locator() -> None:
     impl._locator_classes = [KeyedLocator, *impl._locator_classes]
 
 
+def _loads_without_refresh(disp) -> None:
+    """Let `disp` load its cached machine code without numba's context refresh.
+
+    numba refreshes its compile context before every cache lookup: on a process's first lookup
+    that imports and registers every typing and lowering implementation it has (0.6 s of a warm
+    command's 1 s here), which only *compiling* needs; numba's compiler refreshes on its own when
+    a lookup misses.  Loaded machine code needs only the runtime's symbols (the NRT, set up
+    here, and the C helpers and math functions numba registers with its context)."""
+    global _FastLoadCache
+    from numba.core import caching
+    cache = getattr(disp, "_cache", None)
+    if type(cache) is caching.FunctionCache:
+        if _FastLoadCache is None:
+            _FastLoadCache = _fast_load_cache_class()
+        cache.__class__ = _FastLoadCache
+
+
+_FastLoadCache = None
+
+
+def _fast_load_cache_class():
+    from numba.core import caching
+    from numba.core.runtime import nrt
+
+    class FastLoadCache(caching.FunctionCache):
+        def load_overload(self, sig, target_context):
+            nrt.rtsys.initialize(target_context)
+            with self._guard_against_spurious_io_errors():
+                return self._load_overload(sig, target_context)
+
+    return FastLoadCache
+
+
 def njit(*args, **kwargs):
     """numba.njit with planarmp's cache (`cache=True` unless said otherwise).
 
@@ -236,21 +269,33 @@ def njit(*args, **kwargs):
 
 
 class _Entry:
-    """A compiled kernel as Python calls it: its numba dispatcher (`dispatcher`), called through
+    """A compiled kernel as Python calls it: its numba dispatcher (`dispatcher`, made on first
+    use: a command defines about ninety kernels and calls a handful from Python), called through
     the class's static `__call__` (no Python frame in between).  Compiled callers see an
     overload instead, which numba compiles as part of the caller (see `njit`)."""
+
+    def __getattr__(self, name: str):
+        if name != "dispatcher":
+            raise AttributeError(name)
+        import numba
+        disp = numba.njit(**self._jit_options)(self.__wrapped__)
+        _loads_without_refresh(disp)
+        self.dispatcher = disp
+        type(self).__call__ = staticmethod(disp)
+        return disp
 
 
 def _kernel(fn, kwargs):
     import functools
     import inspect
 
-    import numba
     from numba.extending import overload
-    disp = numba.njit(**kwargs)(fn)
-    entry = type(fn.__name__, (_Entry,), {"__call__": staticmethod(disp)})()
+
+    def first_call(*args, **kws):
+        return entry.dispatcher(*args, **kws)
+
+    entry = type(fn.__name__, (_Entry,), {"__call__": staticmethod(first_call), "_jit_options": dict(kwargs)})()
     functools.update_wrapper(entry, fn)
-    entry.dispatcher = disp
 
     def typer(*args, **kws):
         return fn

@@ -186,8 +186,9 @@ def test_an_ompl_exception_becomes_a_failed_result(seed_arm):
     """A real OMPL exception (path-length informed sampling on a compound SO2 space) comes back
     as a failed result with OMPL's message, not a traceback."""
     from planarmp.planners import ompl_binding as O
+    from planarmp.planners.ompl_errors import failures_as_results
 
-    @O.failures_as_results("probe")
+    @failures_as_results("probe")
     def solve(problem, **kw):
         ss, si, _ = O.geometric_setup(problem)
         ss.setOptimizationObjective(O.ob.PathLengthOptimizationObjective(si))  # not the wrapped one

@@ -29,6 +29,37 @@ def test_light_commands_import_no_compiled_code(argv):
     assert p.stdout.strip().splitlines()[-1] == "LOADED []"
 
 
+def test_a_warm_plan_loads_machine_code_without_numbas_compiler_or_ompl():
+    """A cached kernel loads without numba's compile context (its typing and lowering
+    registries: most of a warm command's time) and a hand planner's run without OMPL's binding."""
+    assert cli("warmup", "--robot", "arm", "--planner", "rrt-connect").returncode == 0
+    heavy = ("ompl", "numba.np.arraymath", "numba.np.linalg", "numba.cpython.setobj", "numba.typed.typeddict",
+             "scipy.linalg")
+    code = ("import sys\nfrom planarmp.cli import main\n"
+            "rc = main(['plan', 'seed-arm', '--planner', 'rrt-connect'])\n"
+            f"print('LOADED', rc, sorted(m for m in {heavy!r} if m in sys.modules))")
+    p = _python(code)
+    assert p.returncode == 0, p.stderr
+    assert "seed-arm goal 0 rrt-connect: ok" in p.stdout
+    assert p.stdout.strip().splitlines()[-1] == "LOADED 0 []"
+
+
+def test_the_command_runs_exit_handlers_and_keeps_its_status():
+    code = ("import atexit, sys\natexit.register(lambda: print('EXIT HANDLER RAN'))\n"
+            "from planarmp.cli import entry\nsys.argv = ['planarmp'] + sys.argv[1:]\nentry()")
+    ok = subprocess.run([sys.executable, "-c", code, "scenarios"], capture_output=True, text=True)
+    assert ok.returncode == 0 and ok.stdout.rstrip().endswith("EXIT HANDLER RAN"), ok.stderr
+    failed = subprocess.run([sys.executable, "-c", code, "plan", "seed-arm", "--planner", "nope"], capture_output=True,
+                            text=True)
+    assert failed.returncode == 2 and "unknown planner 'nope'" in failed.stderr
+    assert failed.stdout.rstrip().endswith("EXIT HANDLER RAN")
+
+
+def test_a_closed_pipe_ends_the_command_quietly():
+    p = subprocess.run(f"{sys.executable} -m planarmp planners | head -c 1", shell=True, capture_output=True, text=True)
+    assert p.returncode == 0 and "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr, p.stderr
+
+
 def test_a_command_warms_only_its_robots_and_planners_units():
     from planarmp.planners.pipeline import get, kernel_units
     from planarmp.scene import load_scenario

@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import ctypes
-import functools
 import itertools
 import math
 import os
@@ -483,22 +482,6 @@ def control_path(robot: Needle, ss) -> tuple[list[int], np.ndarray]:
 def control_planner(name: str, si):
     """Construct a control planner of the installed binding by name."""
     return control_planner_classes()[name](si)
-
-
-def failures_as_results(name: str):
-    """Decorator for a planner's solve: an exception thrown by OMPL's C++ (nanobind raises it as
-    RuntimeError) becomes a failed Result carrying OMPL's message, never a traceback."""
-    def deco(solve):
-        @functools.wraps(solve)
-        def guarded(problem, **kw):
-            from .base import Result
-            try:
-                return solve(problem, **kw)
-            except RuntimeError as exc:
-                msg = " ".join(str(exc).split()) or type(exc).__name__
-                return Result.failure(name, f"OMPL raised: {msg}")
-        return guarded
-    return deco
 
 
 def path_length_objective(si, robot: Robot):

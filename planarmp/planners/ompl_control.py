@@ -17,6 +17,7 @@ from .._lazy import lazy_module
 from ..errors import PlannerError
 from .base import CHECKER_PARAM, Param, Problem, Result
 from .needle_common import control_result
+from .ompl_errors import failures_as_results
 from .registry import register as _register
 
 #: the OMPL adapters, imported when a plan first needs them
@@ -36,7 +37,7 @@ _PARAMS = (
 def _make(kind: str, settings: dict | None = None, projected: bool = False):
     """The solve of control planner `kind`; `settings`: its discovered setX/getX defaults, set
     from the parameters of the same (snake_case) names when they differ."""
-    @O.failures_as_results(f"ompl-control:{kind}")
+    @failures_as_results(f"ompl-control:{kind}")
     def solve(problem: Problem, *, time_limit: float, seed: int, step: float, min_steps: int, max_steps: int,
               checker: str, goal_bias: float = 0.05, **values) -> Result:
         name = f"ompl-control:{kind}"

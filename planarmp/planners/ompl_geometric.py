@@ -16,6 +16,7 @@ import numpy as np
 from .._lazy import lazy_module
 from ..errors import PlannerError
 from .base import CHECKER_PARAM, Param, Problem, Result
+from .ompl_errors import failures_as_results
 from .prm import MAX_CANDIDATE_EDGES, default_neighbors, directed, shortest_path
 from .registry import register as _register
 
@@ -66,7 +67,7 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, pr
     (first solution, then `max_time`); `uses_range`, planarmp's step as OMPL's range;
     `tolerance`, a goal tolerance; `projected`, a plane projection for the arm (the KPIECE
     family); `configure(planner, params)`, the planner's own settings."""
-    @O.failures_as_results(name)
+    @failures_as_results(name)
     def solve(problem: Problem, *, time_limit: float, seed: int, checker: str, **p) -> Result:
         reproducible = O.seed_ompl(seed)
         thr = 1e-9
@@ -147,7 +148,7 @@ register("ompl:PRMstar", GEOMETRIC,
     "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "
     "deterministic query: start and goal joined to their k nearest milestones, shortest path",
     families=("prm",))
-@O.failures_as_results("ompl:PRM")
+@failures_as_results("ompl:PRM")
 def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int,
               checker: str, grow: bool) -> Result:
     neighbors = neighbors or default_neighbors(problem.robot)

@@ -15,8 +15,9 @@ from .base import PlannerSpec
 
 _REGISTRY: dict[str, PlannerSpec] = {}
 _MODULES = ("prm", "rrt", "kpiece", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
-            "hybrid_astar", "ompl_discovered")
+            "hybrid_astar")
 _loaded = False
+_discovered = False
 
 
 def register(name: str, robots, params=(), description: str = "", families=(), refuses=None, kernels=(),
@@ -31,13 +32,15 @@ def register(name: str, robots, params=(), description: str = "", families=(), r
     return deco
 
 
-def _load():
+def _load(discovered: bool = False):
     """Import the built-in planner modules, then the modules named in PLANARMP_PLUGINS
-    (comma-separated), which register planners of their own with `register`."""
-    global _loaded
+    (comma-separated), which register planners of their own with `register`; with `discovered`,
+    also every planner of the installed OMPL not declared by them (the binding's import and its
+    planners' settings: a run of a declared planner does without)."""
+    global _loaded, _discovered
     if not _loaded:
         _loaded = True
-        for mod in _MODULES:  # ompl_discovered last: every planner of the installed OMPL not declared yet
+        for mod in _MODULES:
             importlib.import_module(f"{__package__}.{mod}")
         for mod in filter(None, (m.strip() for m in os.environ.get("PLANARMP_PLUGINS", "").split(","))):
             try:
@@ -45,18 +48,34 @@ def _load():
             except Exception as exc:  # a broken plugin of any kind: one line, not a traceback
                 first = (str(exc).splitlines() or [""])[0]
                 raise PlannerError(f"PLANARMP_PLUGINS: cannot import {mod!r}: {type(exc).__name__}: {first}") from None
+    if discovered and not _discovered:
+        _discovered = True
+        importlib.import_module(f"{__package__}.ompl_discovered")
 
 
 def planners() -> dict[str, PlannerSpec]:
-    _load()
+    _load(discovered=True)
     return dict(sorted(_REGISTRY.items()))
 
 
-def get(name: str) -> PlannerSpec:
+def known(name: str) -> bool:
+    """True when `name` is a registered planner (discovering OMPL's only when it is no declared one)."""
     _load()
     if name not in _REGISTRY:
+        _load(discovered=True)
+    return name in _REGISTRY
+
+
+def get(name: str) -> PlannerSpec:
+    if not known(name):
         raise PlannerError(f"unknown planner {name!r} (known: {', '.join(sorted(_REGISTRY))})")
     return _REGISTRY[name]
+
+
+def _family_readers(planner: str) -> list[PlannerSpec]:
+    """The planners reading `planner`'s table as a family (only declared planners name families)."""
+    _load()
+    return [s for s in _REGISTRY.values() if planner in s.families]
 
 
 def validate_params(planner: str, table: dict[str, Any], family_ok: bool = False, where: str = "") -> dict[str, Any]:
@@ -66,7 +85,7 @@ def validate_params(planner: str, table: dict[str, Any], family_ok: bool = False
     (e.g. [planner.prm] may hold keys for prm and ompl:PRM).
     """
     spec = get(planner)
-    readers = [spec] + ([s for s in planners().values() if planner in s.families] if family_ok else [])
+    readers = [spec] + (_family_readers(planner) if family_ok else [])
     out = {}
     for k, v in table.items():
         p = next((s.param(k) for s in readers if s.param(k) is not None), None)
@@ -83,7 +102,7 @@ def check_tables(tables: dict[str, dict] | None, where: str = "") -> dict[str, d
     are one line starting with `where` (e.g. "FILE: ")."""
     out = {}
     for pname, tbl in (tables or {}).items():
-        if pname not in planners():
+        if not known(pname):
             raise PlannerError(f"{where}planner.{pname}: unknown planner {pname!r} "
                                f"(known: {', '.join(sorted(_REGISTRY))})")
         out[pname] = validate_params(pname, tbl, family_ok=True, where=f"{where}planner.{pname}: ")
