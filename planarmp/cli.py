@@ -263,12 +263,16 @@ def entry() -> None:
     prints every thread's stack to stderr: where a long run is, without stopping it."""
     import atexit
     faulthandler.register(signal.SIGUSR1, all_threads=True)
-    rc = main()
+    try:
+        rc = main()
+    except BrokenPipeError:  # the reader left (`planarmp planners | head -1`): nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        rc = 1
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
-        except OSError:  # a closed pipe (`planarmp planners | head -1`): nothing more to say
+        except OSError:
             pass
     os._exit(rc)
 
