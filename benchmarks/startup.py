@@ -31,9 +31,9 @@ COLD = [["plan", "seed-car", "--planner", "rrt-connect"],
 WARM = [["plan", "seed-arm", "--planner", "rrt-connect"],
         ["plan", "seed-car", "--planner", "rrt-connect"],
         ["--help"], ["planners"], ["scenarios"]]
-#: the floor under any warm plan: a fresh interpreter importing numpy, numba, and calling one
-#: trivial cached numba kernel (numba's import, its type registries -- which import scipy.linalg
-#: to find a BLAS -- and one cache load)
+#: reference points: importing numpy, importing numba, and one trivial kernel loaded through numba's
+#: own cache, which first prepares numba's whole compile context (its typing and lowering registries,
+#: which import scipy.linalg to find a BLAS); planarmp's loader skips that preparation (compiled.py)
 FLOOR_KERNEL = """from numba import njit
 
 @njit(cache=True)

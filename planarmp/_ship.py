@@ -3,7 +3,7 @@
 
     python -m planarmp._ship BUILD_LIB/planarmp
 
-The grid units and all others use disjoint cache files, so they compile in two processes at once.
+Two processes compile disjoint sets of units (`FIRST` and the rest), whose kernels have disjoint cache files.
 Where no portable target applies (another CPU family) or numba is missing from the build
 environment, the wheel ships no kernels, says so, and the build goes on.
 """
@@ -17,15 +17,20 @@ import tempfile
 import time
 from pathlib import Path
 
-_COMPILE = ("import sys; from planarmp import compiled; "
-            "compiled.warm_up([u for u in compiled.all_units() if (u[0] == 'grid') == (sys.argv[1] == 'grid')])")
+#: the units compiled in the first of the two processes (the rest in the second), ~50 s of compile
+#: each on a 2-core machine (`planarmp warmup --all` prints every unit's).  Units that call one
+#: dispatcher (the tree units share `tree_kernels`; a unit's robot kinds share its kernels) must be
+#: in the same process: two processes writing one cache index would each keep only their own entries.
+FIRST = ("grid", "state-checker", "curves", "potential", "navigation", "walk", "metric")
+_COMPILE = ("import sys; from planarmp import _ship, compiled; "
+            "compiled.warm_up([u for u in compiled.all_units() if (u[0] in _ship.FIRST) == (sys.argv[1] == 'first')])")
 
 
 def build_all(cache_dir: str | None = None) -> bool:
     """Compile every unit into the kernel cache (`cache_dir`: a `PLANARMP_CACHE_DIR`; default the
-    user's), the grid units and the others in two processes at once; True on success."""
+    user's), in two processes at once (`FIRST` and the rest); True on success."""
     env = dict(os.environ, **({"PLANARMP_CACHE_DIR": cache_dir} if cache_dir else {}))
-    procs = [subprocess.Popen([sys.executable, "-c", _COMPILE, group], env=env) for group in ("grid", "other")]
+    procs = [subprocess.Popen([sys.executable, "-c", _COMPILE, group], env=env) for group in ("first", "second")]
     ok = all([p.wait() == 0 for p in procs])
     if ok:
         subprocess.run([sys.executable, "-c", "from planarmp import compiled; compiled.mark_all_built()"], env=env,

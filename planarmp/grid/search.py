@@ -308,7 +308,10 @@ class GridSearcher:
                 rows, cols, J = prepared.rows, prepared.cols, prepared.jumps
             else:  # inside the timing: this search needs them
                 rows, cols = _prepare_bits(B)
-                J = _jps_plus.jump_tables(rows, cols, H, W) if algorithm == "jps+" else None
+                J = None
+                if algorithm == "jps+":  # read-only as a prepared map's: one compiled jps_plus, not two
+                    J = _jps_plus.jump_tables(rows, cols, H, W)
+                    J.setflags(write=False)
                 prep_s = time.perf_counter() - t0
             work = (self.cells, self.cur, self.open, cnt)
             if algorithm == "jps":
@@ -366,7 +369,7 @@ def warmup() -> None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 gs.search(B, (1, 0), (0, 1), alg, conn)
-    jm = JumpPointMap.prepare(B, jump_tables=True)  # its tables are read-only: a compilation of their own
+    jm = JumpPointMap.prepare(B, jump_tables=True)
     for alg in JUMP:
         gs.search(jm, (1, 0), (0, 1), alg, 8)
 
