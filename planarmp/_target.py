@@ -20,8 +20,7 @@ V2_FLAGS = frozenset({"cx16", "lahf_lm", "popcnt", "pni", "ssse3", "sse4_1", "ss
 
 def host_runs_portable() -> bool:
     """True on x86-64 Linux when /proc/cpuinfo lists every x86-64-v2 flag."""
-    import platform
-    if platform.machine().lower() not in ("x86_64", "amd64") or not sys.platform.startswith("linux"):
+    if not sys.platform.startswith("linux") or os.uname().machine.lower() not in ("x86_64", "amd64"):
         return False
     try:
         with open("/proc/cpuinfo") as f:

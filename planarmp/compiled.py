@@ -222,14 +222,16 @@ def _loads_without_refresh(disp) -> None:
     """Let `disp` load its cached machine code without numba's context refresh.
 
     numba refreshes its compile context before every cache lookup: on a process's first lookup
-    that imports and registers every typing and lowering implementation it has (0.6 s of a warm
-    command's 1 s here), which only *compiling* needs; numba's compiler refreshes on its own when
+    that imports and registers every typing and lowering implementation it has (0.3-0.6 s on a
+    2-core machine: half of a warm command), which only *compiling* needs; numba's compiler refreshes on its own when
     a lookup misses.  Loaded machine code needs only the runtime's symbols (the NRT, set up
     here, and the C helpers and math functions numba registers with its context)."""
     global _FastLoadCache
     from numba.core import caching
     cache = getattr(disp, "_cache", None)
-    if type(cache) is caching.FunctionCache:
+    # numba's own cache class, with the two methods the override calls (else numba's path as is)
+    if type(cache) is caching.FunctionCache and all(
+            hasattr(cache, m) for m in ("_load_overload", "_guard_against_spurious_io_errors")):
         if _FastLoadCache is None:
             _FastLoadCache = _fast_load_cache_class()
         cache.__class__ = _FastLoadCache

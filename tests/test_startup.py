@@ -229,7 +229,7 @@ def test_a_cpu_without_the_portable_instructions_compiles_for_itself(monkeypatch
     such a host (or another CPU family) keeps numba's own host target."""
     import builtins
     import io
-    import platform
+    import types
 
     from planarmp import _target
     real_open = builtins.open
@@ -239,10 +239,10 @@ def test_a_cpu_without_the_portable_instructions_compiles_for_itself(monkeypatch
         return io.StringIO(f"processor\t: 0\nflags\t\t: {flags}\n") if path == "/proc/cpuinfo" else real_open(path, *a, **k)
 
     monkeypatch.setattr(builtins, "open", fake_open)
-    monkeypatch.setattr(platform, "machine", lambda: "x86_64")
+    monkeypatch.setattr(os, "uname", lambda: types.SimpleNamespace(machine="x86_64"))
     monkeypatch.setattr(sys, "platform", "linux")
     assert _target.host_runs_portable() is False
     flags += " sse4_2 popcnt"
     assert _target.host_runs_portable() is True
-    monkeypatch.setattr(platform, "machine", lambda: "aarch64")
+    monkeypatch.setattr(os, "uname", lambda: types.SimpleNamespace(machine="aarch64"))
     assert _target.host_runs_portable() is False

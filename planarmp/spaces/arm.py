@@ -92,10 +92,10 @@ class Arm(Robot):
         for _ in range(restarts):
             q = rng.uniform(-np.pi, np.pi, self.dim)
             for _ in range(iters):
-                e = target - self.end_effector(q)[0]
+                e, J = self._ik_error_and_jacobian(q, target)
                 if np.hypot(*e) < tol * scale:
                     break
-                dq = np.linalg.pinv(self.jacobian(q)) @ e
+                dq = _pinv_2xn(J) @ e
                 mx = np.abs(dq).max()
                 if mx > 0.5:
                     dq *= 0.5 / mx
@@ -110,6 +110,14 @@ class Arm(Robot):
                           f"in {restarts} restarts")
         raise IKError(f"every IK solution for {target.tolist()} ({converged} found) is in collision "
                       "or leaves the workspace")
+
+    def _ik_error_and_jacobian(self, q: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """target - fk(q) and d(end effector)/dq (2, n) for one configuration, from one pass over
+        the links (what `end_effector` and `jacobian` give, without their batch shapes)."""
+        th = np.cumsum(q)
+        px = np.concatenate(([0.0], np.cumsum(self.lengths * np.cos(th)))) + self.base[0]
+        py = np.concatenate(([0.0], np.cumsum(self.lengths * np.sin(th)))) + self.base[1]
+        return target - (px[-1], py[-1]), np.stack([py[:-1] - py[-1], px[-1] - px[:-1]])
 
     # ---- Robot interface -----------------------------------------------------------------------
     def distance(self, A, B):
@@ -140,3 +148,14 @@ class Arm(Robot):
         if self.self_collision:
             d["self_collision"] = True
         return d
+
+
+def _pinv_2xn(J: np.ndarray) -> np.ndarray:
+    """The pseudo-inverse of a 2 x n Jacobian: J^T (J J^T)^-1 where J has full row rank (a 2 x 2
+    solve, a tenth of an SVD's time), numpy's SVD-based pinv where it is near-singular (the arm
+    stretched out or folded onto a line)."""
+    a, b, d = J[0] @ J[0], J[0] @ J[1], J[1] @ J[1]
+    det = a * d - b * b
+    if det <= 1e-10 * (a + d) ** 2:
+        return np.linalg.pinv(J)
+    return J.T @ (np.array([[d, -b], [-b, a]]) / det)

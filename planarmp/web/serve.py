@@ -1,10 +1,8 @@
 """The `planarmp serve` command: the web app on a local port until Ctrl-C or SIGTERM."""
 from __future__ import annotations
 
-import ipaddress
 import os
 import signal
-import socket
 import sys
 
 from ..errors import PlanarmpError
@@ -23,6 +21,7 @@ def add_serve_command(sub) -> None:
 
 
 def _loopback(host: str) -> bool:
+    import ipaddress
     if host == "localhost":
         return True
     try:
@@ -36,6 +35,7 @@ def _stopped(signum, frame) -> None:
 
 
 def cmd_serve(args) -> int:
+    import socket
     try:
         import uvicorn
 
