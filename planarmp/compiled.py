@@ -47,6 +47,7 @@ _installed = False
 ESTIMATE_S: dict[str, float] = {
     "batch-checker": 9.0, "state-checker": 8.0, "curves": 12.0, "trees.rrt": 8.0, "trees.connect": 9.0,
     "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0,
+    "ompl": 0.0, "roadmap": 0.0, "curve-rrt": 0.0,  # imports, nothing compiled
 }
 
 
@@ -341,6 +342,8 @@ _UNIT_MODULES = {
     "metric": "planarmp.spaces.metric_kernels",
     "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
     "grid": "planarmp.grid.search",
+    "ompl": "planarmp.planners.ompl_binding", "roadmap": "planarmp.planners.prm",
+    "curve-rrt": "planarmp.planners.curve_rrt",
 }
 
 

@@ -3,7 +3,12 @@ planner): every registered planner, on every robot it declares, solves a small s
 checked independently), gives the same path for the same seed where it claims to, refuses an
 out-of-range parameter in one line, and returns within its time limit on an unsolvable scene.
 A planner gets these tests by registering."""
+import json
+import os
+import subprocess
+import sys
 import time
+from collections import defaultdict
 
 import numpy as np
 import pytest
@@ -144,3 +149,40 @@ def test_returns_within_its_time_limit_on_an_unsolvable_scene(planner, robot):
     # its limit spins and shows here all the same.  The wall bound only catches a hang.
     assert time.thread_time() - c0 <= limit + 1.0, res.reason
     assert time.perf_counter() - t0 <= limit + 10.0, res.reason
+
+
+def _timed_section_cases() -> dict[str, list]:
+    """By robot: every hand-written planner on each robot it serves; OMPL's planners, which share
+    their adapters' code, each on the first robot it serves, and the adapters' own paths
+    (ompl:RRTConnect, ompl:PRM, ompl-control:RRT) on each."""
+    by_robot, seen = defaultdict(list), set()
+    for p in CASES:
+        name, robot = p.values
+        if name.startswith("ompl") and name in seen and name not in ("ompl:RRTConnect", "ompl:PRM", "ompl-control:RRT"):
+            continue
+        seen.add(name)
+        spec = planners()[name]
+        params = {"max_time": 0.05} if spec.param("max_time") is not None else {}
+        toml = HEAD + "[workspace]\nbounds = [[0, 10], [0, 10]]\n" + ROBOTS[robot] + SOLVABLE[robot]
+        by_robot[robot].append([name, robot, toml, params])
+    return by_robot
+
+
+TIMED_SECTION_CASES = _timed_section_cases()
+
+
+@pytest.mark.parametrize("robot", sorted(TIMED_SECTION_CASES))
+def test_a_timed_solve_loads_no_kernel_and_imports_no_module(robot):
+    """Timing fairness: each planner's declared warm-up units (`register(kernels=...)`) load every
+    compiled kernel its solve calls and import every module it needs, so that no one-time work
+    (a kernel load or compile, scipy's or OMPL's first import: 10 ms to 0.5 s) falls inside a
+    timer.  Each case runs in a forked child of a process that has done neither
+    (`timed_section_probe.py`), as `planarmp plan` runs it."""
+    cases = TIMED_SECTION_CASES[robot]
+    p = subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "timed_section_probe.py")],
+                       input=json.dumps(cases), capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    results = [json.loads(line) for line in p.stdout.splitlines()]
+    assert [r["planner"] for r in results] == [c[0] for c in cases]
+    bad = [r for r in results if "error" in r or r["kernels"] or r["modules"]]
+    assert not bad, bad

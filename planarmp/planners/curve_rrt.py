@@ -17,6 +17,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..compiled import on_warm_up
 from ..spaces.curves import nearest_by_curve
 from .base import Problem, Result
 
@@ -77,3 +78,11 @@ def curve_rrt(problem: Problem, rng: np.random.Generator, *, step: float, tol: f
                           graph=graph())
     return Result.failure("rrt", f"node budget exhausted: {max_nodes} nodes without reaching the goal",
                           stats={"nodes": n, "iterations": it}, graph=graph())
+
+
+@on_warm_up("curve-rrt")
+def _warm_up(kind: str) -> None:
+    """This module and scipy's k-d tree imported, and a tree queried once, before any timer (the
+    car-like rrt runs here; scipy's first import takes 0.2-0.5 s)."""
+    X = np.arange(10.0).reshape(5, 2)
+    cKDTree(X).query(X[:1], k=2)

@@ -23,6 +23,7 @@ from ompl import control as oc
 from ompl import geometric as og
 from ompl import util as ou
 
+from ..compiled import on_warm_up
 from ..spaces import Arm, Car, CarLike, Needle
 from ..spaces.base import Robot
 
@@ -585,3 +586,10 @@ def ptc_fn(fn):
 __all__ = ["oc", "control_setup", "control_path", "control_planner", "og", "ob", "ou", "math", "seed_ompl",
            "geometric_setup", "path_array", "exact_solution", "planner_data", "to_ompl", "from_ompl", "ptc_time",
            "ptc_fn", "geometric_space", "make_checker", "search_budget"]
+
+
+@on_warm_up("ompl")
+def _warm_up(kind: str) -> None:
+    """OMPL's binding loaded (this module's import: the extension, ~50 ms) and a state space and
+    setup made, before any timer; nothing is solved, so OMPL's global RNG is left as it is."""
+    og.SimpleSetup(geometric_space(Car(1.0, 0.5), ((0.0, 10.0), (0.0, 10.0))))

@@ -22,8 +22,8 @@ from .registry import register as _register
 
 #: the OMPL adapters, imported when a plan first needs them
 O = lazy_module("planarmp.planners.ompl_binding")
-#: OMPL's callbacks call the single-state checker
-register = functools.partial(_register, kernels=("state-checker",), deterministic=False)
+#: OMPL's callbacks call the single-state checker; the binding loads before the timer ("ompl")
+register = functools.partial(_register, kernels=("state-checker", "ompl"), deterministic=False)
 
 _PARAMS = (
     CHECKER_PARAM,

@@ -71,7 +71,7 @@ def discover() -> None:
         register(name, robots, params,
                  f"OMPL {cls_name} (discovered from the binding{'; optimises path length' if optimising else ''}"
                  f"{'; projection: end effector / pose point' if projected else ''})",
-                 refuses=refuses, kernels=("state-checker",), deterministic=False)(
+                 refuses=refuses, kernels=("state-checker", "ompl"), deterministic=False)(
             _geometric(name, cls_name, settings, optimising, projected))
     for cls_name, settings in sorted(found["control"].items()):
         name = f"ompl-control:{cls_name}"
@@ -80,7 +80,7 @@ def discover() -> None:
         if settings is None:  # not constructible from a SpaceInformation alone (Syclop needs a decomposition)
             continue
         register(name, ("needle",), CONTROL_PARAMS + _params(settings),
-                 f"OMPL control {cls_name} (discovered from the binding)", kernels=("state-checker",),
+                 f"OMPL control {cls_name} (discovered from the binding)", kernels=("state-checker", "ompl"),
                  deterministic=False)(_make(cls_name, settings, cls_name in PROJECTED_CONTROL))
 
 

@@ -22,8 +22,8 @@ from .registry import register as _register
 
 #: the OMPL adapters, imported when a plan first needs them
 O = lazy_module("planarmp.planners.ompl_binding")
-#: OMPL's callbacks call the single-state checker
-register = functools.partial(_register, kernels=("state-checker",), deterministic=False)
+#: OMPL's callbacks call the single-state checker; the binding loads before the timer ("ompl")
+register = functools.partial(_register, kernels=("state-checker", "ompl"), deterministic=False)
 
 GEOMETRIC = ("arm", "car", "carlike")
 
@@ -147,7 +147,7 @@ register("ompl:PRMstar", GEOMETRIC,
                               "milestones and query again, until it does or the time limit is reached")),
     "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "
     "deterministic query: start and goal joined to their k nearest milestones, shortest path",
-    families=("prm",))
+    families=("prm",), kernels=("state-checker", "ompl", "roadmap"))
 @failures_as_results("ompl:PRM")
 def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int,
               checker: str, grow: bool) -> Result:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..compiled import on_warm_up
 from .base import Param, Problem, Result
 from .registry import register
 
@@ -198,6 +199,17 @@ def shortest_path(V: np.ndarray, I, J, W, s: int, g: int, directed: bool = False
     return V[chain[::-1]]
 
 
+@on_warm_up("roadmap")
+def _warm_up(kind: str) -> None:
+    """scipy's k-d tree and sparse graphs imported and run once on a five-vertex chain, before any
+    timer: their first import takes 0.2-0.5 s."""
+    from scipy.spatial import cKDTree
+    X = np.arange(10.0).reshape(5, 2)
+    cKDTree(X).query(X, k=2)
+    shortest_path(X, np.arange(4), np.arange(1, 5), np.ones(4), 0, 4)
+    _ = Roadmap(None, None, None, X, np.stack([np.arange(4), np.arange(1, 5)], 1), np.ones(4), 1).components
+
+
 def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
                 deadline: float = float("inf")) -> tuple[np.ndarray, int]:
     """n collision-free configurations (and how many were drawn), sampled in batches sized by
@@ -238,7 +250,7 @@ MAX_CANDIDATE_EDGES = 20_000_000
                               "added to the roadmap, their edges checked) until it does or the time limit "
                               "is reached")),
     "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "
-    "certified batched edge checks, Dijkstra query")
+    "certified batched edge checks, Dijkstra query", kernels=("roadmap",))
 def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int, grow: bool) -> Result:
     neighbors = neighbors or default_neighbors(problem.robot)
     if samples * neighbors > MAX_CANDIDATE_EDGES:

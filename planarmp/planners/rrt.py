@@ -98,7 +98,7 @@ _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed
     Param("goal_tolerance", float, 0.0, "within this metric distance join the exact goal; "
                                         "overrides goal_tolerance_deg", lo=0, hi=1e9)),
     "hand-written RRT (the seed's): step extension, goal bias, goal tolerance joined by a checked edge",
-    kernels=("trees.rrt", "metric", "state-checker@carlike"))
+    kernels=("trees.rrt", "metric", "state-checker@carlike", "curve-rrt@carlike"))
 def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float, step: float,
               goal_bias: float, goal_tolerance_deg: float, goal_tolerance: float) -> Result:
     robot, chk = problem.robot, problem.checker
@@ -108,7 +108,7 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
                                                      else h)
     goal = problem.goal.state
     if robot.kind == "carlike":  # the curves steer
-        from .curve_rrt import curve_rrt
+        from .curve_rrt import curve_rrt  # loaded by its warm-up unit ("curve-rrt")
         return curve_rrt(problem, rng, step=h, tol=tol, goal_bias=goal_bias, max_nodes=max_nodes,
                          deadline=time.perf_counter() + time_limit)
     if chk.method == "advance":

@@ -50,4 +50,6 @@ def _warm_up(kind: str) -> None:
     from ..validity.state import StateChecker
     chk = StateChecker(Car(1.0, 0.5), Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]]))
     steps = np.random.default_rng(0).normal(0.0, 0.3, (8, 3))
-    walk(np.array([2.0, 2.0, 0.0]), steps, np.empty((8, 3)), *chk.polygon_kernel_args())
+    args = chk.polygon_kernel_args()
+    walk(np.array([2.0, 2.0, 0.0]), steps, np.empty((8, 3)), *args)
+    step_ok(np.array([2.0, 2.0, 0.0]), np.array([2.1, 2.0, 0.05]), *args)  # the planner also calls it alone
