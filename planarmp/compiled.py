@@ -19,9 +19,10 @@ for the host.
 
 **Warm-up units.**  numba compiles (or loads from the cache) a kernel on its first call.  Each
 kernel module registers *units*: a function that calls its kernels once on a tiny input for one
-robot kind.  `warm_up(units)` runs the units a planner needs for a robot (see `units_for`),
-outside any timer, so that a command compiles only what it uses and every planner of a
-comparison starts warm.
+robot kind; a few units do a planner's other one-time work instead (`ompl` imports OMPL's
+binding, `roadmap` and `curve-rrt` scipy's k-d tree and graphs).  `warm_up(units)` runs the units
+a planner needs for a robot (see `units_for`), outside any timer, so that a command loads only
+what it uses and every planner of a comparison starts warm.
 """
 from __future__ import annotations
 
@@ -224,9 +225,10 @@ def _loads_without_refresh(disp) -> None:
 
     numba refreshes its compile context before every cache lookup: on a process's first lookup
     that imports and registers every typing and lowering implementation it has (0.3-0.6 s on a
-    2-core machine: half of a warm command), which only *compiling* needs; numba's compiler refreshes on its own when
-    a lookup misses.  Loaded machine code needs only the runtime's symbols (the NRT, set up
-    here, and the C helpers and math functions numba registers with its context)."""
+    2-core machine: half of a warm command), which only *compiling* needs; numba's compiler
+    refreshes on its own when a lookup misses.  Loaded machine code needs only the runtime's
+    symbols (the NRT, set up here, and the C helpers and math functions numba registers with its
+    context when it is made)."""
     global _FastLoadCache
     from numba.core import caching
     cache = getattr(disp, "_cache", None)
