@@ -48,7 +48,6 @@ _installed = False
 ESTIMATE_S: dict[str, float] = {
     "batch-checker": 9.0, "state-checker": 8.0, "curves": 12.0, "trees.rrt": 8.0, "trees.connect": 9.0,
     "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0,
-    "ompl": 0.0, "roadmap": 0.0, "curve-rrt": 0.0,  # imports, nothing compiled
 }
 
 
@@ -344,6 +343,10 @@ _UNIT_MODULES = {
     "metric": "planarmp.spaces.metric_kernels",
     "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
     "grid": "planarmp.grid.search",
+}
+#: units that compile nothing: a planner's other one-time work in a process (imports), done
+#: before its timer like the kernel units but cached nowhere, so never built ahead of time
+_IMPORT_UNITS = {
     "ompl": "planarmp.planners.ompl_binding", "roadmap": "planarmp.planners.prm",
     "curve-rrt": "planarmp.planners.curve_rrt",
 }
@@ -371,14 +374,15 @@ def units_for(kernels: Iterable[str], kind: str) -> list[Unit]:
 def unit_kinds(name: str) -> tuple[str, ...]:
     if name not in _UNITS:
         import importlib
-        if name not in _UNIT_MODULES:
+        module = _UNIT_MODULES.get(name) or _IMPORT_UNITS.get(name)
+        if module is None:
             raise KeyError(f"unknown kernel unit {name!r}")
-        importlib.import_module(_UNIT_MODULES[name])
+        importlib.import_module(module)
     return _UNITS[name][1]
 
 
 def all_units() -> list[Unit]:
-    """Every unit for every robot kind it serves."""
+    """Every kernel unit (one that compiles) for every robot kind it serves."""
     out = []
     for name in _UNIT_MODULES:
         out += [(name, k) for k in unit_kinds(name)]
@@ -390,8 +394,9 @@ def _marker(unit: Unit) -> Path:
 
 
 def is_built(unit: Unit) -> bool:
-    """True when this unit's kernels were compiled into this tree's cache on this machine."""
-    return _marker(unit).exists()
+    """True when this unit's kernels were compiled into this tree's cache on this machine (a unit
+    that compiles nothing always is)."""
+    return unit[0] in _IMPORT_UNITS or _marker(unit).exists()
 
 
 def mark_all_built() -> None:

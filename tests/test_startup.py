@@ -62,21 +62,25 @@ def test_a_closed_pipe_ends_the_command_quietly():
 
 def test_the_two_compile_processes_share_no_kernel():
     """`_ship.build_all` compiles `FIRST` and the other units in two processes at once: no kernel
-    (and so no cache index file) may be called by both, or one process's entries would be lost."""
+    (and so no cache index file) may be called by both, or one process's entries would be lost;
+    neither needs OMPL, which the wheel's build environment lacks."""
     code = ("import sys\nimport planarmp\nfrom numba.core import dispatcher\nfrom planarmp import _ship, compiled\n"
             "seen = set()\norig = dispatcher.Dispatcher.compile\n"
             "def spy(self, sig):\n    seen.add(self.py_func.__module__ + '.' + self.py_func.__qualname__)\n"
             "    return orig(self, sig)\n"
             "dispatcher.Dispatcher.compile = spy\n"
             "compiled.warm_up([u for u in compiled.all_units() if (u[0] in _ship.FIRST) == (sys.argv[1] == 'first')])\n"
-            "print(' '.join(sorted(seen)))")
+            "print(' '.join(sorted(seen)))\nprint('ompl' in sys.modules, 'scipy.spatial' in sys.modules)")
     procs = [subprocess.Popen([sys.executable, "-c", code, group], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True) for group in ("first", "second")]
     outs = [p.communicate() for p in procs]
     assert all(p.returncode == 0 for p in procs), [err for _, err in outs]
-    first, second = (set(out.split()) for out, _ in outs)
+    first, second = (set(out.splitlines()[0].split()) for out, _ in outs)
     assert "planarmp.grid.jps.jps" in first and "planarmp.planners.tree_kernels.clearance" in second
     assert not first & second
+    # the wheel's build compiles where only numba, numpy and scipy are installed: no OMPL import,
+    # and no unit that only imports (those run in the process that plans)
+    assert [out.splitlines()[1] for out, _ in outs] == ["False False", "False False"]
 
 
 def test_a_command_warms_only_its_robots_and_planners_units():
