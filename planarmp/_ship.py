@@ -52,7 +52,7 @@ def main(argv: list[str]) -> int:
     key = compiled.cache_key()
     with tempfile.TemporaryDirectory(prefix="planarmp-ship-") as tmp:
         t0 = time.perf_counter()
-        print(f"planarmp: compiling every kernel for {compiled.TARGET} (about two minutes) ...", flush=True)
+        print(f"planarmp: compiling every kernel for {compiled.TARGET} (about 75 s on 2 cores) ...", flush=True)
         if not build_all(tmp):
             print("planarmp: compiling the kernels failed", file=sys.stderr)
             return 1

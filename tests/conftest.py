@@ -214,7 +214,7 @@ def pytest_configure(config):
         return
     from planarmp import _ship, compiled
     if not compiled.all_built():
-        sys.stderr.write(f"compiling planarmp's kernels into {compiled.cache_dir()} (once, about 90 s) ...\n")
+        sys.stderr.write(f"compiling planarmp's kernels into {compiled.cache_dir()} (once, about 60 s on 2 cores) ...\n")
         if not _ship.build_all():
             raise pytest.UsageError("compiling planarmp's kernels failed")
 
