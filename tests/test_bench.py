@@ -250,6 +250,45 @@ def test_resume_with_another_seed_runs_new_trials_and_reports_only_them(tmp_path
     assert len(open(out / "runs.jsonl").readlines()) == 8
 
 
+def test_resume_runs_again_what_other_code_ran_unless_told_to_keep_it(tmp_path, monkeypatch):
+    """A run's key holds a digest of planarmp's code: a sweep resumed after an edit, a pull or an
+    upgrade runs its trials again (and reports only the new runs); `--resume-any-code` keeps
+    the older code's runs."""
+    from planarmp.bench import cli as bench_cli
+    out = tmp_path / "b"
+    base = ["seed-arm", "--planners", "rrt-connect", "--runs", "2", "--quiet", "--out", str(out)]
+    bench(base)
+    first = [json.loads(x) for x in open(out / "runs.jsonl")]
+    assert len(first) == 2 and all(r["code"] == bench_cli.code_version() for r in first)
+    bench(base + ["--resume"])  # the same code: nothing runs
+    assert len(open(out / "runs.jsonl").readlines()) == 2
+    monkeypatch.setattr(bench_cli, "code_version", lambda: "0another0version")  # as after an edit
+    bench(base + ["--resume", "--resume-any-code"])  # the older code's runs kept: nothing runs
+    assert len(open(out / "runs.jsonl").readlines()) == 2
+    bench(base + ["--resume"])  # run again, by "this" code
+    recs = [json.loads(x) for x in open(out / "runs.jsonl")]
+    assert len(recs) == 4 and [r["code"] for r in recs[2:]] == ["0another0version"] * 2
+    with open(out / "runs.csv") as f:
+        assert len(list(csv.DictReader(f))) == 2  # the report: this code's runs only
+    bench(base + ["--resume", "--resume-any-code"])  # both codes' runs stored: the newer one reported
+    with open(out / "runs.csv") as f:
+        assert len(list(csv.DictReader(f))) == 2
+    p = bench(base + ["--resume-any-code"], check=False)
+    assert p.returncode == 2 and "give --resume with it" in p.stderr
+
+
+def test_the_code_version_covers_every_module_of_the_package(tmp_path):
+    import dataclasses
+
+    from planarmp.bench import trial
+    v = trial.code_version()
+    assert len(v) == 16 and v == trial.code_version()
+    t = trial.Trial("seed-arm", 0, "prm", 0, 0, 1.0, code=v)
+    assert t.key.endswith(f"|code{v}") and trial.without_code(t.key) == dataclasses.replace(t, code="").key
+    w = dataclasses.replace(t, warm_run=True)
+    assert trial.without_code(w.key) == dataclasses.replace(w, code="").key
+
+
 def test_damaged_records_are_reported_and_rerun(tmp_path):
     out = tmp_path / "b"
     base = ["seed-arm", "--planners", "rrt-connect", "--runs", "4", "--quiet", "--out", str(out)]

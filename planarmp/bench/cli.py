@@ -15,7 +15,7 @@ from .command import AUTO_PATHS_BELOW, SCENARIOS_FILE
 from .ompl_log import build_db, write_log
 from .report import plots, summary, write_csv
 from .store import RunStore
-from .trial import Trial, fingerprint, run_forked, run_isolated
+from .trial import Trial, code_version, fingerprint, run_forked, run_isolated, without_code
 
 
 def parse_overrides(items, planners) -> dict[str, dict[str, str]]:
@@ -109,7 +109,7 @@ def make_trials(args) -> list[Trial]:
     configs = [(get(n), {**overrides[n], **cp}) for n, cp in configs]
     if len({(s.name, json.dumps(p, sort_keys=True)) for s, p in configs}) < len(configs):
         raise PlannerError("--planners names the same configuration twice")
-    trials = []
+    trials, code = [], code_version()
     for ref in args.scenarios:
         sc = load_scenario(ref)  # validates; errors name the file
         shipped = ref in _shipped()
@@ -126,7 +126,7 @@ def make_trials(args) -> list[Trial]:
             for g in req.goals:
                 for r in range(args.runs):
                     trials.append(Trial(src, g, spec.name, r, args.seed + r, float(args.time_limit),
-                                        dict(params), float(args.hard_timeout), text, fp))
+                                        dict(params), float(args.hard_timeout), text, fp, code=code))
     keep = args.paths == "on" or (args.paths == "auto" and len(trials) < AUTO_PATHS_BELOW)
     if keep or args.warm_run:
         trials = [replace(t, record_path=keep, warm_run=args.warm_run) for t in trials]
@@ -212,6 +212,8 @@ def cmd_bench(args) -> int:
     trials = make_trials(args)
     os.makedirs(args.out, exist_ok=True)
     store = RunStore(os.path.join(args.out, "runs.jsonl"))
+    if args.resume_any_code and not args.resume:
+        raise PlannerError("--resume-any-code completes a sweep: give --resume with it")
     if store.exists() and not args.resume:
         raise PlannerError(f"{args.out} already holds results (runs.jsonl): pass --resume to complete them, "
                            f"or choose another --out")
@@ -220,8 +222,9 @@ def cmd_bench(args) -> int:
     texts = os.path.join(args.out, SCENARIOS_FILE)
     known = _read_json_object(texts)
     outputs.write_json(texts, {**known, **scenario_texts(trials)})
-    done = {r["key"] for r in store.load()}
-    todo = [t for t in trials if t.key not in done]
+    same = without_code if args.resume_any_code else (lambda key: key)  # which stored run is this trial's
+    done = {same(r["key"]) for r in store.load()}
+    todo = [t for t in trials if same(t.key) not in done]
     bar = None
     if not args.quiet:
         from tqdm import tqdm
@@ -246,8 +249,12 @@ def cmd_bench(args) -> int:
     finally:
         if bar is not None:
             bar.close()
-    wanted = {t.key for t in trials}
-    records = [r for r in store.load() if r["key"] in wanted]
+    wanted = {same(t.key) for t in trials}
+    latest = {}  # a trial's newest record (with --resume-any-code, one run by this code over an older one)
+    for r in store.load():
+        if same(r["key"]) in wanted:
+            latest[same(r["key"])] = r
+    records = list(latest.values())
     if interrupted:
         sys.stderr.write(f"planarmp: interrupted: {len(records)} of {len(trials)} trials finished; reports "
                          f"written for them, --resume runs the rest\n")

@@ -26,7 +26,12 @@ def add_bench_command(sub) -> None:
     s.add_argument("--goal", type=int, default=None, help="only this goal index (default: every goal)")
     s.add_argument("--out", required=True, help="output directory")
     s.add_argument("--jobs", type=int, default=1, help="trials run at once on this machine")
-    s.add_argument("--resume", action="store_true", help="run only the trials missing from DIR/runs.jsonl")
+    s.add_argument("--resume", action="store_true",
+                   help="run only the trials missing from DIR/runs.jsonl (a run made by other planarmp code counts "
+                        "as missing)")
+    s.add_argument("--resume-any-code", action="store_true",
+                   help="with --resume: keep runs made by any version of planarmp's code (runs recorded without a "
+                        "code version, or to re-run only some planners after a change)")
     s.add_argument("--scheduler", metavar="ADDRESS", help="run the trials on a Dask distributed scheduler")
     s.add_argument("--paths", choices=("auto", "on", "off"), default="auto",
                    help="keep each run's path in runs.jsonl for viewers such as `planarmp serve` "

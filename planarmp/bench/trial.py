@@ -1,10 +1,12 @@
 """One benchmark trial: what to run, how to run it in its own process, and its record."""
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -12,6 +14,7 @@ import sys
 import threading
 import time
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 #: record fields every trial has (the JSON line, the CSV row)
 FIELDS = ("key", "scenario", "goal_index", "planner", "params", "run", "seed", "status", "success", "reason",
@@ -42,12 +45,16 @@ class Trial:
     #: first run the planner once, untimed, in the trial's process (`WARM_SEED_OFFSET`); part of
     #: the key, since it changes what the timed run measures
     warm_run: bool = False
+    #: the digest of planarmp's code that runs it (`code_version`; "" in records written without
+    #: one); part of the key, so --resume runs a trial again after the code changed
+    code: str = ""
 
     @property
     def key(self) -> str:
         p = json.dumps(self.params, sort_keys=True)
         return (f"{self.scenario}|goal{self.goal_index}|{self.planner}|{p}|run{self.run}|seed{self.seed}"
-                f"|{self.fingerprint}" + ("|warm" if self.warm_run else ""))
+                f"|{self.fingerprint}" + (f"|code{self.code}" if self.code else "")
+                + ("|warm" if self.warm_run else ""))
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)
@@ -71,10 +78,31 @@ WARM_SEED_OFFSET = 0x5EED
 
 
 def fingerprint(scenario_text: str, resolved_params: dict, time_limit: float) -> str:
-    """A short digest of what, beside the seed, decides a run's result."""
+    """A short digest of what, beside the seed and the code, decides a run's result."""
     blob = json.dumps({"scenario": scenario_text, "params": resolved_params, "time_limit": float(time_limit)},
                       sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+_CODE_IN_KEY = re.compile(r"\|code[0-9a-z-]+")
+
+
+def without_code(key: str) -> str:
+    """A trial's key without its code version: the same trial, run by any code."""
+    return _CODE_IN_KEY.sub("", key)
+
+
+@functools.lru_cache(maxsize=1)
+def code_version() -> str:
+    """A digest of planarmp's version and of every Python module of the package: a run made by
+    other code is another run (a sweep resumed after an edit, a pull or an upgrade runs its
+    trials again)."""
+    from .. import __version__
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256(__version__.encode())
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
 
 
 def _record(t: Trial, **kw) -> dict:
@@ -82,7 +110,7 @@ def _record(t: Trial, **kw) -> dict:
            "params": t.params, "run": t.run, "seed": t.seed, "status": "failed", "success": False, "reason": "",
            "time_s": math.nan, "path_length": math.nan, "collision_checks": None, "motion_checks": None,
            "nodes": None, "switches": None, "cusps": None, "load_s": math.nan, "wall_s": math.nan,
-           "host": socket.gethostname()}
+           "host": socket.gethostname(), "code": t.code}
     rec.update(kw)
     if t.warm_run:
         rec["warm_run"] = True
