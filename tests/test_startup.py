@@ -83,6 +83,30 @@ def test_the_two_compile_processes_share_no_kernel():
     assert [out.splitlines()[1] for out, _ in outs] == ["False False", "False False"]
 
 
+def test_a_process_that_loaded_kernels_without_numbas_refresh_still_compiles_new_ones(tmp_path):
+    """Cached kernels load without numba's compile-context refresh; a kernel missing from the
+    cache in the same process still compiles (numba's compiler refreshes itself) and runs right."""
+    env = {"PLANARMP_CACHE_DIR": str(tmp_path)}
+    code = ("import sys\nimport numpy as np\nfrom planarmp import compiled\n"
+            "from planarmp.spaces.metric_kernels import nearest\n"
+            "compiled.warm_up([(u, 'any') for u in sys.argv[1:]])\n"
+            "T = np.array([[0.0, 0.0], [1.0, 1.0], [3.0, 0.5]])\n"
+            "print(nearest(T, 3, np.array([2.6, 0.4]), np.zeros(2, np.bool_), np.ones(2), 2), "
+            "'numba.np.arraymath' in sys.modules)")
+    first = subprocess.run([sys.executable, "-c", code, "metric"], capture_output=True, text=True,
+                           env={**os.environ, **env})
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.split() == ["2", "True"]  # compiled: numba's compile context was prepared
+    mixed = subprocess.run([sys.executable, "-c", code, "metric", "walk"], capture_output=True, text=True,
+                           env={**os.environ, **env})
+    assert mixed.returncode == 0, mixed.stderr
+    assert mixed.stdout.split() == ["2", "True"]  # metric loaded, walk compiled after it
+    loaded = subprocess.run([sys.executable, "-c", code, "metric", "walk"], capture_output=True, text=True,
+                            env={**os.environ, **env})
+    assert loaded.returncode == 0, loaded.stderr
+    assert loaded.stdout.split() == ["2", "False"]  # both loaded, without the compile context
+
+
 def test_a_command_warms_only_its_robots_and_planners_units():
     from planarmp.planners.pipeline import get, kernel_units
     from planarmp.scene import load_scenario
