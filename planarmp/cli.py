@@ -268,6 +268,11 @@ def entry() -> None:
     except BrokenPipeError:  # the reader left (`planarmp planners | head -1`): nothing more to say
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         rc = 1
+    if "threading" in sys.modules:  # as the interpreter's own exit: wait for non-daemon threads first
+        import threading
+        for t in threading.enumerate():
+            if t is not threading.main_thread() and not t.daemon:
+                t.join()
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:

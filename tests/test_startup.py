@@ -55,6 +55,14 @@ def test_the_command_runs_exit_handlers_and_keeps_its_status():
     assert failed.stdout.rstrip().endswith("EXIT HANDLER RAN")
 
 
+def test_the_command_waits_for_its_threads_as_the_interpreter_would():
+    code = ("import sys, threading, time\n"
+            "threading.Thread(target=lambda: (time.sleep(0.3), print('THREAD DONE', flush=True))).start()\n"
+            "from planarmp.cli import entry\nsys.argv = ['planarmp', 'scenarios']\nentry()")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.rstrip().endswith("THREAD DONE"), p.stderr
+
+
 def test_a_closed_pipe_ends_the_command_quietly():
     p = subprocess.run(f"{sys.executable} -m planarmp planners | head -c 1", shell=True, capture_output=True, text=True)
     assert p.returncode == 0 and "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr, p.stderr
