@@ -56,11 +56,12 @@ def test_the_command_runs_exit_handlers_and_keeps_its_status():
 
 
 def test_the_command_waits_for_its_threads_as_the_interpreter_would():
+    # the thread outlives the command's own work (~0.2 s): an exit that did not wait would cut it off
     code = ("import sys, threading, time\n"
-            "threading.Thread(target=lambda: (time.sleep(0.3), print('THREAD DONE', flush=True))).start()\n"
+            "threading.Thread(target=lambda: (time.sleep(1.0), print('THREAD DONE', flush=True))).start()\n"
             "from planarmp.cli import entry\nsys.argv = ['planarmp', 'scenarios']\nentry()")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert p.returncode == 0 and p.stdout.rstrip().endswith("THREAD DONE"), p.stderr
+    assert p.returncode == 0 and "THREAD DONE" in p.stdout.splitlines(), p.stderr
 
 
 def test_a_closed_pipe_ends_the_command_quietly():
