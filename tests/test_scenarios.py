@@ -192,15 +192,16 @@ def test_validity_imports_no_scene_module():
 
 def test_the_ik_step_is_the_jacobians_pseudo_inverse_and_its_error():
     """The closed-form 2 x n pseudo-inverse agrees with numpy's SVD one, also where the
-    Jacobian is singular (the arm stretched out along a line), and the IK step's error and
-    Jacobian are forward kinematics' and `jacobian`'s."""
+    Jacobian is singular (the arm stretched out along a line), and the Jacobian is forward
+    kinematics' derivative (central differences)."""
     from planarmp.spaces import Arm
     from planarmp.spaces.arm import _pinv_2xn
     arm = Arm([1.0, 0.7, 0.5, 0.3], base=(0.2, -0.1))
     rng = np.random.default_rng(3)
+    h = 1e-6
     for q in [*rng.uniform(-np.pi, np.pi, (50, 4)), np.zeros(4), np.array([0.0, np.pi, 0.0, 0.0])]:
-        target = np.array([0.4, 0.9])
-        e, J = arm._ik_error_and_jacobian(q, target)
-        np.testing.assert_allclose(e, target - arm.end_effector(q)[0], atol=1e-12)
-        np.testing.assert_allclose(J, arm.jacobian(q), atol=1e-12)
+        J = arm.jacobian(q)
+        step = h * np.eye(4)
+        numeric = (arm.end_effector(q + step) - arm.end_effector(q - step)).T / (2 * h)
+        np.testing.assert_allclose(J, numeric, atol=1e-7)
         np.testing.assert_allclose(_pinv_2xn(J), np.linalg.pinv(J), atol=1e-9)

@@ -67,9 +67,7 @@ class Arm(Robot):
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """d(end effector)/dq, shape (2, n), for one configuration."""
-        P = self.joints(q)[0]
-        r = P[-1] - P[:-1]  # from each joint to the end effector
-        return np.stack([-r[:, 1], r[:, 0]])
+        return _jacobian_at(self.joints(q)[0])
 
     def ik(self, target, is_valid: Callable[[np.ndarray], bool], rng: np.random.Generator,
            restarts: int = 200, iters: int = 200, tol: float = 1e-9) -> np.ndarray:
@@ -92,10 +90,11 @@ class Arm(Robot):
         for _ in range(restarts):
             q = rng.uniform(-np.pi, np.pi, self.dim)
             for _ in range(iters):
-                e, J = self._ik_error_and_jacobian(q, target)
+                P = self.joints(q)[0]  # one forward pass for the error and the Jacobian
+                e = target - P[-1]
                 if np.hypot(*e) < tol * scale:
                     break
-                dq = _pinv_2xn(J) @ e
+                dq = _pinv_2xn(_jacobian_at(P)) @ e
                 mx = np.abs(dq).max()
                 if mx > 0.5:
                     dq *= 0.5 / mx
@@ -110,14 +109,6 @@ class Arm(Robot):
                           f"in {restarts} restarts")
         raise IKError(f"every IK solution for {target.tolist()} ({converged} found) is in collision "
                       "or leaves the workspace")
-
-    def _ik_error_and_jacobian(self, q: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """target - fk(q) and d(end effector)/dq (2, n) for one configuration, from one pass over
-        the links (what `end_effector` and `jacobian` give, without their batch shapes)."""
-        th = np.cumsum(q)
-        px = np.concatenate(([0.0], np.cumsum(self.lengths * np.cos(th)))) + self.base[0]
-        py = np.concatenate(([0.0], np.cumsum(self.lengths * np.sin(th)))) + self.base[1]
-        return target - (px[-1], py[-1]), np.stack([py[:-1] - py[-1], px[-1] - px[:-1]])
 
     # ---- Robot interface -----------------------------------------------------------------------
     def distance(self, A, B):
@@ -148,6 +139,12 @@ class Arm(Robot):
         if self.self_collision:
             d["self_collision"] = True
         return d
+
+
+def _jacobian_at(P: np.ndarray) -> np.ndarray:
+    """d(end effector)/dq (2, n) from one configuration's joint positions P (n+1, 2)."""
+    r = P[-1] - P[:-1]  # from each joint to the end effector
+    return np.stack([-r[:, 1], r[:, 0]])
 
 
 def _pinv_2xn(J: np.ndarray) -> np.ndarray:
