@@ -6,7 +6,7 @@ import sys
 
 import matplotlib.pyplot as plt
 
-from planarmp.planners import registry
+from planarmp.planners import run
 from planarmp.planners.base import Problem
 from planarmp.scene import load_scenario
 from planarmp.viz import animate_result, draw_needle_path, save
@@ -22,7 +22,7 @@ def main():
         fig, axes = plt.subplots(2, 3, figsize=(15, 10))
         for row, sc in enumerate(cases):
             for col in range(3):
-                res = registry.run(Problem.from_scenario(sc, col), planner, seed=1)
+                res = run(Problem.from_scenario(sc, col), planner, seed=1)
                 ax = axes[row, col]
                 draw_needle_path(ax, sc, res)
                 info = (f"length {res.path_length:.1f}, {res.stats.get('switches', 0)} switches, {res.time_s:.2f} s"

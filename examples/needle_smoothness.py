@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from tqdm import tqdm
 
-from planarmp.planners import registry
+from planarmp.planners import run
 from planarmp.planners.base import Problem
 from planarmp.scene import Scenario, load_scenario
 from planarmp.spaces import Needle
@@ -42,7 +42,7 @@ def main():
     jobs = [(p, s, w) for p in PLANNERS for s in SPEEDS for w in RATES]
     for planner, speed, rate in tqdm(jobs, desc="smoothness sweep"):
         sc = variant(base, speed, rate)
-        res = [registry.run(Problem.from_scenario(sc, g), planner, seed=k, time_limit=10)
+        res = [run(Problem.from_scenario(sc, g), planner, seed=k, time_limit=10)
                for g in range(len(sc.goals)) for k in range(args.seeds)]
         ok = [r for r in res if r.success]
         med = lambda f: float(np.median([f(r) for r in ok])) if ok else float("nan")
@@ -62,7 +62,7 @@ def main():
     for row, planner in enumerate(["needle-rrt", "needle-lattice"]):
         for col, (speed, rate) in enumerate([(1.0, 30.0), (2.0, 20.0)]):
             sc = variant(base, speed, rate)
-            r = registry.run(Problem.from_scenario(sc, 0), planner, seed=1)
+            r = run(Problem.from_scenario(sc, 0), planner, seed=1)
             draw_needle_path(axes[row, col], sc, r, tree=False, footprints=40)
             info = f"length {r.path_length:.1f}, {r.stats.get('switches')} switches" if r.success else r.reason
             axes[row, col].set_title(f"{planner}: u_phi = {speed:g}, max turn {rate:g} deg/unit\n{info}", fontsize=9)
