@@ -1,34 +1,91 @@
 """Simple polygons as obstacles: validation, and an exact split into convex parts.
 
-The kernels see convex polygons only.  A simple polygon (convex or not) is triangulated by ear
-clipping and its triangles are merged back across diagonals while the merged piece stays convex
-(Hertel and Mehlhorn): at most four times the fewest convex parts, and exact, because every part
-is spanned by the polygon's own vertices, so their union is the polygon.
+The kernels see convex polygons only.  A simple polygon (convex or not) is triangulated by its
+own vertices (GEOS's constrained Delaunay triangulation) and its triangles are merged back across
+diagonals while the merged piece stays convex (Hertel and Mehlhorn): at most four times the
+fewest convex parts, and exact, because every part is spanned by the polygon's own vertices, so
+their union is the polygon.  Both the simplicity check and the split take O(n log n) for n
+vertices (plus the pairs of edges that come near each other), so floor plans and traced maps of
+100,000 vertices load in seconds.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .geometry import as_ccw_convex, point_array, polygon_area2, polygon_array
+from .geometry import point_array, polygon_area2, polygon_array
 
 
 def _cross(o, a, b) -> float:
     return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
-def _segments_touch(p1, p2, q1, q2, eps: float) -> bool:
-    """Whether segments p1p2 and q1q2 intersect or touch (within eps of area)."""
-    d1, d2 = _cross(q1, q2, p1), _cross(q1, q2, p2)
-    d3, d4 = _cross(p1, p2, q1), _cross(p1, p2, q2)
+def _cross_rows(O: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """_cross over rows of (m, 2) arrays."""
+    return (A[:, 0] - O[:, 0]) * (B[:, 1] - O[:, 1]) - (A[:, 1] - O[:, 1]) * (B[:, 0] - O[:, 0])
+
+
+def _segments_touch(p1, p2, q1, q2, eps: float) -> np.ndarray:
+    """Whether segments p1p2 and q1q2 (rows of (m, 2) arrays) cross or touch, to eps of area."""
+    d1, d2 = _cross_rows(q1, q2, p1), _cross_rows(q1, q2, p2)
+    d3, d4 = _cross_rows(p1, p2, q1), _cross_rows(p1, p2, q2)
+
     def straddle(a, b):
-        return (a > eps and b < -eps) or (a < -eps and b > eps)
-    if straddle(d1, d2) and straddle(d3, d4):
-        return True
+        return ((a > eps) & (b < -eps)) | ((a < -eps) & (b > eps))
 
     def on(a, b, p, d):
-        return abs(d) <= eps and min(a[0], b[0]) - 1e-12 <= p[0] <= max(a[0], b[0]) + 1e-12 and \
-            min(a[1], b[1]) - 1e-12 <= p[1] <= max(a[1], b[1]) + 1e-12
-    return on(q1, q2, p1, d1) or on(q1, q2, p2, d2) or on(p1, p2, q1, d3) or on(p1, p2, q2, d4)
+        lo, hi = np.minimum(a, b) - 1e-12, np.maximum(a, b) + 1e-12
+        return (np.abs(d) <= eps) & (lo[:, 0] <= p[:, 0]) & (p[:, 0] <= hi[:, 0]) & \
+            (lo[:, 1] <= p[:, 1]) & (p[:, 1] <= hi[:, 1])
+    return (straddle(d1, d2) & straddle(d3, d4)) | on(q1, q2, p1, d1) | on(q1, q2, p2, d2) | \
+        on(p1, p2, q1, d3) | on(p1, p2, q2, d4)
+
+
+#: up to this many vertices every pair of edges is tested directly; above, GEOS's simplicity test
+#: (monotone chains, O(n log n)) decides, and only the edges near the crossing it reports are
+#: tested pairwise to name two of them
+ALL_PAIRS_MAX = 128
+#: at most this many edges through one reported crossing are tested pairwise
+NEAR_EDGES_MAX = 2048
+
+
+def _pairs_touching(P: np.ndarray, i: np.ndarray, j: np.ndarray, eps: float) -> tuple[int, int] | None:
+    """The first (in index order) of the edge pairs (i, j), non-neighbours, that touch."""
+    n = len(P)
+    keep = (j >= i + 2) & ~((i == 0) & (j == n - 1))  # not neighbours, also through the closing edge
+    i, j = i[keep], j[keep]
+    Q = np.roll(P, -1, axis=0)
+    hit = np.flatnonzero(_segments_touch(P[i], Q[i], P[j], Q[j], eps))
+    if not len(hit):
+        return None
+    k = hit[np.lexsort((j[hit], i[hit]))[0]]
+    return int(i[k]), int(j[k])
+
+
+def first_crossing(P: np.ndarray, *, tol: float = 1e-12) -> tuple[int, int] | None:
+    """A pair of edges (i, j), i < j, that cross or touch (the first in index order for small
+    polygons); None when the closed polygon P (k, 2) does not meet itself."""
+    n = len(P)
+    scale = max(float(np.ptp(P, axis=0).max()), 1e-300)
+    eps = tol * scale * scale
+    if n <= ALL_PAIRS_MAX:
+        return _pairs_touching(P, *np.triu_indices(n, 2), eps)
+    import re
+
+    import shapely
+    ring = shapely.LinearRing(P)
+    if shapely.is_simple(ring):
+        return None
+    where = re.search(r"\[(\S+) (\S+)\]", shapely.is_valid_reason(shapely.Polygon(ring)))
+    if where is None:  # GEOS found no crossing of edges: a spike, which the caller's checks name
+        return None
+    x, y = float(where[1]), float(where[2])
+    Q = np.roll(P, -1, axis=0)
+    d = Q - P
+    t = np.clip(((x - P[:, 0]) * d[:, 0] + (y - P[:, 1]) * d[:, 1]) / np.maximum((d * d).sum(1), 1e-300), 0, 1)
+    gap = np.hypot(P[:, 0] + t * d[:, 0] - x, P[:, 1] + t * d[:, 1] - y)
+    near = np.flatnonzero(gap <= 1e-6 * scale)[:NEAR_EDGES_MAX]
+    a, b = np.triu_indices(len(near), 1)
+    return _pairs_touching(P, near[a], near[b], eps)
 
 
 def polyline(points, *, tol: float = 1e-12) -> np.ndarray:
@@ -58,13 +115,10 @@ def simple_ccw(vertices, *, tol: float = 1e-12) -> np.ndarray:
     if len(short):
         raise ValueError(f"polygon repeats vertex {int(short[0])} (consecutive vertices coincide)")
     n, eps = len(P), tol * scale * scale
-    for i in range(n):
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue  # neighbours through the closing edge
-            if _segments_touch(P[i], P[(i + 1) % n], P[j], P[(j + 1) % n], eps):
-                raise ValueError(f"polygon is self-intersecting (edge {i}-{(i + 1) % n} meets edge "
-                                 f"{j}-{(j + 1) % n})")
+    hit = first_crossing(P, tol=tol)
+    if hit is not None:
+        i, j = hit
+        raise ValueError(f"polygon is self-intersecting (edge {i}-{(i + 1) % n} meets edge {j}-{(j + 1) % n})")
     area2 = polygon_area2(P)
     if abs(area2) <= eps:
         raise ValueError("vertices are collinear (zero area)")
@@ -106,70 +160,88 @@ def drop_flat(P: np.ndarray) -> np.ndarray:
     return P
 
 
-def _triangulate(P: np.ndarray) -> list[list[int]]:
-    """Ear clipping of a simple CCW polygon: triangles as vertex-index triples (CCW)."""
-    idx = list(range(len(P)))
-    tris = []
-    while len(idx) > 3:
-        m = len(idx)
-        for k in range(m):
-            a, b, c = idx[k - 1], idx[k], idx[(k + 1) % m]
-            if _cross(P[a], P[b], P[c]) <= 0:
-                continue  # reflex (or flat): not an ear
-            tri = (P[a], P[b], P[c])
-            if any(_in_triangle(P[v], *tri) for v in idx if v not in (a, b, c)):
-                continue
-            tris.append([a, b, c])
-            idx.pop(k)
+def _triangulate(P: np.ndarray) -> np.ndarray:
+    """A triangulation of the simple CCW polygon P by its own vertices: (m, 3) vertex indices,
+    each triangle CCW (GEOS's constrained Delaunay triangulation, O(n log n))."""
+    import shapely
+    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(shapely.Polygon(P)))
+    coords = shapely.get_coordinates(tris).reshape(len(tris), 4, 2)[:, :3]
+    index = {(float(x), float(y)): k for k, (x, y) in enumerate(P)}
+    try:
+        T = np.array([[index[(float(x), float(y))] for x, y in tri] for tri in coords], dtype=np.int64)
+    except KeyError:
+        raise ValueError("the triangulation added a vertex the polygon does not have") from None
+    if len(T) != len(P) - 2:
+        raise ValueError(f"the triangulation has {len(T)} triangles, not {len(P) - 2}")
+    A, B, C = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    cw = _cross_rows(A, B, C) < 0
+    T[cw] = T[cw][:, ::-1]
+    return T
+
+
+def _merge_convex(P: np.ndarray, T: np.ndarray) -> list[list[int]]:
+    """Hertel-Mehlhorn: remove each diagonal of the triangulation T whose removal keeps both
+    its ends convex; the faces left, as CCW vertex-index cycles.  Half-edges make every removal
+    O(1)."""
+    m = len(T)
+    origin = T.reshape(-1).tolist()  # half-edge 3t + k runs T[t, k] -> T[t, (k + 1) % 3]
+    nxt = [3 * (h // 3) + (h % 3 + 1) % 3 for h in range(3 * m)]
+    prv = [3 * (h // 3) + (h % 3 + 2) % 3 for h in range(3 * m)]
+    by_ends = {(origin[h], origin[nxt[h]]): h for h in range(3 * m)}
+    alive = [True] * (3 * m)
+    tol = _flat_tol(P)
+    X, Y = P[:, 0].tolist(), P[:, 1].tolist()
+
+    def convex_at(a: int, b: int, c: int) -> bool:  # the turn a -> b -> c
+        return (X[b] - X[a]) * (Y[c] - Y[b]) - (Y[b] - Y[a]) * (X[c] - X[b]) >= -tol
+
+    for h in range(3 * m):
+        a, b = origin[h], origin[nxt[h]]
+        t = by_ends.get((b, a))
+        if t is None or t < h or not alive[h]:
+            continue  # a boundary edge, or a diagonal seen from its other side
+        if convex_at(origin[prv[h]], a, origin[nxt[nxt[t]]]) and convex_at(origin[prv[t]], b, origin[nxt[nxt[h]]]):
+            ph, nh, pt, nt = prv[h], nxt[h], prv[t], nxt[t]
+            nxt[ph], prv[nt] = nt, ph
+            nxt[pt], prv[nh] = nh, pt
+            alive[h] = alive[t] = False
+    faces, seen = [], [False] * (3 * m)
+    for h in range(3 * m):
+        if alive[h] and not seen[h]:
+            cycle, g = [], h
+            while not seen[g]:
+                seen[g] = True
+                cycle.append(origin[g])
+                g = nxt[g]
+            faces.append(cycle)
+    return faces
+
+
+def _strictly_convex(P: np.ndarray, faces: list[list[int]]) -> list[np.ndarray]:
+    """The faces as vertex arrays without their flat vertices (merges leave some), each checked
+    strictly convex and CCW, in one vectorised pass over all of them."""
+    tol = _flat_tol(P)
+    lengths = np.fromiter((len(f) for f in faces), np.int64, len(faces))
+    V = np.fromiter((v for f in faces for v in f), np.int64, int(lengths.sum()))
+    for _ in range(3):  # flats dropped, then the rest checked
+        first = np.cumsum(lengths) - lengths
+        start, size = np.repeat(first, lengths), np.repeat(lengths, lengths)
+        pos = np.arange(len(V)) - start
+        turn = _cross_rows(P[V[start + (pos - 1) % size]], P[V], P[V[start + (pos + 1) % size]])
+        flat = np.abs(turn) <= tol
+        if not flat.any():
             break
-        else:  # numerically stuck (no strict ear): clip the most convex vertex
-            k = max(range(m), key=lambda k: _cross(P[idx[k - 1]], P[idx[k]], P[idx[(k + 1) % m]]))
-            tris.append([idx[k - 1], idx[k], idx[(k + 1) % m]])
-            idx.pop(k)
-    tris.append(idx)
-    return tris
-
-
-def _in_triangle(p, a, b, c) -> bool:
-    """p inside or on the CCW triangle abc (but not one of its corners)."""
-    if (p == a).all() or (p == b).all() or (p == c).all():
-        return False
-    return _cross(a, b, p) >= 0 and _cross(b, c, p) >= 0 and _cross(c, a, p) >= 0
-
-
-def _merge(pa: list[int], pb: list[int], u: int, v: int) -> list[int]:
-    """The CCW cycle of pieces pa and pb joined across their shared edge u -> v of pa."""
-    i = pa.index(u)
-    ra = pa[i + 1:] + pa[:i + 1]  # starts after u, ends at u ... we want the cycle from v to u
-    j = ra.index(v)
-    ra = ra[j:] + ra[:j]  # v ... u (pa's vertices, v first)
-    k = pb.index(u)
-    rb = pb[k:] + pb[:k]  # u ... v (pb's vertices, u first)
-    return ra + rb[1:-1]
+        lengths = lengths - np.add.reduceat(flat.astype(np.int64), first)
+        V = V[~flat]
+        if (lengths < 3).any():
+            break
+    if flat.any() or (lengths < 3).any() or (turn <= tol).any():
+        raise ValueError("the split left a degenerate or reflex part (vertices nearly collinear)")
+    return [P[f] for f in np.split(V, np.cumsum(lengths)[:-1])]
 
 
 def convex_parts(P: np.ndarray) -> list[np.ndarray]:
     """An exact split of the simple CCW polygon P into convex CCW polygons (P itself when convex)."""
     if is_convex_ccw(P):
         return [P]
-    pieces = _triangulate(P)
-    merged = True
-    while merged:
-        merged = False
-        for a in range(len(pieces)):
-            for b in range(a + 1, len(pieces)):
-                pa, pb = pieces[a], pieces[b]
-                shared = [(pa[i], pa[(i + 1) % len(pa)]) for i in range(len(pa))
-                          if (pa[(i + 1) % len(pa)], pa[i]) in {(pb[j], pb[(j + 1) % len(pb)]) for j in range(len(pb))}]
-                if not shared:
-                    continue
-                u, v = shared[0]
-                cycle = _merge(pa, pb, u, v)
-                if is_convex_ccw(P[cycle]):
-                    pieces[a] = cycle
-                    pieces.pop(b)
-                    merged = True
-                    break
-            if merged:
-                break
-    return [as_ccw_convex(drop_flat(P[c])) for c in pieces]
+    return _strictly_convex(P, _merge_convex(P, _triangulate(P)))

@@ -219,7 +219,9 @@ def load_scenario(ref: str | Path) -> Scenario:
     return parse_scenario(text, source)
 
 
-def parse_scenario(text: str, source: str = "<string>") -> Scenario:
+def parse_scenario(text: str, source: str = "<string>", *, max_vertices: int | None = None) -> Scenario:
+    """The scenario in TOML `text`; `source` names it in errors.  `max_vertices`: refuse more
+    obstacle vertices than this in all (a server's cap on what one request may make it check)."""
     rd = _Reader(source)
     try:
         data = tomllib.loads(text)
@@ -254,6 +256,11 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     raw_obs = data.get("obstacle", [])
     if not isinstance(raw_obs, list):
         rd.fail("obstacle", "expected an array of tables [[obstacle]]")
+    if max_vertices is not None:
+        total = sum(len(v) for ob in raw_obs if isinstance(ob, dict)
+                    for v in (ob.get("vertices"), ob.get("segments")) if isinstance(v, list))
+        if total > max_vertices:
+            rd.fail("obstacle", f"{total} vertices in all, more than the {max_vertices} allowed here")
     for i, ob in enumerate(raw_obs):
         label = f"obstacle {i}"
         if not isinstance(ob, dict):
@@ -284,6 +291,11 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
 
     rob = rd.table(data, "robot")
     rtype = rob.get("type")
+    if "type" not in rob:
+        stray = [k for k in rob if k in ("kind", "robot", "name", "model")]
+        if stray:
+            rd.fail(f"robot.{stray[0]}", "unknown key; robot.type is missing (arm, car or needle)")
+        rd.fail("robot.type", "missing required key (arm, car or needle)")
     if rtype not in ("arm", "car", "needle"):
         rd.fail("robot.type", f"unknown robot type {rtype!r} (known: arm, car, needle)")
     if rtype == "arm":

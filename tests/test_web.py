@@ -304,7 +304,9 @@ def page(server):
         browser = pw.chromium.launch(executable_path=exe, args=[
             "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
             "--disable-component-update", "--disable-sync"])
-        pg = browser.new_page(viewport={"width": 1400, "height": 1000})
+        # Playwright's string predicates run as eval, which the app's CSP forbids; the page's
+        # behaviour under its CSP is tested in test_web_hostile.py
+        pg = browser.new_page(viewport={"width": 1400, "height": 1000}, bypass_csp=True)
         errors = []
         pg.on("pageerror", lambda e: errors.append(str(e)))
         # no network but this server: anything else the page asks for fails the test

@@ -187,6 +187,8 @@ def _worker_loop(conn) -> None:
     """A trial worker forked from the server: pre-fault once, then run the trials it is sent,
     one at a time, until it is sent None or its pipe closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the sweep decides what a Ctrl-C stops
+    from ..planners.bounded import mark_disposable
+    mark_disposable()  # a planner that overruns its limit ends this worker (SIGALRM), not the sweep
     from .prefault import prefault
     prefault()  # the fork's copy-on-write faults are paid here, before any clock starts
     while True:
@@ -358,8 +360,17 @@ def run_forked(t: Trial, fresh: bool = False) -> dict | None:
         return rec
     _drop_worker(kill=False)
     code = p.exitcode
+    if code == -signal.SIGALRM:
+        return _overrun(t, wall)
     why = _killed_by(code) if code is not None and code < 0 else f"worker exited with status {code} before reporting"
     return _record(t, status="crash", reason=why, wall_s=wall)
+
+
+def _overrun(t: Trial, wall: float) -> dict:
+    """The record of a trial whose planner did not return within its time limit (its worker
+    was ended by the alarm `planners.bounded` sets)."""
+    from ..planners.bounded import overrun_reason
+    return _record(t, status="timeout", reason=overrun_reason(t.planner, t.time_limit), wall_s=wall)
 
 
 def run_isolated(t: Trial) -> dict | None:
@@ -401,6 +412,8 @@ def run_isolated(t: Trial) -> dict | None:
             return rec
         except json.JSONDecodeError:
             pass
+    if proc.returncode == -signal.SIGALRM:
+        return _overrun(t, wall)
     if proc.returncode < 0:
         why = _killed_by(proc.returncode)
     else:

@@ -6,6 +6,8 @@ from .trial import Trial, run_one
 
 
 def main() -> int:
+    from ..planners.bounded import mark_disposable
+    mark_disposable()  # a planner that overruns its limit ends this process; the sweep reports it
     rec = run_one(Trial.from_json(sys.stdin.read()))
     print(jsonable.dumps(rec), flush=True)
     return 0

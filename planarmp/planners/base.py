@@ -214,6 +214,9 @@ class PlannerSpec:
     #: the same seed gives the same path in one process (OMPL's planners: only in a fresh process,
     #: their RNG being process-global)
     deterministic: bool = True
+    #: its solve returns to Python when asked to stop; False for OMPL's C++ loops, whose time
+    #: limit planarmp holds from outside (`planners.bounded`)
+    interruptible: bool = True
 
     @property
     def all_params(self) -> tuple[Param, ...]:

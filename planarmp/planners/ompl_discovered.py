@@ -24,6 +24,11 @@ BACKWARD = {"BKPIECE1", "LBKPIECE1", "BFMT", "AORRTC", "RRTConnect"}
 NOT_ON_ARM = {"AORRTC": "OMPL's AORRTC samples with PathLengthDirectInfSampler, which \"only supports RealVector, SE2, "
                         "SE3, Dubins, and ReedsShepp state spaces\" (the arm's is a compound of SO(2)), and under the "
                         "objective that works around it for BIT* it stops on a \"zero-length path\""}
+#: planners that hang on a car-like car, with the reason (found by the conformance test's wall clock)
+NOT_ON_CARLIKE = {"AORRTC": "OMPL 2.0.1's AORRTC never returns on it (three-point-turn, seed 1: still running after "
+                            "its time limit): its neighbour search (AOXRRTConnect::findNeighbour) walks past the end "
+                            "of its candidate list, without a bound, when the radius search of its GNAT tree misses "
+                            "the tree's root, as it can under the car's curve distance"}
 #: control planners that need a projection though they have no setter for it
 PROJECTED_CONTROL = {"PDST", "KPIECE1"}
 MAX_TIME = Param("max_time", float, 1.0, "seconds of optimisation after the first solution (within the time "
@@ -66,6 +71,8 @@ def discover() -> None:
         refuses = {"dubins": "it grows a tree from the goal backwards, which a forward-only car cannot drive (Dubins "
                              "curves are not symmetric)"} if cls_name in BACKWARD else {}
         robots = ("arm", "car", "carlike")
+        if cls_name in NOT_ON_CARLIKE:
+            refuses = {**refuses, "dubins": NOT_ON_CARLIKE[cls_name], "reeds-shepp": NOT_ON_CARLIKE[cls_name]}
         if cls_name in NOT_ON_ARM:
             robots, refuses = ("car", "carlike"), {**refuses, "arm": NOT_ON_ARM[cls_name]}
         register(name, robots, params,

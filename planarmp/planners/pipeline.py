@@ -92,16 +92,18 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
     _check_values(spec, problem.robot, vals)
     simplify = vals.pop("simplify")
     load_s = warm_up(kernel_units(spec, problem.robot))  # outside the timer, for every planner alike
-    n0, m0 = problem.check_counts()
-    t0 = time.perf_counter()
-    res = spec.solve(problem, time_limit=float(time_limit), seed=int(seed), **vals)
+    res, (n, m), solve_s = _solve(spec, problem, float(time_limit), int(seed), vals)
     if res.success and simplify:
         from .shortcut import shortcut
+        n0, m0 = problem.check_counts()
+        t0 = time.perf_counter()
         res.states = shortcut(problem, res.states, np.random.default_rng(seed))
-    res.time_s = time.perf_counter() - t0
+        solve_s += time.perf_counter() - t0
+        n1, m1 = problem.check_counts()
+        n, m = n + n1 - n0, m + m1 - m0
+    res.time_s = solve_s
     res.planner, res.seed, res.goal_index = planner, seed, problem.goal_index
-    n1, m1 = problem.check_counts()
-    res.stats["collision_checks"], res.stats["motion_checks"] = n1 - n0, m1 - m0
+    res.stats["collision_checks"], res.stats["motion_checks"] = n, m
     res.stats["load_s"] = load_s
     res.stats["params"] = {k: v for k, v in vals.items()}
     if res.success:
@@ -115,6 +117,30 @@ def run(problem: Problem, planner: str, *, seed: int = 0, time_limit: float = 30
                 res.dense_states = problem.robot.dense(res.states, 0.01 * problem.scene.size, np.radians(3.0))
                 res.stats["cusps"] = problem.robot.cusps(res.states)
     return res
+
+
+def _solve(spec: PlannerSpec, problem: Problem, time_limit: float, seed: int,
+           vals: dict[str, Any]) -> tuple[Result, tuple[int, int], float]:
+    """The planner's solve: (result, (state checks, motion checks) it made, seconds).  A planner
+    that cannot be interrupted runs under `bounded.call_bounded`: one that does not return in
+    time gives a failed result saying so."""
+    def solve():
+        n0, m0 = problem.check_counts()
+        res = spec.solve(problem, time_limit=time_limit, seed=seed, **vals)
+        n1, m1 = problem.check_counts()  # counted where it ran (a child process, maybe)
+        return res, (n1 - n0, m1 - m0)
+    if spec.interruptible:
+        t0 = time.perf_counter()
+        res, counts = solve()
+        return res, counts, time.perf_counter() - t0
+    from . import bounded
+    t0 = time.perf_counter()
+    try:
+        (res, counts), seconds = bounded.call_bounded(solve, time_limit)
+    except bounded.Overrun:
+        res = Result.failure(spec.name, bounded.overrun_reason(spec.name, time_limit), stats={"overrun": True})
+        return res, (0, 0), time.perf_counter() - t0
+    return res, counts, seconds
 
 
 def path_length(robot, res: Result) -> float:

@@ -21,13 +21,16 @@ _discovered = False
 
 
 def register(name: str, robots, params=(), description: str = "", families=(), refuses=None, kernels=(),
-             deterministic: bool = True):
+             deterministic: bool = True, interruptible: bool | None = None):
     """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`.
     `refuses`: {steering: reason} for car-like steerings the planner cannot serve; `kernels`:
-    the compiled kernel units it calls (see `planarmp.compiled`), loaded before its timer."""
+    the compiled kernel units it calls (see `planarmp.compiled`), loaded before its timer;
+    `interruptible`: whether its solve returns when its time is up (default: unless it runs in
+    OMPL, kernel unit "ompl"), else planarmp stops it from outside."""
     def deco(fn):
+        stops = ("ompl" not in kernels) if interruptible is None else bool(interruptible)
         _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families),
-                                      dict(refuses or {}), tuple(kernels), bool(deterministic))
+                                      dict(refuses or {}), tuple(kernels), bool(deterministic), stops)
         return fn
     return deco
 

@@ -1,13 +1,17 @@
 """The web app: one page (scenes, plan, grids, bench) and the JSON API behind it.
 
 Every error is a JSON body {"error": "..."} with a 4xx/5xx status, shown in the page; nothing
-a request sends is executed or written to disk (a pasted scenario is parsed in memory)."""
+a request sends is executed or written to disk (a pasted scenario is parsed in memory).  The
+event loop only routes: files are read and replies serialised in threads, and everything that
+parses what a user or a shared bench directory sent (scenarios), plans or searches runs in a
+worker process with a time limit, under one cap on jobs at once (`jobs.PlanRunner`)."""
 from __future__ import annotations
 
 import asyncio
 import functools
 import json
 import os
+import re
 from importlib import resources
 from typing import Any
 
@@ -15,12 +19,12 @@ from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
 from starlette.middleware import Middleware
 from starlette.requests import Request
-from starlette.responses import FileResponse, JSONResponse, Response
+from starlette.responses import FileResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
 from .. import jsonable
-from ..errors import PlanarmpError, PlannerError
+from ..errors import PlanarmpError
 from . import bench_data
 from .guard import SameOriginGuard
 from .jobs import JobRefused, PlanRunner
@@ -29,7 +33,16 @@ from .jobs import JobRefused, PlanRunner
 MAX_UPLOAD = 1_000_000
 #: the largest grid the grid page plans (cells per side)
 MAX_GRID = 1024
+#: the time limit of a job that has none of its own (parsing a scenario, a grid search,
+#: drawing a bench run) [s]
+JOB_TIME = 10.0
+#: bench runs sent per page of a directory's listing
+RUNS_PAGE = 2000
+#: what the page may load and run: its own scripts only, no inline script, no plugins, no frames
+CSP = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; "
+       "connect-src 'self'; object-src 'none'; base-uri 'none'; frame-ancestors 'none'; form-action 'none'")
 STATIC = resources.files("planarmp.web") / "static"
+_NUMBER = re.compile(r"[0-9]{1,9}")
 
 
 class ApiError(Exception):
@@ -38,8 +51,18 @@ class ApiError(Exception):
         self.status = status
 
 
-def _json(data: Any, status: int = 200) -> JSONResponse:
-    return JSONResponse(jsonable.plain(data), status_code=status)  # NaN and inf: null
+def _dumps(data: Any) -> bytes:
+    return jsonable.dumps(data).encode()  # NaN and inf: null
+
+
+def _json(data: Any, status: int = 200) -> Response:
+    """A small JSON reply, serialised here."""
+    return Response(_dumps(data), status_code=status, media_type="application/json")
+
+
+async def _reply(data: Any) -> Response:
+    """A JSON reply serialised in a thread: the event loop goes on serving meanwhile."""
+    return Response(await asyncio.to_thread(_dumps, data), media_type="application/json")
 
 
 async def _body(request: Request) -> dict:
@@ -57,23 +80,45 @@ async def _body(request: Request) -> dict:
         data = json.loads(b"".join(chunks).decode("utf-8"))
     except (UnicodeDecodeError, ValueError):
         raise ApiError("the request body is not JSON") from None
+    except RecursionError:
+        raise ApiError("the request body is nested too deeply") from None
     if not isinstance(data, dict):
         raise ApiError("the request body must be a JSON object")
     return data
 
 
-def _scenario(data: dict):
-    """The scenario a request names ("scenario": a shipped name) or carries ("text": TOML)."""
-    from ..scene import load_scenario, parse_scenario, shipped_scenarios
+def _integer(data: dict, key: str, default: int = 0) -> int:
+    v = data.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ApiError(f"'{key}' must be an integer, got {v!r}")
+    return v
+
+
+def _scenario_fields(data: dict) -> dict:
+    """The scenario a request names ("scenario") or carries ("text": TOML), checked for shape;
+    parsed in a worker."""
+    from ..scene import shipped_scenarios
     text = data.get("text")
     if text:
         if not isinstance(text, str):
             raise ApiError("'text' must be a string of TOML")
-        return parse_scenario(text, "<pasted scenario>")
+        return {"text": text, "scenario": None}
     name = data.get("scenario")
     if not isinstance(name, str) or name not in shipped_scenarios():
         raise ApiError(f"unknown scenario {name!r} (shipped: {', '.join(shipped_scenarios())})", 404)
-    return load_scenario(name)
+    return {"text": "", "scenario": name}
+
+
+async def _in_worker(request: Request, job: dict) -> Response:
+    """Run a job in a worker (under the server's cap on jobs at once) and send its reply."""
+    runner: PlanRunner = request.app.state.runner
+    try:
+        out = await asyncio.to_thread(runner.run, job)
+    except JobRefused as exc:
+        raise ApiError(str(exc), exc.status) from None
+    if not out["ok"]:
+        raise ApiError(out["error"], out.get("status", 422))
+    return Response(out["body"], media_type="application/json")
 
 
 # ---- pages and static files ---------------------------------------------------------------------
@@ -104,33 +149,38 @@ def _shipped_listing() -> list[dict]:
 
 @functools.lru_cache(maxsize=None)
 def _shipped_scene(name: str) -> dict:
+    from ..scene import load_scenario
     from .shapes import scene_json
-    return scene_json(_scenario({"scenario": name}))
+    return scene_json(load_scenario(name))
 
 
 async def scenarios(request: Request):
-    return _json(await asyncio.to_thread(_shipped_listing))
+    return await _reply(await asyncio.to_thread(_shipped_listing))
 
 
 async def scenario(request: Request):
-    return _json(await asyncio.to_thread(_shipped_scene, request.path_params["name"]))
-
-
-def _parsed_scene(text: str) -> dict:
-    from .shapes import scene_json
-    return scene_json(_scenario({"text": text}))
+    from ..scene import shipped_scenarios
+    name = request.path_params["name"]
+    if name not in shipped_scenarios():
+        raise ApiError(f"unknown scenario {name!r} (shipped: {', '.join(shipped_scenarios())})", 404)
+    return await _reply(await asyncio.to_thread(_shipped_scene, name))
 
 
 async def parse(request: Request):
     data = await _body(request)
     if not isinstance(data.get("text"), str) or not data["text"].strip():
         raise ApiError("paste or upload a scenario: 'text' is empty")
-    # parsing solves IK for an arm (random restarts): in a thread, so the server keeps answering
-    return _json(await asyncio.to_thread(_parsed_scene, data["text"]))
+    # checking polygons and solving an arm's IK can take long: in a worker, with a time limit
+    return await _in_worker(request, {"kind": "parse", "text": data["text"], "time_limit": JOB_TIME})
 
 
 # ---- planners and plans --------------------------------------------------------------------------
 async def planners(request: Request):
+    return await _reply(await asyncio.to_thread(_planner_listing))
+
+
+@functools.lru_cache(maxsize=1)
+def _planner_listing() -> list[dict]:
     from ..planners import planners as all_planners
     out = []
     for name, spec in all_planners().items():
@@ -139,139 +189,93 @@ async def planners(request: Request):
                     "params": [{"name": p.name, "type": p.type.__name__, "default": p.default, "help": p.help,
                                 "choices": list(p.choices) if p.choices else None, "lo": p.lo, "hi": p.hi,
                                 "lo_open": p.lo_open, "range": p.range_text()} for p in spec.all_params]})
-    return _json(out)
+    return out
 
 
 async def plan(request: Request):
     data = await _body(request)
-    runner: PlanRunner = request.app.state.runner
-    job = await asyncio.to_thread(_plan_job, data)
+    return await _in_worker(request, _plan_job(request, data))
+
+
+def _plan_job(request: Request, data: dict) -> dict:
+    """A plan request checked for shape; the worker parses the scenario and the planner checks
+    the values, with its own messages."""
     try:
-        out = await asyncio.to_thread(runner.run, job)
+        time_limit = request.app.state.runner.check(data.get("time_limit", 10.0))
     except JobRefused as exc:
         raise ApiError(str(exc), exc.status) from None
-    if not out["ok"]:
-        raise ApiError(out["error"], 422)
-    return _json(out["result"])
-
-
-def _plan_job(data: dict) -> dict:
-    """A plan request checked for shape (the planner checks the values, with its own messages)."""
-    sc = _scenario(data)  # parsed here too, so a bad scenario never reaches a worker
     planner = data.get("planner")
     if not isinstance(planner, str) or not planner:
         raise ApiError("choose a planner")
     params = data.get("params") or {}
     if not isinstance(params, dict) or not all(isinstance(k, str) for k in params):
         raise ApiError("'params' must be an object of parameter values")
-    for k in ("seed", "goal"):
-        v = data.get(k, 0)
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise ApiError(f"'{k}' must be an integer, got {v!r}")
-    if not 0 <= data.get("goal", 0) < len(sc.goals):
-        raise ApiError(f"goal {data.get('goal')} out of range ({sc.name} has {len(sc.goals)} goals)")
-    from ..planners.pipeline import prepare
-    try:  # the request path every caller takes: a value that cannot run is refused before a worker starts
-        prepare(sc, planner, params=params, seed=data.get("seed", 0), time_limit=data.get("time_limit", 10.0),
-                goal=data.get("goal", 0))
-    except PlannerError as exc:
-        raise ApiError(str(exc), 422) from None
-    return {"scenario": data.get("scenario"), "text": data.get("text") or "", "planner": planner,
-            "params": params, "seed": data.get("seed", 0), "goal": data.get("goal", 0),
-            "time_limit": data.get("time_limit", 10.0)}
+    seed, goal = _integer(data, "seed"), _integer(data, "goal")
+    if goal < 0:
+        raise ApiError(f"'goal' must be 0 or more, got {goal}")
+    return {"kind": "plan", **_scenario_fields(data), "planner": planner, "params": params, "seed": seed,
+            "goal": goal, "time_limit": time_limit}
 
 
 # ---- grids ---------------------------------------------------------------------------------------
 async def grid_plan(request: Request):
     data = await _body(request)
-    return _json(await asyncio.to_thread(_grid_plan, data))
-
-
-def _grid_plan(data: dict) -> dict:
-    import warnings
-
-    from ..grid.mazes import make_maze
-    from ..grid.search import GridSearcher
-    n, seed, conn = data.get("size", 40), data.get("seed", 0), data.get("connectivity", 4)
-    for k, v in (("size", n), ("seed", seed), ("connectivity", conn)):
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise ApiError(f"'{k}' must be an integer, got {v!r}")
+    n, seed, conn = _integer(data, "size", 40), _integer(data, "seed"), _integer(data, "connectivity", 4)
     if not 2 <= n <= MAX_GRID:
         raise ApiError(f"size must be in [2, {MAX_GRID}] on this server, got {n}")
     if not 0 <= seed < 2 ** 32:
         raise ApiError(f"seed must be in [0, 2^32 - 1], got {seed}")
-    B = make_maze(n, str(data.get("kind", "seed")), seed)
-    start, goal = (n - 1, 0), (0, n - 1)
-    gs = GridSearcher(B.shape)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        res = gs.search(B, start, goal, str(data.get("algorithm", "astar-euclidean")), conn)
-    cells = gs.expanded_cells()
-    out = res.to_json()
-    out.update(size=n, start=list(start), goal=list(goal), warnings=[str(w.message) for w in caught],
-               blocked=["".join("1" if b else "0" for b in row) for row in B], expanded=cells.tolist())
-    return out
+    for k in ("kind", "algorithm"):
+        if not isinstance(data.get(k, ""), str):
+            raise ApiError(f"'{k}' must be a string, got {data[k]!r}")
+    return await _in_worker(request, {"kind": "grid", "size": n, "seed": seed, "connectivity": conn,
+                                      "maze": data.get("kind", "seed"),
+                                      "algorithm": data.get("algorithm", "astar-euclidean"), "time_limit": JOB_TIME})
 
 
 # ---- benchmark results ---------------------------------------------------------------------------
+def _number(text: str, what: str) -> int:
+    """A path's number: ASCII digits only (int() would read other scripts' digits too)."""
+    if not _NUMBER.fullmatch(text):
+        raise ApiError(f"{what} are numbers (0-9), got {text!r}", 404)
+    return int(text)
+
+
 def _bench_dir(request: Request) -> bench_data.BenchDir:
     dirs = bench_data.find_dirs(request.app.state.bench_roots)
-    try:
-        i = int(request.path_params["id"])
-    except ValueError:
-        raise ApiError("bench directory ids are numbers", 404) from None
+    i = _number(request.path_params["id"], "bench directory ids")
     if not 0 <= i < len(dirs):
         raise ApiError(f"no bench directory {i} (this server has {len(dirs)})", 404)
     return dirs[i]
 
 
 async def bench_list(request: Request):
-    dirs = bench_data.find_dirs(request.app.state.bench_roots)
+    dirs = await asyncio.to_thread(bench_data.find_dirs, request.app.state.bench_roots)
     return _json([{"id": i, "label": d.label} for i, d in enumerate(dirs)])
 
 
 async def bench_runs(request: Request):
-    return _json(bench_data.load_runs(_bench_dir(request)))
+    """One page of a directory's run listing: `offset` (default 0), at most RUNS_PAGE runs."""
+    d = await asyncio.to_thread(_bench_dir, request)
+    offset = _number(request.query_params.get("offset", "0"), "offsets")
+    return await _reply(await asyncio.to_thread(bench_data.runs_page, d, offset, RUNS_PAGE))
 
 
 async def bench_run(request: Request):
-    d = _bench_dir(request)
+    d = await asyncio.to_thread(_bench_dir, request)
+    index = _number(request.path_params["index"], "run numbers")
     try:
-        index = int(request.path_params["index"])
-    except ValueError:
-        raise ApiError("run numbers are integers", 404) from None
-    # reading the records and parsing the scenario (IK for arms) in a thread: the server goes on
-    return _json(await asyncio.to_thread(_bench_run, d, index))
-
-
-def _bench_run(d: bench_data.BenchDir, index: int) -> dict:
-    """Run `index` of directory d: its record, its scene and (when recorded) its path drawn."""
-    from ..planners.base import Result
-    from ..scene import load_scenario, parse_scenario, shipped_scenarios
-    from .shapes import draw_json, scene_json
-    try:
-        rec = bench_data.run_record(d, index)
+        rec = await asyncio.to_thread(bench_data.run_record, d, index)
     except IndexError as exc:
         raise ApiError(str(exc), 404) from None
-    text = bench_data.scenario_text(d, rec["scenario"])
-    if text is not None:
-        sc = parse_scenario(text, rec["scenario"])
-    elif rec["scenario"] in shipped_scenarios():
-        sc = load_scenario(rec["scenario"])
-    else:
-        raise ApiError(f"this directory does not hold the text of scenario {rec['scenario']!r} "
-                       f"(bench it again with this planarmp to record it)", 404)
-    sc_json = scene_json(sc)
-    out = {"record": {k: v for k, v in rec.items() if k != "path"}, "scene": sc_json, "draw": None}
-    path = rec.get("path")
-    if isinstance(path, dict):
-        import numpy as np
-        res = Result(planner=rec["planner"], success=True, states=np.asarray(path["states"], float),
-                     controls=None if path.get("controls") is None else np.asarray(path["controls"], float),
-                     durations=None if path.get("durations") is None else np.asarray(path["durations"], float),
-                     dense_states=None if path.get("dense_states") is None else np.asarray(path["dense_states"]))
-        out["draw"] = draw_json(sc, res, graph=False)
-    return out
+    text = await asyncio.to_thread(bench_data.scenario_text, d, str(rec.get("scenario")))
+    # the directory may come from anyone: its scenario is parsed in a worker, with a time limit
+    return await _in_worker(request, {"kind": "bench-run", "record": rec, "scenario_text": text,
+                                      "time_limit": JOB_TIME})
+
+
+async def ping(request: Request):
+    return _json({"ok": True})
 
 
 # ---- errors --------------------------------------------------------------------------------------
@@ -306,10 +310,11 @@ def create_app(bench_roots: list[str] | None = None, max_jobs: int = 2, max_time
         Route("/api/bench", bench_list),
         Route("/api/bench/{id}", bench_runs),
         Route("/api/bench/{id}/run/{index}", bench_run),
+        Route("/api/ping", ping),
     ]
     app = Starlette(routes=routes, exception_handlers={ApiError: _api_error, PlanarmpError: _planarmp_error,
                                                        HTTPException: _http_error, Exception: _any_error},
-                    middleware=[Middleware(SameOriginGuard)])
+                    middleware=[Middleware(SameOriginGuard, csp=CSP)])
     app.state.runner = PlanRunner(max_jobs=max_jobs, max_time=max_time)
     app.state.bench_roots = [os.path.realpath(r) for r in (bench_roots or [])]
     return app

@@ -6,6 +6,7 @@ deep) are read, and in them only the files `planarmp bench` writes by fixed name
 run by its number in the directory, so no request names a path."""
 from __future__ import annotations
 
+import functools
 import json
 import os
 from dataclasses import dataclass
@@ -44,21 +45,47 @@ def find_dirs(roots: list[str]) -> list[BenchDir]:
     return sorted(out.values(), key=lambda d: d.label)
 
 
+def _scan(d: BenchDir) -> tuple[list[dict], int]:
+    """The directory's usable records and how many lines were damaged, read once per version of
+    its runs.jsonl (its size and modification time)."""
+    path = os.path.join(d.path, "runs.jsonl")
+    try:
+        st = os.stat(path)
+    except OSError:
+        return [], 0
+    return _scan_version(path, st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=4)
+def _scan_version(path: str, size: int, mtime_ns: int) -> tuple[list[dict], int]:
+    records, bad = RunStore(path).scan()
+    return records, len(bad)
+
+
 def load_runs(d: BenchDir) -> dict[str, Any]:
     """The directory's usable records (listing fields and `has_path`) and how many lines were
     damaged."""
-    records, bad = RunStore(os.path.join(d.path, "runs.jsonl")).scan()
+    return runs_page(d, 0, None)
+
+
+def runs_page(d: BenchDir, offset: int, limit: int | None) -> dict[str, Any]:
+    """Records offset .. offset + limit of the listing (listing fields and `has_path`), the
+    total and the next page's offset (None after the last)."""
+    records, bad = _scan(d)
+    end = len(records) if limit is None else min(len(records), offset + limit)
     runs = []
-    for i, r in enumerate(records):
+    for i in range(offset, end):
+        r = records[i]
         row = {k: r.get(k) for k in LIST_FIELDS}
         row["index"], row["has_path"] = i, isinstance(r.get("path"), dict)
         runs.append(row)
-    return {"label": d.label, "runs": runs, "damaged_lines": len(bad)}
+    return {"label": d.label, "runs": runs, "total": len(records), "offset": offset,
+            "next": end if end < len(records) else None, "damaged_lines": bad}
 
 
 def run_record(d: BenchDir, index: int) -> dict:
     """Record number `index` (as `load_runs` numbers them), path included."""
-    records, _ = RunStore(os.path.join(d.path, "runs.jsonl")).scan()
+    records, _ = _scan(d)
     if not 0 <= index < len(records):
         raise IndexError(f"run {index} out of range ({len(records)} runs)")
     return records[index]

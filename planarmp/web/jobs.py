@@ -1,5 +1,6 @@
-"""Plans for the web app, each in a worker process: a crash, a hang or a planner's exception
-becomes a message, and the server keeps serving.
+"""The web app's jobs (parsing a scenario, a plan, a grid search, drawing a bench run), each in a
+worker process with a time limit, at most `max_jobs` at once: a crash, a hang or a planner's
+exception becomes a message, and the server keeps serving.
 
 Workers fork from a server process that has planarmp, OMPL and numba's kernels loaded (the
 benchmark's fork server preload), so a plan starts in milliseconds, not seconds; OMPL's RNG is
@@ -14,7 +15,8 @@ import time
 from typing import Any
 
 #: what the fork server imports once (the benchmark's: planarmp, OMPL, the compiled kernels)
-PRELOAD = ["planarmp.planners.ompl_binding", "planarmp.bench.preload", "planarmp.web.shapes"]
+PRELOAD = ["planarmp.planners.ompl_binding", "planarmp.bench.preload", "planarmp.web.shapes", "planarmp.web.work",
+           "shapely"]
 def slack_s(time_limit: float) -> float:
     """Seconds a worker may take beyond the plan's time limit (verification, drawing, start-up)."""
     return 10.0 + 0.5 * time_limit
@@ -31,28 +33,12 @@ class JobRefused(Exception):
 
 def _child(job: dict, conn) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server decides when a worker stops
-    conn.send(plan_here(job))
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    from ..planners.bounded import mark_disposable
+    from .work import do
+    mark_disposable()  # a planner that overruns its limit ends this worker; the server says so
+    conn.send(do(job))
     conn.close()
-
-
-def plan_here(job: dict) -> dict[str, Any]:
-    """Run one plan in this process: {"ok": True, "result": ...} or {"ok": False, "error": ...}."""
-    from ..api import plan
-    from ..errors import PlanarmpError
-    from ..scene import load_scenario, parse_scenario
-    from .shapes import result_json
-    try:
-        if job.get("text"):
-            sc = parse_scenario(job["text"], "<pasted scenario>")
-        else:
-            sc = load_scenario(job["scenario"])
-        res = plan(sc, job["planner"], seed=job["seed"], goal=job["goal"], time_limit=job["time_limit"],
-                   **job.get("params", {}))
-        return {"ok": True, "result": result_json(sc, res)}
-    except PlanarmpError as exc:
-        return {"ok": False, "error": str(exc)}
-    except Exception as exc:  # a planner's bug is a message, not a dead worker
-        return {"ok": False, "error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
 
 
 class PlanRunner:
@@ -63,6 +49,7 @@ class PlanRunner:
         self._slots = threading.BoundedSemaphore(self.max_jobs)
         self._ctx = None
         self._active: set = set()
+        self._stopping = False
 
     def _context(self):
         if self._ctx is None:
@@ -80,20 +67,22 @@ class PlanRunner:
         p.join()
 
     def check(self, time_limit: Any) -> float:
-        try:
-            t = float(time_limit)
-        except (TypeError, ValueError):
-            raise JobRefused(f"time limit must be a number of seconds, got {time_limit!r}") from None
+        if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)):
+            raise JobRefused(f"'time_limit' must be a number of seconds, got {time_limit!r}")
+        t = float(time_limit)
         if not (math.isfinite(t) and 0 < t <= self.max_time):
             raise JobRefused(f"time limit must be in (0, {self.max_time:g}] s on this server, got {time_limit!r}")
         return t
 
     def run(self, job: dict) -> dict[str, Any]:
-        """Plan `job` in a worker; blocks until it reports, dies or overruns its time."""
+        """Run `job` in a worker; blocks until it reports, dies or overruns its time limit (the
+        job's `time_limit`, checked against this server's longest)."""
         job = dict(job, time_limit=self.check(job.get("time_limit", 10.0)))
+        if self._stopping:
+            raise JobRefused("the server is stopping", 503)
         if not self._slots.acquire(blocking=False):
-            raise JobRefused(f"{self.max_jobs} plans are already running on this server; try again when one "
-                             f"has finished", 429)
+            raise JobRefused(f"{self.max_jobs} jobs (plans, searches, parses) are already running on this server; "
+                             f"try again when one has finished", 429)
         try:
             return self._run(job)
         finally:
@@ -112,7 +101,8 @@ class PlanRunner:
             self._active.discard(p)
 
     def shutdown(self) -> None:
-        """Kill every plan still running (the server is stopping)."""
+        """Kill every job still running, at once, and start no more (the server is stopping)."""
+        self._stopping = True
         for p in list(self._active):
             if p.is_alive():
                 p.kill()
@@ -124,14 +114,19 @@ class PlanRunner:
         if out is None and not ended:
             p.kill()
             p.join()
-            return {"ok": False, "error": f"the plan was stopped after {limit:.0f} s (its time limit of "
-                                          f"{job['time_limit']:g} s plus slack) without a result; the server "
-                                          f"goes on"}
+            return {"ok": False, "status": 422,
+                    "error": f"the {job['kind']} job was stopped after {limit:.0f} s (its time limit of "
+                             f"{job['time_limit']:g} s plus slack) without a result; the server goes on"}
         reap(p)
         if out is not None:
             return out
-        return {"ok": False, "error": f"the planner's worker process died ({exit_text(p.exitcode)}) before it "
-                                      f"reported; the server goes on"}
+        if self._stopping:
+            return {"ok": False, "status": 503, "error": "the server is stopping: the job was killed"}
+        if p.exitcode == -signal.SIGALRM:
+            from ..planners.bounded import overrun_reason
+            return {"ok": False, "status": 422, "error": overrun_reason(job["planner"], job["time_limit"])}
+        return {"ok": False, "status": 422, "error": f"the {job['kind']} job's worker process died "
+                f"({exit_text(p.exitcode)}) before it reported; the server goes on"}
 
 
 def _noop() -> None:

@@ -34,6 +34,18 @@ def _stopped(signum, frame) -> None:
     """A stop signal after uvicorn's graceful shutdown: nothing left to do."""
 
 
+def _server(app, config):
+    """uvicorn's server, which on SIGINT / SIGTERM kills the running jobs first: requests waiting
+    on them are answered at once (503), so the graceful shutdown has nothing to wait for."""
+    import uvicorn
+
+    class Server(uvicorn.Server):
+        def handle_exit(self, sig, frame):
+            app.state.runner.shutdown()
+            super().handle_exit(sig, frame)
+    return Server(config)
+
+
 def cmd_serve(args) -> int:
     import socket
     try:
@@ -72,7 +84,7 @@ def cmd_serve(args) -> int:
     if not _loopback(args.host):
         sys.stderr.write(f"planarmp: warning: listening on {args.host}, not only this machine: anyone who can "
                          f"reach it can run plans here\n")
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="off"))
+    server = _server(app, uvicorn.Config(app, log_level="warning", lifespan="off", timeout_graceful_shutdown=1))
     # uvicorn shuts down gracefully on SIGINT / SIGTERM, then raises the signal again for the
     # handlers it found: with these, the command then ends normally (status 0)
     previous = {s: signal.signal(s, _stopped) for s in (signal.SIGINT, signal.SIGTERM)}

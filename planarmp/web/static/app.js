@@ -21,6 +21,22 @@ async function api(path, body) {
 
 function say(text) { $("message").textContent = text || ""; }
 
+// Data never becomes markup: every text goes in through textContent or a DOM node made here.
+// h("td", {className: "x"}, "text", node, ...): an element with properties and children.
+function h(tag, props, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(props || {})) {
+    if (k === "dataset") Object.assign(e.dataset, v);
+    else if (k === "style") Object.assign(e.style, v);
+    else e[k] = v;
+  }
+  for (const c of children) e.append(c === null || c === undefined ? "" : (c instanceof Node ? c : String(c)));
+  return e;
+}
+
+// Text for plotly, which reads a few HTML-like tags in labels: escaped, it shows as written.
+function plotText(s) { return String(s).replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;"); }
+
 // ---- drawing a world in SVG -------------------------------------------------------------------
 function el(tag, attrs, parent) {
   const e = document.createElementNS(SVGNS, tag);
@@ -32,7 +48,7 @@ const pts = (P) => P.map((p) => `${p[0]},${p[1]}`).join(" ");
 
 // Sets up `svg` for a scene: a y-up world group inside a padded viewBox; returns the group.
 function worldGroup(svg, scene) {
-  svg.innerHTML = "";
+  svg.replaceChildren();
   const [x0, x1, y0, y1] = scene.bounds;
   const pad = 0.03 * Math.max(x1 - x0, y1 - y0);
   svg.setAttribute("viewBox", `${x0 - pad} ${-(y1 + pad)} ${x1 - x0 + 2 * pad} ${y1 - y0 + 2 * pad}`);
@@ -89,12 +105,10 @@ const state = {scenarios: [], planners: [], scenes: {}, pasted: null, results: [
 async function loadScenarios() {
   state.scenarios = await api("/api/scenarios");
   const list = $("scene-list");
-  list.innerHTML = "";
+  list.replaceChildren();
   for (const s of state.scenarios) {
-    const b = document.createElement("button");
-    b.dataset.scenario = s.name;
-    b.innerHTML = `${s.name} <span class="kind">${s.robot}</span>`;
-    b.title = s.description;
+    const b = h("button", {title: s.description, dataset: {scenario: s.name}}, `${s.name} `,
+                h("span", {className: "kind"}, s.robot));
     b.onclick = () => showScene(s.name);
     list.appendChild(b);
   }
@@ -142,7 +156,7 @@ async function parsePasted() {
 function fillSceneSelect() {
   const sel = $("plan-scene");
   const keep = sel.value;
-  sel.innerHTML = "";
+  sel.replaceChildren();
   const names = state.scenarios.map((s) => s.name);
   if (state.pasted) names.push("<pasted>");
   for (const n of names) {
@@ -165,7 +179,7 @@ async function planSceneChanged() {
   if (!name) return;
   const scene = await sceneJson(name);
   const goalSel = $("plan-goal");
-  goalSel.innerHTML = "";
+  goalSel.replaceChildren();
   scene.goals.forEach((g) => {
     const o = document.createElement("option");
     o.value = g.index;
@@ -174,7 +188,7 @@ async function planSceneChanged() {
   });
   const psel = $("plan-planner");
   const keep = psel.value;
-  psel.innerHTML = "";
+  psel.replaceChildren();
   for (const p of plannersFor(scene)) {
     const o = document.createElement("option");
     o.value = p.name;
@@ -189,7 +203,7 @@ async function planSceneChanged() {
 function plannerChanged() {
   const spec = state.planners.find((p) => p.name === $("plan-planner").value);
   const box = $("plan-params");
-  box.innerHTML = "";
+  box.replaceChildren();
   $("plan-planner-help").textContent = spec ? spec.description : "";
   if (!spec) return;
   for (const p of spec.params) {
@@ -274,17 +288,18 @@ function fmt(v, digits) { return v === null || v === undefined ? "-" : (typeof v
 
 function renderResults() {
   const tb = $("results").querySelector("tbody");
-  tb.innerHTML = "";
+  tb.replaceChildren();
   for (const r of state.results) {
     const s = r.res.stats || {};
-    const tr = document.createElement("tr");
-    tr.dataset.result = r.id;
-    tr.innerHTML = `<td class="swatch" style="background:${r.color}"></td><td><input type="checkbox" ${r.show ? "checked" : ""}></td>`
-      + `<td>${r.res.planner}</td><td>${r.res.seed}</td><td>${r.res.goal_index}</td>`
-      + `<td class="stat-success">${r.res.success ? "ok" : "failed"}</td><td class="stat-time">${fmt(r.res.time_s, 4)}</td>`
-      + `<td class="stat-length">${fmt(r.res.path_length, 3)}</td><td class="stat-checks">${fmt(s.collision_checks, 0)}</td>`
-      + `<td class="stat-nodes">${fmt(s.nodes, 0)}</td><td></td>`;
-    tr.querySelector("input").onchange = (ev) => { r.show = ev.target.checked; redrawPlan(); };
+    const show = h("input", {type: "checkbox", checked: r.show});
+    show.onchange = (ev) => { r.show = ev.target.checked; redrawPlan(); };
+    const tr = h("tr", {dataset: {result: r.id}},
+      h("td", {className: "swatch", style: {background: r.color}}), h("td", {}, show),
+      h("td", {}, r.res.planner), h("td", {}, r.res.seed), h("td", {}, r.res.goal_index),
+      h("td", {className: "stat-success"}, r.res.success ? "ok" : "failed"),
+      h("td", {className: "stat-time"}, fmt(r.res.time_s, 4)), h("td", {className: "stat-length"}, fmt(r.res.path_length, 3)),
+      h("td", {className: "stat-checks"}, fmt(s.collision_checks, 0)), h("td", {className: "stat-nodes"}, fmt(s.nodes, 0)),
+      h("td"));
     const a = document.createElement("a");
     a.className = "dl-json";
     a.textContent = "download";
@@ -410,7 +425,7 @@ function drawGrid(r) {
 async function loadBenchDirs() {
   const dirs = await api("/api/bench");
   const sel = $("bench-dir");
-  sel.innerHTML = "";
+  sel.replaceChildren();
   for (const d of dirs) {
     const o = document.createElement("option");
     o.value = d.id;
@@ -421,14 +436,33 @@ async function loadBenchDirs() {
   if (dirs.length) await benchDirChanged();
 }
 
+// A directory's whole listing, page by page (a large run file is never one reply).
+async function benchListing(id) {
+  let page = await api(`/api/bench/${id}`);
+  const out = {...page, runs: [...page.runs]};
+  while (page.next !== null && page.next !== undefined) {
+    page = await api(`/api/bench/${id}?offset=${page.next}`);
+    out.runs.push(...page.runs);
+  }
+  return out;
+}
+
+function clearBenchRun() {
+  $("bench-svg").replaceChildren();
+  delete $("bench-svg").dataset.run;
+  $("bench-run-title").textContent = "";
+}
+
 async function benchDirChanged() {
+  clearBenchRun();  // the run shown was another directory's
+  state.bench = null;
   try {
-    state.bench = await api(`/api/bench/${$("bench-dir").value}`);
+    state.bench = await benchListing($("bench-dir").value);
   } catch (e) { $("bench-info").textContent = e.message; return; }
   const runs = state.bench.runs;
   const exps = [...new Set(runs.map((r) => `${r.scenario}#${r.goal_index}`))].sort();
   const sel = $("bench-exp");
-  sel.innerHTML = "";
+  sel.replaceChildren();
   for (const x of exps) {
     const o = document.createElement("option");
     o.value = o.textContent = x;
@@ -436,12 +470,11 @@ async function benchDirChanged() {
   }
   const planners = [...new Set(runs.map(label))].sort();
   const box = $("bench-planners");
-  box.innerHTML = "";
+  box.replaceChildren();
   for (const p of planners) {
-    const lab = document.createElement("label");
-    lab.innerHTML = `<input type="checkbox" checked value="${p.replace(/"/g, "&quot;")}"> ${p}`;
-    lab.querySelector("input").onchange = drawBench;
-    box.appendChild(lab);
+    const input = h("input", {type: "checkbox", checked: true, value: p});
+    input.onchange = drawBench;
+    box.appendChild(h("label", {}, input, ` ${p}`));
   }
   $("bench-info").textContent = `${runs.length} runs` + (state.bench.damaged_lines ? `; ${state.bench.damaged_lines} damaged lines skipped` : "");
   drawBench();
@@ -476,13 +509,13 @@ function drawBench() {
   const layout = (title, extra) => ({title: {text: title, font: {size: 13}}, margin: {l: 60, r: 10, t: 35, b: 90},
                                      showlegend: false, ...extra});
   const cfg = {displaylogo: false, responsive: true};
-  Plotly.react("bench-success", [{type: "bar", x: planners, marker: {color: planners.map((_, i) => COLORS[i % 8])},
+  Plotly.react("bench-success", [{type: "bar", x: planners.map(plotText), marker: {color: planners.map((_, i) => COLORS[i % 8])},
     y: planners.map((p) => 100 * by[p].filter((r) => r.success).length / by[p].length)}],
     layout("success [%]", {yaxis: {range: [0, 105]}}), cfg);
   const box = (div, title, field, log) => {
     const traces = planners.map((p, i) => {
       const ok = by[p].filter((r) => r.success && r[field] !== null);
-      return {type: "box", name: p, y: ok.map((r) => r[field]), customdata: ok.map((r) => r.index),
+      return {type: "box", name: plotText(p), y: ok.map((r) => r[field]), customdata: ok.map((r) => r.index),
               boxpoints: "all", jitter: 0.4, pointpos: 0, marker: {color: COLORS[i % 8], size: 5}};
     });
     Plotly.react(div, traces, layout(title, {yaxis: {type: log ? "log" : "linear"}}), cfg);
@@ -494,19 +527,17 @@ function drawBench() {
   box("bench-length", "path length", "path_length", false);
   box("bench-checks", "collision checks", "collision_checks", true);
   const head = $("bench-table").querySelector("thead");
-  head.innerHTML = "<tr><th>planner</th><th>runs</th><th>success</th><th>median time [s]</th><th>IQR time [s]</th>"
-    + "<th>median length</th><th>median collision checks</th></tr>";
+  head.replaceChildren(h("tr", {}, ...["planner", "runs", "success", "median time [s]", "IQR time [s]", "median length",
+                                      "median collision checks"].map((t) => h("th", {}, t))));
   const tb = $("bench-table").querySelector("tbody");
-  tb.innerHTML = "";
+  tb.replaceChildren();
   for (const p of planners) {
     const rs = by[p], ok = rs.filter((r) => r.success);
     const t = ok.map((r) => r.time_s);
-    const tr = document.createElement("tr");
-    tr.innerHTML = `<td>${p}</td><td>${rs.length}</td><td>${ok.length}/${rs.length}</td><td>${fmt(median(t), 4)}</td>`
-      + `<td>${t.length ? fmt(quantile(t, 0.25), 4) + " - " + fmt(quantile(t, 0.75), 4) : "-"}</td>`
-      + `<td>${fmt(median(ok.map((r) => r.path_length)), 3)}</td>`
-      + `<td>${fmt(median(ok.map((r) => r.collision_checks).filter((v) => v !== null)), 0)}</td>`;
-    tb.appendChild(tr);
+    tb.appendChild(h("tr", {}, ...[p, rs.length, `${ok.length}/${rs.length}`, fmt(median(t), 4),
+      t.length ? fmt(quantile(t, 0.25), 4) + " - " + fmt(quantile(t, 0.75), 4) : "-",
+      fmt(median(ok.map((r) => r.path_length)), 3),
+      fmt(median(ok.map((r) => r.collision_checks).filter((v) => v !== null)), 0)].map((v) => h("td", {}, v))));
   }
 }
 
