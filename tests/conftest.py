@@ -1,9 +1,16 @@
 """Shared test helpers: an independent dense re-check of paths with shapely."""
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 import shapely
+
+# Pre-faulting a forked child's memory (before an OMPL solve in `planarmp.plan`, before a bench
+# trial) only makes its timing fair, ~0.07 s a fork; no test asserts a timing, and the one test
+# of pre-faulting turns it back on
+os.environ.setdefault("PLANARMP_BENCH_PREFAULT", "0")
 
 from planarmp.scene import load_scenario
 
@@ -130,6 +137,12 @@ def _raise(problem, *, time_limit, seed):
 @register("test:exit", ("arm",), description="exits with status 3")
 def _exit(problem, *, time_limit, seed):
     os._exit(3)
+
+@register("test:spin", ("arm",), description="spins and never returns, like a C++ loop that ignores its "
+          "limit; declared uninterruptible", interruptible=False)
+def _spin(problem, *, time_limit, seed):
+    while True:
+        pass
 
 @register("test:slow", ("arm",), description="sleeps 30 s, then fails")
 def _slow(problem, *, time_limit, seed):

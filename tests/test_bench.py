@@ -72,11 +72,15 @@ def test_crashing_killed_and_hanging_trials_are_recorded_and_the_sweep_completes
     env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
                PLANARMP_PLUGINS="crashy_planners")
     out = tmp_path / "b"
-    bench(["seed-arm", "--planners", "test:sigkill,test:hang,test:raise,test:exit,prm", "--runs", "1", "--jobs", "2",
+    bench(["seed-arm", "--planners", "test:sigkill,test:hang,test:spin,test:raise,test:exit,prm", "--runs", "1", "--jobs", "2",
            "--time-limit", "1", "--hard-timeout", "8", "--quiet", "--out", str(out)], env=env)
     recs = {json.loads(l)["planner"]: json.loads(l) for l in open(out / "runs.jsonl")}
     assert recs["test:sigkill"]["status"] == "crash" and "SIGKILL" in recs["test:sigkill"]["reason"]
     assert recs["test:hang"]["status"] == "timeout" and "hard timeout" in recs["test:hang"]["reason"]
+    # an uninterruptible planner is stopped by its alarm at its limit + 1 s, long before the hard timeout
+    assert recs["test:spin"]["status"] == "timeout" and recs["test:spin"]["reason"] == \
+        "test:spin did not return within its time limit of 1 s: stopped after 2 s"
+    assert recs["test:spin"]["wall_s"] < 8
     assert recs["test:raise"]["status"] == "error" and "boom" in recs["test:raise"]["reason"]
     assert recs["test:exit"]["status"] == "crash" and "status 3" in recs["test:exit"]["reason"]
     assert recs["prm"]["success"] is True
@@ -143,9 +147,10 @@ def test_the_subprocess_isolation_used_on_dask_workers_records_crashes(tmp_path,
     monkeypatch.setenv("PYTHONPATH", f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     monkeypatch.setenv("PLANARMP_PLUGINS", "crashy_planners")
     rec = {p: run_isolated(Trial("seed-arm", 0, p, 0, 0, 1.0, {}, kill_after=8.0))
-           for p in ("test:sigkill", "test:hang", "test:exit", "test:raise")}
+           for p in ("test:sigkill", "test:hang", "test:spin", "test:exit", "test:raise")}
     assert rec["test:sigkill"]["status"] == "crash" and "SIGKILL" in rec["test:sigkill"]["reason"]
     assert rec["test:hang"]["status"] == "timeout"
+    assert rec["test:spin"]["status"] == "timeout" and "did not return within its time limit" in rec["test:spin"]["reason"]
     assert rec["test:exit"]["status"] == "crash" and "status 3" in rec["test:exit"]["reason"]
     assert rec["test:raise"]["status"] == "error" and "boom" in rec["test:raise"]["reason"]
 
@@ -396,6 +401,7 @@ def _kernel_has_populate() -> bool:
 def test_prefault_takes_a_forked_childs_own_pages_before_the_clock(monkeypatch):
     """A forked child pre-faults its parent's resident pages (then writing to them costs no
     copy-on-write fault); PLANARMP_BENCH_PREFAULT=0 turns it off."""
+    monkeypatch.delenv("PLANARMP_BENCH_PREFAULT", raising=False)
     import numpy as np
 
     from planarmp.bench.prefault import prefault

@@ -186,3 +186,39 @@ def test_a_timed_solve_loads_no_kernel_and_imports_no_module(robot):
     assert [r["planner"] for r in results] == [c[0] for c in cases]
     bad = [r for r in results if "error" in r or r["kernels"] or r["modules"]]
     assert not bad, bad
+
+
+def _shipped_for(planner: str) -> list[str]:
+    """The shipped scenarios whose robot `planner` plans for (not refused)."""
+    from planarmp.planners.registry import check_robot
+    from planarmp.scene import load_scenario, shipped_scenarios
+    out = []
+    for name in shipped_scenarios():
+        try:
+            check_robot(planners()[planner], load_scenario(name).robot)
+        except PlannerError:
+            continue
+        out.append(name)
+    return out
+
+
+@pytest.mark.parametrize("planner", sorted({c.values[0] for c in CASES}))
+def test_returns_on_every_shipped_scenario_of_its_robot_within_its_limit(planner):
+    """Under a short limit, every planner returns on every shipped scene it plans for, never
+    stopped from outside (`planners.bounded`: what caught OMPL's AORRTC looping forever on the
+    Reeds-Shepp car), within the limit's grace plus time to verify and draw."""
+    from planarmp.planners.bounded import grace
+    from planarmp.scene import load_scenario
+    limit = 0.2
+    names = _shipped_for(planner)
+    assert names
+    for name in names:
+        sc = load_scenario(name)
+        pb = Problem.from_scenario(sc, 0)
+        warm_up(kernel_units(planners()[planner], pb.robot))
+        t0 = time.perf_counter()
+        res = run(pb, planner, seed=0, time_limit=limit, scenario_params=sc.planner_params)
+        wall = time.perf_counter() - t0
+        assert not res.stats.get("overrun"), (name, res.reason)
+        assert res.success or res.reason, name
+        assert wall <= grace(limit) + 5.0, (name, wall)

@@ -105,3 +105,52 @@ def test_planning_out_of_a_u_and_around_an_l():
     A = np.random.default_rng(4).uniform(-np.pi, np.pi, (5000, 3))
     want = shapely_state_valid(arm, scene, A)
     assert 0.05 < want.mean() < 0.9 and (Problem(scene, arm, A[0], Goal(state=A[1])).checker.valid_mask(A) == want).all()
+
+
+def _ring(n, seed, radial=0.5):
+    """A star-shaped polygon of n vertices at even angles, random radii: simple, non-convex."""
+    rng = np.random.default_rng(seed)
+    th = np.arange(n) * 2 * np.pi / n
+    r = 1 + radial * rng.random(n)
+    return np.c_[r * np.cos(th), r * np.sin(th)]
+
+
+@pytest.mark.parametrize("n", [129, 400, 5000])
+def test_large_polygons_take_geoss_path_and_split_exactly(n):
+    from planarmp import polygons
+    assert n > polygons.ALL_PAIRS_MAX  # GEOS decides; the split is the same exact kind
+    parts = _check_exact(_ring(n, n))
+    assert len(parts) > 1
+
+
+def test_large_and_small_paths_give_the_same_verdict_and_name_a_real_crossing():
+    from planarmp import polygons
+    rng = np.random.default_rng(7)
+    crossings = 0
+    for trial in range(60):
+        n = int(rng.integers(polygons.ALL_PAIRS_MAX + 1, 300))
+        P = _ring(n, trial)
+        if trial % 2:  # two vertices swapped: edges cross somewhere
+            i, j = rng.choice(n, 2, replace=False)
+            P[[i, j]] = P[[j, i]]
+        scale = float(np.ptp(P, axis=0).max())
+        brute = polygons._pairs_touching(P, *np.triu_indices(n, 2), 1e-12 * scale * scale)
+        found = polygons.first_crossing(P)
+        assert (brute is None) == (found is None), trial
+        if found is not None:
+            crossings += 1
+            a, b = found
+            edge = [shapely.LineString([P[k], P[(k + 1) % n]]) for k in (a, b)]
+            assert b >= a + 2 and not (a == 0 and b == n - 1) and edge[0].intersects(edge[1])
+            with pytest.raises(ValueError, match=rf"self-intersecting \(edge {a}-{a + 1} meets edge {b}-{(b + 1) % n}\)"):
+                simple_ccw(P)
+    assert crossings >= 25
+
+
+def test_a_vertex_cap_refuses_a_scenario_before_checking_its_polygons():
+    verts = [[float(x), float(y)] for x, y in _ring(40, 1) * 2 + 5]
+    text = (f'format = 1\nname = "big"\n[workspace]\nbounds = [[0, 10], [0, 10]]\n[[obstacle]]\nvertices = {verts}\n'
+            '[robot]\ntype = "car"\nlength = 0.5\nwidth = 0.3\n[start]\npose = [0.5, 0.5, 0]\n[[goal]]\npose = [9.5, 9.5, 0]\n')
+    assert len(parse_scenario(text, "big.toml", max_vertices=40).scene.outlines[0]) == 40
+    with pytest.raises(ScenarioError, match=r"^big.toml: obstacle: 40 vertices in all, more than the 39 allowed here$"):
+        parse_scenario(text, "big.toml", max_vertices=39)
