@@ -1,12 +1,12 @@
 """Simple polygons as obstacles: validation, and an exact split into convex parts.
 
 The kernels see convex polygons only.  A simple polygon (convex or not) is triangulated by its
-own vertices (GEOS's constrained Delaunay triangulation) and its triangles are merged back across
-diagonals while the merged piece stays convex (Hertel and Mehlhorn): at most four times the
-fewest convex parts, and exact, because every part is spanned by the polygon's own vertices, so
-their union is the polygon.  Both the simplicity check and the split take O(n log n) for n
-vertices (plus the pairs of edges that come near each other), so floor plans and traced maps of
-100,000 vertices load in seconds.
+own vertices (mapbox's earcut) and its triangles are merged back across diagonals while the
+merged piece stays convex (Hertel and Mehlhorn): at most four times the fewest convex parts, and
+exact, because every part is spanned by the polygon's own vertices, so their union is the
+polygon.  The simplicity check is GEOS's (through shapely: monotone chains, O(n log n)) above
+`ALL_PAIRS_MAX` vertices; the merge is O(n) on half-edges; `benchmarks/polygon_load.py` measures
+the whole load.
 """
 from __future__ import annotations
 
@@ -161,20 +161,13 @@ def drop_flat(P: np.ndarray) -> np.ndarray:
 
 
 def _triangulate(P: np.ndarray) -> np.ndarray:
-    """A triangulation of the simple CCW polygon P by its own vertices: (m, 3) vertex indices,
-    each triangle CCW (GEOS's constrained Delaunay triangulation, O(n log n))."""
-    import shapely
-    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(shapely.Polygon(P)))
-    coords = shapely.get_coordinates(tris).reshape(len(tris), 4, 2)[:, :3]
-    index = {(float(x), float(y)): k for k, (x, y) in enumerate(P)}
-    try:
-        T = np.array([[index[(float(x), float(y))] for x, y in tri] for tri in coords], dtype=np.int64)
-    except KeyError:
-        raise ValueError("the triangulation added a vertex the polygon does not have") from None
+    """A triangulation of the simple CCW polygon P by its own vertices: (n - 2, 3) vertex
+    indices, each triangle CCW (mapbox's earcut, z-order hashed ear clipping in C++)."""
+    import mapbox_earcut
+    T = mapbox_earcut.triangulate_float64(P, np.array([len(P)], dtype=np.uint32)).astype(np.int64).reshape(-1, 3)
     if len(T) != len(P) - 2:
         raise ValueError(f"the triangulation has {len(T)} triangles, not {len(P) - 2}")
-    A, B, C = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
-    cw = _cross_rows(A, B, C) < 0
+    cw = _cross_rows(P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]) < 0
     T[cw] = T[cw][:, ::-1]
     return T
 

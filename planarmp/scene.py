@@ -398,7 +398,8 @@ def _pose(rd, tbl, where):
 
 
 def _parse_car(rd, data, rob, scene):
-    rd.keys(rob, {"type", "length", "width", "steering", "turning_radius", "pose_point"}, "robot.")
+    rd.keys(rob, {"type", "length", "width", "steering", "turning_radius", "pose_point", "wheelbase", "limits"},
+            "robot.")
     steering = rd.string(rob, "steering", "robot.", required=False, default="holonomic")
     if steering not in STEERING:
         rd.fail("robot.steering", f"must be one of {', '.join(repr(x) for x in STEERING)}, got {steering!r}")
@@ -409,6 +410,9 @@ def _parse_car(rd, data, rob, scene):
         rd.fail("robot.pose_point", f"must lie on the body's long axis, in [{-length / 2:g}, {length / 2:g}] "
                                     f"(from the centre, forward positive), got {pose_point:g}")
     if steering == "holonomic":
+        for key in ("wheelbase", "limits"):
+            if key in rob:
+                rd.fail(f"robot.{key}", "only for a car-like car (steering = \"dubins\" or \"reeds-shepp\")")
         if "turning_radius" in rob:
             rd.fail("robot.turning_radius", "only for steering = \"dubins\" or \"reeds-shepp\" (a holonomic car "
                                             "turns in place)")
@@ -418,7 +422,7 @@ def _parse_car(rd, data, rob, scene):
             rd.fail("robot.turning_radius", f"missing required key (steering = {steering!r} needs it)")
         R = rd.number(rob, "turning_radius", "robot.", positive=True)
         _check_sizes(rd, scene, {"robot.turning_radius": R})
-        robot = CarLike(length, width, steering, R, pose_point)
+        robot = CarLike(length, width, steering, R, pose_point, limits=_drive_limits(rd, rob))
     _check_sizes(rd, scene, {"robot.length": robot.length, "robot.width": robot.width})
     chk = _checker(robot, scene)
     st = rd.table(data, "start")
@@ -432,6 +436,26 @@ def _parse_car(rd, data, rob, scene):
         _check_state(rd, chk, q, f"goal {i}.pose")
         goals.append(Goal(state=q))
     return robot, start, goals
+
+
+def _drive_limits(rd, rob):
+    """A car-like car's `wheelbase` and `[robot.limits]` table, or None when it gives neither."""
+    from .spaces.limits import DriveLimits
+    if "wheelbase" not in rob and "limits" not in rob:
+        return None
+    if "wheelbase" not in rob:
+        rd.fail("robot.wheelbase", "missing required key ([robot.limits] needs the wheelbase)")
+    if "limits" not in rob:
+        rd.fail("robot.limits", "missing required table (speed, accel, steer_rate; a wheelbase alone drives nothing)")
+    lim = rd.table(rob, "limits", "robot.")
+    rd.keys(lim, {"speed", "accel", "steer_rate", "reverse_speed", "jerk"}, "robot.limits.")
+    vals = {k: rd.number(lim, k, "robot.limits.", required=k in ("speed", "accel", "steer_rate"), positive=True)
+            for k in ("speed", "accel", "steer_rate", "reverse_speed", "jerk")}
+    wheelbase = rd.number(rob, "wheelbase", "robot.", positive=True)
+    length = float(rob.get("length", 0))
+    if wheelbase > length:
+        rd.fail("robot.wheelbase", f"must not exceed the car's length ({length:g}), got {wheelbase:g}")
+    return DriveLimits(wheelbase, **vals)
 
 
 def _parse_needle(rd, data, rob, scene):

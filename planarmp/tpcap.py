@@ -5,7 +5,8 @@ A case is one CSV row: start x, y, heading (rad), goal x, y, heading, the obstac
 vertex counts, then every obstacle's vertices as x, y pairs.  Poses are the rear axle's middle.
 TPCAP's car: wheelbase 2.8, front overhang 0.96, rear overhang 0.929, width 1.942, steering at
 most 0.75 rad; so length 4.689, the rear axle 1.4155 behind the centre (`pose_point`), turning
-radius 2.8 / tan 0.75, forward and reverse (Reeds-Shepp).  The workspace is drawn as TPCAP's own
+radius 2.8 / tan 0.75, forward and reverse (Reeds-Shepp); |v| <= 2.5 m/s, |a| <= 1 m/s^2,
+|steering rate| <= 0.5 rad/s (`[robot.limits]`).  The workspace is drawn as TPCAP's own
 reader draws it: the poses' bounding box grown by 8 m.
 
 Real cases are messy, and the importer says what it changed: a case far from the origin (cases
@@ -30,6 +31,8 @@ LENGTH = FRONT_OVERHANG + WHEELBASE + REAR_OVERHANG
 #: the rear axle's middle, from the body's centre (forward positive)
 POSE_POINT = -(LENGTH / 2 - REAR_OVERHANG)
 TURNING_RADIUS = WHEELBASE / math.tan(MAX_STEER)
+#: TPCAP's drive limits: |v| [m/s], |a| [m/s^2], |steering rate| [rad/s]
+SPEED, ACCEL, STEER_RATE = 2.5, 1.0, 0.5
 MARGIN = 8.0
 #: coordinates beyond this magnitude move the case to a local frame
 LOCAL_FRAME_ABOVE = 1e6
@@ -132,7 +135,9 @@ def to_toml(case: dict, name: str, source: str) -> str:
         lines += ["[[obstacle]]", f'name = "obstacle {i}"', f"vertices = [{pts}]", ""]
     lines += ["[robot]", 'type = "car"', f"length = {_num(LENGTH)}", f"width = {_num(WIDTH)}",
               'steering = "reeds-shepp"', f"turning_radius = {_num(TURNING_RADIUS)}",
-              f"pose_point = {_num(POSE_POINT)}", ""]
+              f"pose_point = {_num(POSE_POINT)}", f"wheelbase = {_num(WHEELBASE)}", "",
+              "[robot.limits]", f"speed = {_num(SPEED)}", f"accel = {_num(ACCEL)}", f"steer_rate = {_num(STEER_RATE)}",
+              ""]
     s, g = case["start"], case["goal"]
     lines += ["[start]", f"pose = [{_num(s[0])}, {_num(s[1])}, {_num(math.degrees(s[2]))}]", "",
               "[[goal]]", f"pose = [{_num(g[0])}, {_num(g[1])}, {_num(math.degrees(g[2]))}]", ""]

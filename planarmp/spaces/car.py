@@ -97,8 +97,11 @@ class CarLike(Car):
 
     kind = "carlike"
 
-    def __init__(self, length: float, width: float, steering: str, turning_radius: float, pose_point: float = 0.0):
+    def __init__(self, length: float, width: float, steering: str, turning_radius: float, pose_point: float = 0.0,
+                 limits=None):
         super().__init__(length, width, pose_point)
+        #: `spaces.limits.DriveLimits` when the scenario states them (needed for trajectories)
+        self.limits = limits
         if steering not in CURVE_KIND:
             raise ValueError(f"steering must be one of {', '.join(CURVE_KIND)}, got {steering!r}")
         if not (np.isfinite(turning_radius) and turning_radius > 0):
@@ -175,4 +178,8 @@ class CarLike(Car):
         return int(np.count_nonzero(s[1:] != s[:-1])) if len(s) else 0
 
     def describe(self):
-        return {**super().describe(), "steering": self.steering, "turning_radius": self.turning_radius}
+        out = {**super().describe(), "steering": self.steering, "turning_radius": self.turning_radius}
+        if self.limits is not None:
+            from dataclasses import asdict
+            out["limits"] = {k: v for k, v in asdict(self.limits).items() if v is not None}
+        return out
