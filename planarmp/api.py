@@ -8,10 +8,21 @@ if TYPE_CHECKING:
 
 
 def plan(scenario: Scenario | str, planner: str = "prm", *, seed: int = 0, goal: int = 0,
-         time_limit: float = 30.0, **params: Any):
+         time_limit: float = 30.0, trajectory: bool | None = None, dt: float = 0.05, **params: Any):
     """Plan one goal of a scenario with a named planner, as `planarmp plan` does: the scenario's
     own [planner.*] tables apply, `params` override them; the path is verified before it is
-    returned.  The Result can draw itself (`result.plot()`, `result.animate("path.mp4")`)."""
+    returned.  The Result can draw itself (`result.plot()`, `result.animate("path.mp4")`).
+    `trajectory`: also make `result.trajectory` (samples every `dt` s); None: when the robot is
+    a car-like car with drive limits; True for any other robot is a one-line error."""
     from .planners.pipeline import prepare
     req = prepare(scenario, planner, params=params, seed=seed, time_limit=time_limit, goal=goal)
-    return req.run_goal(req.goals[0])
+    robot = req.scenario.robot
+    if trajectory is None:
+        trajectory = getattr(robot, "limits", None) is not None
+    if trajectory:
+        from .trajectory.build import check_drivable
+        check_drivable(robot, dt)
+    res = req.run_goal(req.goals[0])
+    if trajectory and res.success:
+        res.make_trajectory(dt=dt)
+    return res

@@ -108,19 +108,32 @@ def cmd_plan(args):
     req = prepare(load_scenario(args.scenario), args.planner, params=parse_params(args.param), seed=args.seed,
                   time_limit=args.time_limit, goal=args.goal, where="--seed/--time-limit: ")
     written = check_outputs(args)
+    if args.trajectory:
+        from .trajectory.build import check_drivable
+        check_drivable(req.scenario.robot, args.dt, where="--trajectory: ")
     load_kernels(req.units)
     sc, results = req.scenario, []
     for gi in req.goals:
         res = req.run_goal(gi)
+        if args.trajectory and res.success:
+            res.make_trajectory(dt=args.dt)
         results.append(res)
         status = (f"ok, length {res.path_length:.4g}, {len(res.states)} states" if res.success
                   else f"FAILED: {res.reason}")
+        if res.trajectory is not None:
+            status += f", trajectory {res.trajectory.duration:.2f} s"
         print(f"{sc.name} goal {gi} {req.spec.name}: {status} ({res.time_s:.3f} s, "
               f"{res.stats.get('collision_checks', 0)} collision checks)")
     with outputs.OutputSet() as outs:  # every output file, or none
         if args.json:
             outputs.write_json(outs.tmp(args.json), {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
                                                  "results": [r.to_json() for r in results]})
+        if args.trajectory:
+            for r in results:
+                if r.trajectory is not None:
+                    target = _per_goal(args.trajectory, r, len(results))
+                    r.trajectory.to_csv(outs.tmp(target))
+                    written.append(target)
         if args.plot:
             from .viz import plot_result
             for r in results:
@@ -187,7 +200,7 @@ def _per_goal(path: str, res, n: int) -> str:
 def check_outputs(args) -> list[str]:
     """Every output path of `plan` checked before planning (format, directory, permissions);
     one-line PlannerError otherwise.  Returns an empty list for the animations written."""
-    for flag, kind in (("json", "json"), ("plot", "plot"), ("animate", "animation")):
+    for flag, kind in (("json", "json"), ("plot", "plot"), ("animate", "animation"), ("trajectory", "trajectory")):
         path = getattr(args, flag, None)
         if path is not None:
             why = outputs.output_problem(path, kind)
@@ -220,6 +233,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", metavar="OUT.json", help="write the result (scenario-format.md's result format)")
     s.add_argument("--plot", metavar="OUT.png", help="draw the scene and the path")
     s.add_argument("--animate", metavar="OUT.mp4|OUT.gif", help="animate the robot along the path")
+    s.add_argument("--trajectory", metavar="OUT.csv",
+                   help="a car-like car with drive limits: write the time-stamped trajectory "
+                        "(t,x,y,theta,v,a,steer,steer_rate); also in --json; --plot/--animate show it")
+    s.add_argument("--dt", type=float, default=0.05, metavar="S",
+                   help="--trajectory: seconds between samples, in (0, 0.1] (default 0.05)")
     s.set_defaults(fn=cmd_plan)
     imp = sub.add_parser("import", help="write a scenario from another benchmark's problem file")
     isub = imp.add_subparsers(dest="import_kind", required=True, parser_class=_Parser)

@@ -72,7 +72,7 @@ def write_csv(path: str, fieldnames, rows, **kw) -> None:
 #: output kinds -> the extensions planarmp writes
 OUTPUT_SUFFIXES = {"json": (".json",), "scenario": (".toml",), "map": (".map", ".npy", ".txt"),
                    "plot": (".png", ".pdf", ".svg", ".jpg", ".jpeg"),
-                   "animation": (".mp4", ".gif")}
+                   "animation": (".mp4", ".gif"), "trajectory": (".csv",)}
 
 
 def output_problem(path: str, kind: str) -> str | None:

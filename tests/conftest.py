@@ -99,6 +99,42 @@ def dense_states(robot, Q, step: float, controls=None, durations=None) -> np.nda
     return np.vstack(out)
 
 
+def assert_trajectory_valid(scenario, goal_index: int, traj, pos_tol: float = 5e-3):
+    """The independent check of a car-like trajectory: sample times, rest and exact poses at
+    both ends, every limit re-derived from the samples, the kinematic bicycle model integrated
+    from each sample's speed and steering to the next sample, and the body clear (shapely) at
+    poses integrated every 2 cm along the way."""
+    robot, lim = scenario.robot, scenario.robot.limits
+    S = np.asarray(traj.samples, float)
+    t, X, Y, TH, V, A, D, W = S.T
+    dt = np.diff(t)
+    assert S.shape[1] == 8 and len(S) >= 1 and (dt > 0).all() and (dt <= 0.1 + 1e-9).all()
+    assert V[0] == 0 and V[-1] == 0
+    np.testing.assert_allclose(S[0, 1:4], scenario.start, atol=1e-6)
+    np.testing.assert_allclose(S[-1, 1:4], scenario.goals[goal_index].state, atol=1e-6)
+    max_steer = np.arctan(lim.wheelbase / robot.turning_radius)
+    assert (V <= lim.speed + 1e-9).all() and (-V <= lim.reverse + 1e-9).all()
+    assert (np.abs(D) <= max_steer + 1e-9).all()
+    slack = 1 + 1e-6  # rounding
+    assert (np.abs(np.diff(V)) <= lim.accel * dt * slack + 1e-12).all(), "acceleration re-derived from the samples"
+    assert (np.abs(np.diff(D)) <= lim.steer_rate * dt * slack + 1e-12).all(), "steering rate re-derived from samples"
+    poses = [S[0, 1:4]]
+    for k in range(len(S) - 1):
+        q = S[k, 1:4].copy()
+        n = max(1, int(np.ceil(max(abs(V[k]), abs(V[k + 1])) * dt[k] / 0.02)))
+        h = dt[k] / n
+        for j in range(n):  # midpoint rule, speed and steering linear in time between samples
+            f = (j + 0.5) / n
+            v, d = V[k] + f * (V[k + 1] - V[k]), D[k] + f * (D[k + 1] - D[k])
+            half = q[2] + 0.5 * h * v * np.tan(d) / lim.wheelbase
+            q = q + h * np.array([v * np.cos(half), v * np.sin(half), v * np.tan(d) / lim.wheelbase])
+            poses.append(q.copy())
+        err = np.hypot(q[0] - X[k + 1], q[1] - Y[k + 1])
+        assert err <= pos_tol, f"sample {k}: the bicycle model from it ends {err:.2e} m from the next"
+        assert abs(np.angle(np.exp(1j * (q[2] - TH[k + 1])))) <= 10 * pos_tol
+    assert shapely_state_valid(robot, scenario.scene, np.array(poses)).all(), "the body meets an obstacle"
+
+
 def assert_path_valid(problem, result, rel_step: float = 2e-4):
     """The independent dense check every returned path must pass."""
     assert result.success, result.reason

@@ -82,12 +82,25 @@ class Result:
     scenario: Scenario | None = None
     #: car-like cars: poses along the true motion (the curves between `states`), cusps included
     dense_states: np.ndarray | None = None
+    #: car-like cars with drive limits: what the car drives (`planarmp.trajectory.Trajectory`)
+    trajectory: Any = None
 
     def _scenario(self) -> Scenario:
         if self.scenario is None:
             raise PlannerError("this result does not know its scenario: set result.scenario, or plan with "
                                "planarmp.plan(...)")
         return self.scenario
+
+    def make_trajectory(self, dt: float = 0.05):
+        """The time-stamped trajectory along this path (a car-like car with drive limits), kept
+        in `self.trajectory`; TrajectoryError (one line) for any other robot."""
+        from ..trajectory import trajectory
+        sc = self._scenario()
+        if not self.success:
+            raise PlannerError("no path: a failed plan has no trajectory")
+        self.trajectory = trajectory(sc.robot, sc.scene, self.states, dt=dt)
+        self.stats["trajectory_s"] = self.trajectory.stats["trajectory_s"]
+        return self.trajectory
 
     def plot(self, ax=None):
         """Draw the scene, the robot at the start and the goal and ghosted along the path on `ax`
@@ -125,6 +138,8 @@ class Result:
         }
         if self.dense_states is not None and self.success:
             out["dense_states"] = np.asarray(self.dense_states).tolist()
+        if self.trajectory is not None and self.success:
+            out["trajectory"] = self.trajectory.to_json()
         if not self.success:
             out["reason"] = self.reason or "failed"
         return out

@@ -192,6 +192,18 @@ class _Fitter:
         return np.concatenate(S), np.vstack(P), np.concatenate(K)
 
 
+def check_drivable(robot, dt: float = 0.05, where: str = "") -> None:
+    """One-line TrajectoryError unless a trajectory can be made for `robot` at sample step dt."""
+    if getattr(robot, "kind", None) != "carlike":
+        raise TrajectoryError(f"{where}a trajectory needs a car-like car (steering = \"dubins\" or \"reeds-shepp\"), "
+                              f"not the {getattr(robot, 'kind', robot)}")
+    if robot.limits is None:
+        raise TrajectoryError(f"{where}a trajectory needs the car's drive limits: give robot.wheelbase and a "
+                              f"[robot.limits] table (speed, accel, steer_rate) in the scenario")
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 0 < dt <= 0.1:
+        raise TrajectoryError(f"{where}dt must be in (0, 0.1] s, got {dt!r}")
+
+
 def trajectory(robot, scene, states, *, dt: float = 0.05, smooth: bool = True) -> Trajectory:
     """The trajectory of a car-like car along the path through `states` (k, 3): samples every
     `dt` s (<= 0.1) and at each cusp.  `smooth`: also try the clothoid-smoothed curve and keep
@@ -199,15 +211,8 @@ def trajectory(robot, scene, states, *, dt: float = 0.05, smooth: bool = True) -
     steering jump steered at rest (the stop-and-steer baseline).  Raises TrajectoryError when the
     robot has no drive limits or is not car-like."""
     t0 = time.perf_counter()
-    if getattr(robot, "kind", None) != "carlike":
-        raise TrajectoryError(f"a trajectory needs a car-like car (steering = \"dubins\" or \"reeds-shepp\"), "
-                              f"not the {getattr(robot, 'kind', robot)}")
+    check_drivable(robot, dt)
     lim = robot.limits
-    if lim is None:
-        raise TrajectoryError("a trajectory needs the car's drive limits: give robot.wheelbase and a "
-                              "[robot.limits] table (speed, accel, steer_rate) in the scenario")
-    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 0 < dt <= 0.1:
-        raise TrajectoryError(f"dt must be in (0, 0.1] s, got {dt!r}")
     Q = np.asarray(states, float)
     if Q.ndim != 2 or len(Q) < 1 or Q.shape[1] != 3:
         raise TrajectoryError("no path to drive")

@@ -22,6 +22,10 @@ T, X, Y, TH, V, A, STEER, RATE = range(8)
 def _split_rests(s, P, delta):
     """Insert a midpoint in every interval of positive length whose both ends must be at rest
     (the profile accelerates and brakes inside it); repeated samples dropped first."""
+    s = np.maximum.accumulate(s)
+    tiny = np.r_[False, np.diff(s) <= 1e-9 * max(1.0, float(s[-1]))]  # a junction's two samples, to rounding
+    for i in np.flatnonzero(tiny):
+        s[i] = s[i - 1]
     keep = np.r_[True, (np.diff(s) > 0) | (np.diff(delta) != 0)]
     s, P, delta = s[keep], P[keep], delta[keep]
     rest = np.zeros(len(s), bool)
@@ -96,6 +100,7 @@ def timeline(curves, lim, dt: float):
     for r, tt in enumerate(times):
         i = min(max(int(np.searchsorted(starts, tt, side="right")) - 1, 0), len(knots) - 1)
         out[r] = _state(knots[i], tt, lim.steer_rate)
+    out[np.isin(times, cusps + [end]), V] = 0.0  # at rest there, exactly (not to rounding)
     return out, cusps
 
 

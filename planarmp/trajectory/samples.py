@@ -31,7 +31,7 @@ class Trajectory:
         return float(self.samples[-1, 0] - self.samples[0, 0])
 
     def to_csv(self, path: str) -> None:
-        np.savetxt(path, self.samples, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.9g")
+        np.savetxt(path, self.samples, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.12g")
 
     def to_json(self) -> dict:
         return {"columns": list(COLUMNS), "samples": np.round(self.samples, 9).tolist(),
