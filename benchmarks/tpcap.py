@@ -85,6 +85,9 @@ def main() -> int:
                          "are not run again (repeatable)")
     ap.add_argument("--also-jobs", default="1", help="the --jobs of the --also sweeps (for the table's note)")
     ap.add_argument("--table-only", action="store_true", help="run nothing: the table from the runs on record")
+    ap.add_argument("--trajectory", action="store_true",
+                    help="trajectories instead (benchmarks/tpcap_trajectory.py): --runs seeds in this process, "
+                         "--planners default hybrid-astar")
     args = ap.parse_args()
     import matplotlib
     matplotlib.use("Agg")
@@ -98,6 +101,20 @@ def main() -> int:
         sys.exit(f"{args.cases}: no CaseN.csv files")
     scen_dir = os.path.join(args.out, "scenarios")
     os.makedirs(scen_dir, exist_ok=True)
+    if args.trajectory:
+        import tpcap_trajectory
+
+        from planarmp.scene import parse_scenario
+        scenarios = {}
+        for f in files:
+            name = f[:-4]
+            toml, _ = import_case(os.path.join(args.cases, f))
+            scenarios[name] = parse_scenario(toml, name)
+        planners = args.planners.split(",") if args.planners != ",".join(PLANNERS) else ["hybrid-astar"]
+        tpcap_trajectory.run(scenarios, planners, args.runs, args.time_limit,
+                             os.path.join(HERE, "results", "tpcap-trajectory.md"),
+                             os.path.join(HERE, "results", "tpcap-trajectory"))
+        return 0
     scenarios = []
     for f in files:
         toml, report = import_case(os.path.join(args.cases, f))

@@ -168,9 +168,48 @@ def draw_result(ax, sc: Scenario, result, states_dense=None, ghosts: int = 12):
     return D
 
 
+def draw_trajectory_panels(axes, traj) -> None:
+    """v-t, a-t, steer-t and steer-rate-t of a trajectory on four axes, cusps marked."""
+    t = traj.column("t")
+    for ax, (col, label) in zip(axes, (("v", "v [m/s]"), ("a", "a [m/s²]"), ("steer", "steer [rad]"),
+                                       ("steer_rate", "steer rate [rad/s]"))):
+        ax.plot(t, traj.column(col), lw=1.2, color="tab:blue")
+        for c in traj.cusp_times:
+            ax.axvline(c, color="tab:orange", lw=0.8, ls=":")
+        ax.axhline(0, color="0.7", lw=0.6)
+        ax.set_ylabel(label, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t [s]", fontsize=8)
+
+
+def plot_trajectory_panels(traj, title: str | None = None):
+    """A figure of the four panels a parking engineer looks at first."""
+    fig, axes = plt.subplots(4, 1, figsize=(7, 7), sharex=True)
+    draw_trajectory_panels(axes, traj)
+    axes[0].set_title(title or f"trajectory: {traj.duration:.1f} s, {len(traj.cusp_times)} cusps", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int = 12):
     """Workspace with the robot at start, goal and ghosted along the path, plus the roadmap/tree
-    projected on the first two coordinates when the planner returned one."""
+    projected on the first two coordinates when the planner returned one; with a trajectory, its
+    v-t, a-t, steer-t and steer-rate-t panels instead of the graph."""
+    if getattr(result, "trajectory", None) is not None:
+        fig = plt.figure(figsize=(13, 6))
+        grid = fig.add_gridspec(4, 2, width_ratios=(1.1, 1))
+        ax = fig.add_subplot(grid[:, 0])
+        draw_result(ax, sc, result, states_dense, ghosts)
+        axes = [fig.add_subplot(grid[i, 1]) for i in range(4)]
+        for a in axes[1:]:
+            a.sharex(axes[0])
+        draw_trajectory_panels(axes, result.trajectory)
+        axes[0].set_title(f"trajectory: {result.trajectory.duration:.1f} s, {len(result.trajectory.cusp_times)} "
+                          f"cusps", fontsize=9)
+        fig.tight_layout()
+        save(fig, out)
+        return
     has_graph = result.graph is not None and len(result.graph.get("vertices", [])) > 0
     fig, axes = plt.subplots(1, 2 if has_graph else 1, figsize=(12 if has_graph else 6, 6))
     ax = axes[0] if has_graph else axes
