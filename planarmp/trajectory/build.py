@@ -51,17 +51,46 @@ def _wrap(a):
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def _pieces(robot, Q: np.ndarray) -> list[_Piece]:
+#: wider turning radii tried between consecutive path states (times the car's own), widest first:
+#: arcs below full lock leave the clothoids room to change steering on the move
+WIDER = (1.6, 1.3)
+
+
+def _curves(robot, scene, Q: np.ndarray, wider: bool) -> list:
+    """The curve between each pair of consecutive states: the car's own shortest one, or (wider)
+    the shortest one of a wider turning radius where it is clear (certified), no longer than
+    1.3 times the car's own and with no more cusps."""
+    own = [robot.curve(a, b) for a, b in zip(Q[:-1], Q[1:])]
+    if not wider or len(Q) < 2:
+        return own
+    from ..spaces import CarLike
+    from ..validity.batch import BatchChecker
+    out = list(own)
+    todo = np.ones(len(own), bool)
+    for f in WIDER:
+        wide = CarLike(robot.length, robot.width, robot.steering, robot.turning_radius * f, robot.pose_point)
+        idx = np.flatnonzero(todo)
+        if not len(idx):
+            break
+        ok = BatchChecker(wide, scene).motions_valid(Q[idx], Q[idx + 1])
+        for i in idx[ok]:
+            c = wide.curve(Q[i], Q[i + 1])
+            cusps = lambda curve: int(np.count_nonzero(np.diff(np.sign([v for _, v in curve.segments])) != 0))
+            if c.length <= 1.3 * own[i].length + 1e-9 and cusps(c) <= cusps(own[i]):
+                out[i], todo[i] = c, False
+    return out
+
+
+def _pieces(robot, curves) -> list[_Piece]:
     out = []
-    for a, b in zip(Q[:-1], Q[1:]):
-        c = robot.curve(a, b)
+    for c in curves:
         s0 = 0.0
         for kind, v in c.segments:
             L = abs(v)
             kappa = 0.0
             if kind != "S":
-                eps = min(L, robot.turning_radius) * 1e-3
-                kappa = float(np.sign(_wrap(c.pose_at(s0 + eps)[2] - c.pose_at(s0)[2]))) / robot.turning_radius
+                eps = min(L, c.R) * 1e-3
+                kappa = float(np.sign(_wrap(c.pose_at(s0 + eps)[2] - c.pose_at(s0)[2]))) / c.R
             out.append(_Piece(c, s0, L, 1 if v > 0 else -1, kappa))
             s0 += L
     return out
@@ -94,12 +123,18 @@ class _Stretch:
         return self.pieces[i].kappa
 
     def waypoints(self, spacing: float) -> list[_Waypoint]:
-        ss = [0.0]
+        """The stretch's ends, and points inside its pieces (at most `spacing` apart, none at a
+        junction, so that a clothoid may bridge each junction off the path's own corner), each
+        with its piece's curvature."""
+        ss, ks = [0.0], [self.pieces[0].kappa]
         for i, p in enumerate(self.pieces):
             n = max(1, int(math.ceil(p.length / spacing)))
-            ss += list(self.starts[i] + p.length * np.arange(1, n + 1) / n)
-        out = [_Waypoint(s, self.pose(s), self.kappa(s)) for s in ss]
-        out[0].kappa, out[-1].kappa = self.pieces[0].kappa, self.pieces[-1].kappa
+            u = (np.arange(n) + 0.5) / n * p.length  # the middles of n equal parts
+            ss += list(self.starts[i] + u)
+            ks += [p.kappa] * n
+        ss.append(self.length)
+        ks.append(self.pieces[-1].kappa)
+        out = [_Waypoint(s, self.pose(s), k) for s, k in zip(ss, ks)]
         out[-1].pose = self.pieces[-1].curve.pose_at(self.pieces[-1].s0 + self.pieces[-1].length)
         return out
 
@@ -218,20 +253,25 @@ def trajectory(robot, scene, states, *, dt: float = 0.05, smooth: bool = True) -
         raise TrajectoryError("no path to drive")
     R = robot.turning_radius
     ds = min(0.05 * scene.size / 20, R / 50)
-    stretches = []
-    for p in _pieces(robot, Q):
-        if stretches and stretches[-1][-1].d == p.d:
-            stretches[-1].append(p)
-        else:
-            stretches.append([p])
-    stretches = [_Stretch(g) for g in stretches]
-    own = _timed(Q, lim, dt, [(st.d, *_own_curve(st, ds)) for st in stretches], R)
-    best, smoothed, kept = own, 0, sum(len(st.pieces) for st in stretches)
-    if smooth and stretches:
-        fitter = _Fitter(robot, scene, ds)
-        fitted = _timed(Q, lim, dt, [(st.d, *fitter.stretch(st, spacing=max(R, 4 * ds))) for st in stretches], R)
-        if fitted.duration < own.duration:
-            best, smoothed, kept = fitted, fitter.smoothed, fitter.kept
+
+    def stretches_of(curves):
+        groups = []
+        for p in _pieces(robot, curves):
+            if groups and groups[-1][-1].d == p.d:
+                groups[-1].append(p)
+            else:
+                groups.append([p])
+        return [_Stretch(g) for g in groups]
+    own_st = stretches_of(_curves(robot, scene, Q, wider=False))
+    own = _timed(Q, lim, dt, [(st.d, *_own_curve(st, ds)) for st in own_st], R)
+    best, smoothed, kept = own, 0, sum(len(st.pieces) for st in own_st)
+    if smooth and own_st:
+        for wider in (False, True):
+            st_list = own_st if not wider else stretches_of(_curves(robot, scene, Q, wider=True))
+            fitter = _Fitter(robot, scene, ds)
+            fitted = _timed(Q, lim, dt, [(st.d, *fitter.stretch(st, spacing=max(R, 4 * ds))) for st in st_list], R)
+            if fitted.duration < best.duration:
+                best, smoothed, kept = fitted, fitter.smoothed, fitter.kept
     best.stats.update(trajectory_s=time.perf_counter() - t0, stop_and_steer_s=own.duration,
                       stretches_smoothed=smoothed, stretches_kept=kept, max_steer=lim.max_steer(R))
     return best
