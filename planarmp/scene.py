@@ -94,8 +94,11 @@ class Goal:
         return bool(robot.distance(np.asarray(q), self.state) <= max(self.tolerance, slack))
 
 
-@dataclass
+@dataclass(eq=False)
 class Scenario:
+    """A planning problem: the scene, the robot, its start and goals, planner defaults.  Load
+    one (`load_scenario`), or build one in code (`Scenario.arm`, `Scenario.car`, `Scenario.needle`)."""
+
     name: str
     description: str
     source: str
@@ -104,6 +107,36 @@ class Scenario:
     start: np.ndarray
     goals: list[Goal]
     planner_params: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: the TOML it was read from ("" when built otherwise)
+    text: str = ""
+
+    arm = staticmethod(lambda *a, **k: _builders().arm(*a, **k))
+    car = staticmethod(lambda *a, **k: _builders().car(*a, **k))
+    needle = staticmethod(lambda *a, **k: _builders().needle(*a, **k))
+
+    def to_toml(self) -> str:
+        """The scenario as TOML: parsing it gives an equal scenario."""
+        if not self.text:
+            raise ScenarioError(f"{self.source}: this scenario was not made from TOML, so it has none to give")
+        return self.text
+
+    def __eq__(self, other) -> bool:
+        """Scenarios are equal when they were made from the same TOML."""
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return self is other or (bool(self.text) and self.text == other.text)
+
+    __hash__ = None
+
+    def _repr_png_(self) -> bytes:
+        """The scene with the robot at its start and goals, for notebooks."""
+        from .viz import png_of_problem
+        return png_of_problem(self)
+
+
+def _builders():
+    from . import scenario_code
+    return scenario_code
 
 
 # ---------------------------------------------------------------------------------------------
@@ -215,6 +248,9 @@ def resolve_scenario(ref: str | Path) -> tuple[str, str]:
 
 
 def load_scenario(ref: str | Path) -> Scenario:
+    """A shipped scenario by name, a TOML file by path, or TOML text itself."""
+    if isinstance(ref, str) and "\n" in ref:  # no name or path holds a line break
+        return parse_scenario(ref, "<text>")
     source, text = resolve_scenario(ref)
     return parse_scenario(text, source)
 
@@ -306,7 +342,7 @@ def parse_scenario(text: str, source: str = "<string>", *, max_vertices: int | N
         robot, start, goals = _parse_needle(rd, data, rob, scene)
 
     params = _parse_planner_tables(rd, data)
-    return Scenario(name, description, source, scene, robot, start, goals, params)
+    return Scenario(name, description, source, scene, robot, start, goals, params, text)
 
 
 def _goal_tables(rd, data):

@@ -95,6 +95,35 @@ def draw_needle_path(ax, sc: Scenario, result, tree: bool = True, footprints: in
     draw_robot(ax, robot, sc.start, color="tab:green")
 
 
+def _png(fig) -> bytes:
+    import io
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=80)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def png_of_problem(sc: Scenario) -> bytes:
+    """The scene, the robot at its start and goals, as PNG bytes (a notebook's picture)."""
+    fig, ax = plt.subplots(figsize=(5, 5))
+    draw_scene(ax, sc.scene)
+    draw_robot(ax, sc.robot, sc.start, color="tab:green")
+    for g in sc.goals:
+        if g.state is not None:
+            draw_robot(ax, sc.robot, g.state, color="tab:red")
+        else:
+            ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.3))
+    ax.set_title(sc.name, fontsize=9)
+    return _png(fig)
+
+
+def png_of_result(result) -> bytes:
+    """A result drawn on its scene (the path, the robot along it), as PNG bytes."""
+    fig, ax = plt.subplots(figsize=(5, 5))
+    draw_result(ax, result._scenario(), result)
+    return _png(fig)
+
+
 def plot_problem(sc: Scenario, out: str, title: str | None = None):
     fig, ax = plt.subplots(figsize=(6, 6))
     draw_scene(ax, sc.scene)

@@ -91,6 +91,13 @@ class Result:
                                "planarmp.plan(...)")
         return self.scenario
 
+    def _repr_png_(self) -> bytes | None:
+        """The path on its scene, for notebooks (None when the result does not know its scene)."""
+        if self.scenario is None:
+            return None
+        from ..viz import png_of_result
+        return png_of_result(self)
+
     def make_trajectory(self, dt: float = 0.05):
         """The time-stamped trajectory along this path (a car-like car with drive limits), kept
         in `self.trajectory`; TrajectoryError (one line) for any other robot."""
