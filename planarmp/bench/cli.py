@@ -259,12 +259,13 @@ def cmd_bench(args) -> int:
         sys.stderr.write(f"planarmp: interrupted: {len(records)} of {len(trials)} trials finished; reports "
                          f"written for them, --resume runs the rest\n")
     if records:
-        finish(args.out, records, args.time_limit, quiet=args.quiet)
+        finish(args.out, records, args.time_limit, quiet=args.quiet, progress=args.progress)
     return 130 if interrupted else 0
 
 
-def finish(out: str, records: list[dict], time_limit: float, quiet: bool = False) -> None:
-    """Logs, results.db, runs.csv, summary.md and plots from the records."""
+def finish(out: str, records: list[dict], time_limit: float, quiet: bool = False, progress: bool = False) -> None:
+    """Logs, results.db, runs.csv, summary.md and plots from the records; `progress`: cost over
+    time too (in the logs and the db, a table in summary.md, plots/progress-*.png)."""
     logs_dir = os.path.join(out, "logs")
     os.makedirs(logs_dir, exist_ok=True)
     logs = []
@@ -272,11 +273,17 @@ def finish(out: str, records: list[dict], time_limit: float, quiet: bool = False
         rs = [r for r in records if (r["scenario"], r["goal_index"]) == exp]
         name = f"{os.path.splitext(os.path.basename(exp[0]))[0]}-goal{exp[1]}"
         path = os.path.join(logs_dir, name + ".log")
-        write_log(path, name, rs, time_limit, f"planarmp scenario {exp[0]}, goal {exp[1]}")
+        write_log(path, name, rs, time_limit, f"planarmp scenario {exp[0]}, goal {exp[1]}", progress=progress)
         logs.append(path)
     build_db(os.path.join(out, "results.db"), logs)
     write_csv(os.path.join(out, "runs.csv"), records)
     table = summary(records)
+    if progress:
+        from . import progress as prog
+        from .report import _groups
+        groups = _groups(records)
+        table += "\n\nBest cost over time (unsolved runs count as inf):\n\n" + prog.summary(groups, time_limit)
+        prog.plot(os.path.join(out, "plots"), groups, time_limit)
     outputs.write_text(os.path.join(out, "summary.md"), table + "\n")
     plots(os.path.join(out, "plots"), records)
     if not quiet:

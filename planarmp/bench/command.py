@@ -45,4 +45,8 @@ def add_bench_command(sub) -> None:
                    help="fork a process for every trial (default: each of the --jobs workers runs trial after "
                         "trial; every run seeds itself, so results are the same, but a worker's caches are warm)")
     s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
+    s.add_argument("--progress", action="store_true",
+                   help="cost over time: each run's best cost sampled into the OMPL log and results.db (Planner "
+                        "Arena's convergence plot), a table in summary.md (cost at 0.1, 0.3, 1, 3, 10 s; time to "
+                        "1.05x the best) and plots/progress-*.png")
     s.set_defaults(fn=lazy_command("planarmp.bench.cli", "cmd_bench"))

@@ -45,8 +45,10 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def write_log(path: str, experiment: str, records: list[dict], time_limit: float, setup: str) -> None:
-    """Write one experiment's log (records of one scenario and goal)."""
+def write_log(path: str, experiment: str, records: list[dict], time_limit: float, setup: str,
+              progress: bool = False) -> None:
+    """Write one experiment's log (records of one scenario and goal); `progress`: with each
+    run's best cost over time (`bench.progress`)."""
     by_planner: dict[str, list[dict]] = {}
     for r in sorted(records, key=lambda r: (planner_label(r), r["run"])):
         by_planner.setdefault(planner_label(r), []).append(r)
@@ -69,6 +71,9 @@ def write_log(path: str, experiment: str, records: list[dict], time_limit: float
         L += [f"{n} {t}" for n, t, _ in RUN_PROPS]
         L.append(f"{len(rs)} runs")
         L += ["".join(_fmt(f(r)) + "; " for _, _, f in RUN_PROPS) for r in rs]
+        if progress:
+            from .progress import log_lines
+            L += log_lines(rs, time_limit)
         L.append(".")
     _atomic_write(path, "\n".join(L) + "\n")
 

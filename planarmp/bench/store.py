@@ -26,7 +26,8 @@ STATUSES = ("exact", "failed", "error", "timeout", "crash")
 
 
 #: fields added after the first records were written: optional, but typed when present
-_OPTIONAL: dict[str, tuple] = {"cusps": (int, None), "path": (dict, None), "warm_run": (bool, None)}
+_OPTIONAL: dict[str, tuple] = {"cusps": (int, None), "path": (dict, None), "warm_run": (bool, None),
+                                "progress": (list, None)}
 
 
 def record_problem(rec) -> str | None:

@@ -137,6 +137,8 @@ def execute(t: Trial) -> dict:
                   collision_checks=s.get("collision_checks"), motion_checks=s.get("motion_checks"),
                   nodes=s.get("nodes"), switches=s.get("switches"), cusps=s.get("cusps"),
                   load_s=s.get("load_s", math.nan))
+    if isinstance(s.get("progress"), list):
+        rec["progress"] = [[float(a), float(b)] for a, b in s["progress"]]
     if t.record_path and res.success:
         rec["path"] = path_record(res)
     if t.warm_run:

@@ -498,10 +498,11 @@ def path_length_objective(si, robot: Robot):
     return obj
 
 
-def solve_then_optimise(ss, planner, time_limit: float, max_time: float):
+def solve_then_optimise(ss, planner, time_limit: float, max_time: float, progress: list | None = None):
     """Plan until the first exact solution (within `time_limit` s), then optimise it for at most
     `max_time` more seconds (never past the time limit).  Returns (status, seconds to the first
-    solution or None).
+    solution or None).  `progress`: filled with (seconds, best cost) at each improvement that
+    OMPL reports while it optimises (planners with `bestCost`; others: the first solution only).
 
     Binding quirks: RRT* and BIT* publish their solution only when solve() returns, so the first
     phase stops on their `bestCost()` becoming finite (a Python termination condition); a batch
@@ -511,6 +512,14 @@ def solve_then_optimise(ss, planner, time_limit: float, max_time: float):
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     best = getattr(planner, "bestCost", None)
+    seen = [math.inf]
+
+    def note() -> None:
+        if progress is not None and best is not None:
+            c = best().value()
+            if c < seen[0]:
+                seen[0] = c
+                progress.append((time.perf_counter() - t0, c))
     if best is not None:
         status = ss.solve(ptc_fn(lambda: time.perf_counter() > deadline or math.isfinite(best().value())))
     elif not hasattr(planner, "milestoneCount"):
@@ -528,9 +537,17 @@ def solve_then_optimise(ss, planner, time_limit: float, max_time: float):
     if not exact_solution(status):
         return status, None
     first = time.perf_counter() - t0
-    left = min(max_time, deadline - time.perf_counter())
-    if left > 0:
-        status = ss.solve(ptc_time(left))
+    note()
+    end = min(deadline, time.perf_counter() + max_time)
+    if end > time.perf_counter():
+        if best is not None and progress is not None:
+            def stop() -> bool:
+                note()
+                return time.perf_counter() > end
+            status = ss.solve(ptc_fn(stop))
+        else:
+            status = ss.solve(ptc_time(end - time.perf_counter()))
+    note()
     return status, first
 
 

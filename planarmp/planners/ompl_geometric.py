@@ -59,7 +59,18 @@ def _finish(problem, name, ss, si, status, chk, planner, reproducible, extra=Non
             Q = np.vstack([Q, problem.goal.state])
         else:
             Q[-1] = problem.goal.state
+    if "progress" in stats:
+        stats["progress"] = _closing(stats["progress"], float(problem.robot.path_length(Q)))
     return Result(planner=name, success=True, states=Q, stats=stats, graph=graph)
+
+
+def _closing(progress: list, cost: float) -> list:
+    """OMPL's reported best costs, ending on the returned path's own cost (planarmp's metric)."""
+    out = [(t, c) for t, c in progress if c >= cost]
+    t_end = progress[-1][0] if progress else 0.0
+    if not out or out[-1][1] != cost:
+        out.append((t_end, cost))
+    return out
 
 
 def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, projected=False, configure=None):
@@ -90,8 +101,10 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, pr
             ss.setOptimizationObjective(O.path_length_objective(si, problem.robot))
         ss.setPlanner(planner)
         if objective:
-            status, first = O.solve_then_optimise(ss, planner, O.search_budget(time_limit), p["max_time"])
+            progress = []
+            status, first = O.solve_then_optimise(ss, planner, O.search_budget(time_limit), p["max_time"], progress)
             extra["first_solution_s"] = first
+            extra["progress"] = progress
         else:
             ptc = O.ob.plannerOrTerminationCondition(O.ptc_time(O.search_budget(time_limit)),
                                                      O.ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))

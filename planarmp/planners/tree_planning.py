@@ -129,8 +129,9 @@ class TreeKernel:
                        int(d[0]), int(d[1]))
 
     def connect(self, start, goal, rng: np.random.Generator, *, step: float, max_nodes: int,
-                deadline: float) -> TreeRun:
-        """RRT-Connect between start and goal with extension `step` and a node budget over both trees."""
+                deadline: float, sample=None) -> TreeRun:
+        """RRT-Connect between start and goal with extension `step` and a node budget over both
+        trees; `sample(rng, n)` draws its targets (default: uniform over the space)."""
         n0 = self.cnt.copy()
         ta = self._tree(start, min(INITIAL, max_nodes + 1))
         tb = self._tree(goal, min(INITIAL, max_nodes + 1))
@@ -142,7 +143,7 @@ class TreeKernel:
                 break
             ta, tb = self._grow(ta, nA, max_nodes + 1), self._grow(tb, nB, max_nodes + 1)
             (QA, PA, CA, kdA), (QB, PB, CB, kdB) = ta, tb
-            targets = self.robot.sample(rng, CHUNK, self.scene.bounds)
+            targets = self.robot.sample(rng, CHUNK, self.scene.bounds) if sample is None else sample(rng, CHUNK)
             nA, nB, ia, ib, k = _t.connect_chunk(QA, PA, CA, nA, kdA, QB, PB, CB, nB, kdB, targets, it, step, ccap,
                                                  max_nodes, *self._geo(), self.ang, self.w, self.p, self.W, self.cnt)
             it += k
