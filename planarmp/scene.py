@@ -16,7 +16,7 @@ import numpy as np
 
 from . import geometry as geo
 from .errors import IKError, InvalidStartError, ScenarioError
-from .polygons import convex_parts, polyline, simple_ccw
+from .polygons import convex_parts, drop_flat, polyline, simple_ccw
 from .spaces import Arm, Car, CarLike, Needle, Robot, wrap
 from .spaces.car import STEERING
 
@@ -434,17 +434,21 @@ def _pose(rd, tbl, where):
 
 
 def _parse_car(rd, data, rob, scene):
-    rd.keys(rob, {"type", "length", "width", "steering", "turning_radius", "pose_point", "wheelbase", "limits"},
-            "robot.")
+    rd.keys(rob, {"type", "length", "width", "steering", "turning_radius", "pose_point", "wheelbase", "limits",
+                  "shape", "shapes"}, "robot.")
     steering = rd.string(rob, "steering", "robot.", required=False, default="holonomic")
     if steering not in STEERING:
         rd.fail("robot.steering", f"must be one of {', '.join(repr(x) for x in STEERING)}, got {steering!r}")
-    length = rd.number(rob, "length", "robot.", positive=True)
-    width = rd.number(rob, "width", "robot.", positive=True)
-    pose_point = rd.number(rob, "pose_point", "robot.", required=False, default=0.0)
-    if not -length / 2 <= pose_point <= length / 2:
-        rd.fail("robot.pose_point", f"must lie on the body's long axis, in [{-length / 2:g}, {length / 2:g}] "
-                                    f"(from the centre, forward positive), got {pose_point:g}")
+    shape = _car_shape(rd, rob)
+    if shape is not None:
+        length, width, pose_point = float(np.ptp(shape[:, 0])), float(np.ptp(shape[:, 1])), 0.0
+    else:
+        length = rd.number(rob, "length", "robot.", positive=True)
+        width = rd.number(rob, "width", "robot.", positive=True)
+        pose_point = rd.number(rob, "pose_point", "robot.", required=False, default=0.0)
+        if not -length / 2 <= pose_point <= length / 2:
+            rd.fail("robot.pose_point", f"must lie on the body's long axis, in [{-length / 2:g}, {length / 2:g}] "
+                                        f"(from the centre, forward positive), got {pose_point:g}")
     if steering == "holonomic":
         for key in ("wheelbase", "limits"):
             if key in rob:
@@ -452,13 +456,13 @@ def _parse_car(rd, data, rob, scene):
         if "turning_radius" in rob:
             rd.fail("robot.turning_radius", "only for steering = \"dubins\" or \"reeds-shepp\" (a holonomic car "
                                             "turns in place)")
-        robot = Car(length, width, pose_point)
+        robot = Car(length, width, pose_point, shape=shape)
     else:
         if "turning_radius" not in rob:
             rd.fail("robot.turning_radius", f"missing required key (steering = {steering!r} needs it)")
         R = rd.number(rob, "turning_radius", "robot.", positive=True)
         _check_sizes(rd, scene, {"robot.turning_radius": R})
-        robot = CarLike(length, width, steering, R, pose_point, limits=_drive_limits(rd, rob))
+        robot = CarLike(length, width, steering, R, pose_point, limits=_drive_limits(rd, rob, length), shape=shape)
     _check_sizes(rd, scene, {"robot.length": robot.length, "robot.width": robot.width})
     chk = _checker(robot, scene)
     st = rd.table(data, "start")
@@ -474,7 +478,34 @@ def _parse_car(rd, data, rob, scene):
     return robot, start, goals
 
 
-def _drive_limits(rd, rob):
+def _car_shape(rd, rob):
+    """The car's `shape` (one convex polygon in the pose's frame, x forward), or None for the
+    rectangle of `length` and `width`."""
+    if "shapes" in rob:
+        rd.fail("robot.shapes", "a body of several polygons is not supported yet: give one convex `shape` (or "
+                                "length and width)")
+    if "shape" not in rob:
+        return None
+    for key in ("length", "width", "pose_point"):
+        if key in rob:
+            rd.fail(f"robot.{key}", "give either shape (the body in the pose's frame) or length and width")
+    verts = rob["shape"]
+    if (not isinstance(verts, list) or any(not isinstance(v, list) or len(v) != 2 for v in verts)
+            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for v in verts for x in v)):
+        rd.fail("robot.shape", "expected a list of [x, y] pairs")
+    try:
+        P = simple_ccw(verts)
+    except ValueError as exc:
+        rd.fail("robot.shape", str(exc))
+    try:
+        P = geo.as_ccw_convex(drop_flat(P))
+    except ValueError:
+        rd.fail("robot.shape", "a non-convex body is not supported yet: give a convex shape (its convex hull, or "
+                               "the part that matters)")
+    return P
+
+
+def _drive_limits(rd, rob, length=None):
     """A car-like car's `wheelbase` and `[robot.limits]` table, or None when it gives neither."""
     from .spaces.limits import DriveLimits
     if "wheelbase" not in rob and "limits" not in rob:
@@ -488,7 +519,7 @@ def _drive_limits(rd, rob):
     vals = {k: rd.number(lim, k, "robot.limits.", required=k in ("speed", "accel", "steer_rate"), positive=True)
             for k in ("speed", "accel", "steer_rate", "reverse_speed", "jerk")}
     wheelbase = rd.number(rob, "wheelbase", "robot.", positive=True)
-    length = float(rob.get("length", 0))
+    length = float(rob.get("length", 0)) if length is None else length
     if wheelbase > length:
         rd.fail("robot.wheelbase", f"must not exceed the car's length ({length:g}), got {wheelbase:g}")
     return DriveLimits(wheelbase, **vals)

@@ -60,7 +60,9 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
                                              lambda rows, j=j: shapely.linestrings(pts[rows, j:j + 2]), near & ok)
     else:
         c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
-        if robot.kind in ("car", "carlike"):
+        if robot.kind in ("car", "carlike") and getattr(robot, "shape", None) is not None:
+            local = np.asarray(robot.shape, float)  # the body as the scenario gives it
+        elif robot.kind in ("car", "carlike"):
             hl, hw, pp = robot.length / 2, robot.width / 2, getattr(robot, "pose_point", 0.0)
             local = np.array([[hl - pp, -hw], [hl - pp, hw], [-hl - pp, hw], [-hl - pp, -hw]])
         else:

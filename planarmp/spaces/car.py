@@ -21,7 +21,17 @@ class Car(SE2Metric, Robot):
     dim = 3
     angular = np.array([False, False, True])
 
-    def __init__(self, length: float, width: float, pose_point: float = 0.0):
+    def __init__(self, length: float, width: float, pose_point: float = 0.0, shape=None):
+        """A rectangle, or (`shape`) a convex polygon (k, 2) in the pose's frame, x forward, the
+        origin at the pose; `length` and `width` are then its extents along and across."""
+        #: the body as given (a convex CCW polygon in the pose's frame), or None: the rectangle
+        self.shape = None
+        if shape is not None:
+            from ..geometry import as_ccw_convex
+            P = as_ccw_convex(shape)
+            self.shape = P
+            length, width = float(np.ptp(P[:, 0])), float(np.ptp(P[:, 1]))
+            pose_point = 0.0
         if not (np.isfinite(length) and np.isfinite(width)) or length <= 0 or width <= 0:
             raise ValueError("car length and width must be positive and finite")
         self.length, self.width = float(length), float(width)
@@ -30,9 +40,13 @@ class Car(SE2Metric, Robot):
             raise ValueError(f"pose_point must lie on the body, in [{-hl:g}, {hl:g}], got {pose_point!r}")
         self.pose_point = float(pose_point)
         front, rear = hl - self.pose_point, -hl - self.pose_point
-        #: corners in the pose point's frame, CCW: front-right, front-left, rear-left, rear-right
-        self.local_corners = np.array([[front, -hw], [front, hw], [rear, hw], [rear, -hw]])
-        self.rho = float(np.hypot(max(front, -rear), hw))
+        if self.shape is not None:
+            self.local_corners = self.shape.copy()
+        else:
+            #: corners in the pose point's frame, CCW: front-right, front-left, rear-left, rear-right
+            self.local_corners = np.array([[front, -hw], [front, hw], [rear, hw], [rear, -hw]])
+        #: the farthest body point from the pose: bounds how fast any body point moves per radian
+        self.rho = float(np.hypot(self.local_corners[:, 0], self.local_corners[:, 1]).max())
         self.metric_weights, self.metric_p = np.array([1.0, 1.0, self.rho]), 2
 
     def points_at(self, Q: np.ndarray, local: np.ndarray) -> np.ndarray:
@@ -77,10 +91,20 @@ class Car(SE2Metric, Robot):
         return Q[:, :2] - self.pose_point * np.stack([np.cos(Q[:, 2]), np.sin(Q[:, 2])], -1)
 
     def describe(self):
+        if self.shape is not None:
+            return {"type": "car", "shape": self.shape.tolist()}
         out = {"type": "car", "length": self.length, "width": self.width}
         if self.pose_point != 0.0:
             out["pose_point"] = self.pose_point
         return out
+
+    def twin(self, **change):
+        """The same body as another car: a holonomic `Car`, or a `CarLike` with `steering` and
+        `turning_radius` (and `limits`)."""
+        if "steering" in change:
+            return CarLike(self.length, self.width, change["steering"], change["turning_radius"], self.pose_point,
+                           limits=change.get("limits"), shape=self.shape)
+        return Car(self.length, self.width, self.pose_point, shape=self.shape)
 
 
 #: steering models of a car and their curve kinds (the compiled curves' `kind` argument)
@@ -98,8 +122,8 @@ class CarLike(Car):
     kind = "carlike"
 
     def __init__(self, length: float, width: float, steering: str, turning_radius: float, pose_point: float = 0.0,
-                 limits=None):
-        super().__init__(length, width, pose_point)
+                 limits=None, shape=None):
+        super().__init__(length, width, pose_point, shape=shape)
         #: `spaces.limits.DriveLimits` when the scenario states them (needed for trajectories)
         self.limits = limits
         if steering not in CURVE_KIND:

@@ -63,12 +63,11 @@ def _curves(robot, scene, Q: np.ndarray, wider: bool) -> list:
     own = [robot.curve(a, b) for a, b in zip(Q[:-1], Q[1:])]
     if not wider or len(Q) < 2:
         return own
-    from ..spaces import CarLike
     from ..validity.batch import BatchChecker
     out = list(own)
     todo = np.ones(len(own), bool)
     for f in WIDER:
-        wide = CarLike(robot.length, robot.width, robot.steering, robot.turning_radius * f, robot.pose_point)
+        wide = robot.twin(steering=robot.steering, turning_radius=robot.turning_radius * f)
         idx = np.flatnonzero(todo)
         if not len(idx):
             break
@@ -155,11 +154,10 @@ class _Fitter:
     """Clothoid fits between waypoints, each checked against the steering bound and the scene."""
 
     def __init__(self, robot, scene, ds: float):
-        from ..spaces import Car
         from ..validity.batch import BatchChecker
         self.kmax = 1.0 / robot.turning_radius
         self.ds = ds
-        self.checker = BatchChecker(Car(robot.length, robot.width, robot.pose_point), scene)
+        self.checker = BatchChecker(robot.twin(), scene)
         self.smoothed = self.kept = 0
 
     def fit(self, w0: _Waypoint, w1: _Waypoint, d: int):

@@ -1,0 +1,73 @@
+"""Optimising planners, hand and OMPL's, on the same checker and budget: every run optimises for
+`--time-limit` seconds after its first solution is found... within the time limit (`max_time`
+set to the limit), best cost recorded over time (`planarmp bench --progress`).
+
+    python benchmarks/optimal.py [--runs 20] [--time-limit 10] [--jobs 2] [--scenarios a,b,...]
+                                 [--tpcap DIR]  (TPCAP's cases 1, 7 and 19 from a directory of CaseN.csv)
+
+Writes benchmarks/results/optimal.md (cost at fixed times, time to within 5% of the best cost
+any run found) and docs/figures/optimal-*.png (median cost against time per scenario).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import shutil
+
+from _bench import sweep
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+SCENARIOS = ["seed-arm", "seed-arm5", "seed-car", "car-slot", "kinematic-chain-10", "parking-parallel"]
+PLANNERS = ["anytime-rrt-connect", "ompl:RRTstar", "ompl:InformedRRTstar", "ompl:BITstar", "ompl:PRMstar",
+            "ompl:SORRTstar"]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--time-limit", type=float, default=10.0)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--planners", default=",".join(PLANNERS))
+    ap.add_argument("--tpcap", metavar="DIR", help="a directory of TPCAP CaseN.csv: cases 1, 7 and 19 join")
+    ap.add_argument("--out", default="out/bench-optimal")
+    args = ap.parse_args()
+    from planarmp.tpcap import import_case
+    scenarios = args.scenarios.split(",")
+    if args.tpcap:
+        os.makedirs(args.out + "-scenarios", exist_ok=True)
+        for n in (1, 7, 19):
+            toml, _ = import_case(os.path.join(args.tpcap, f"Case{n}.csv"))
+            path = os.path.join(args.out + "-scenarios", f"Case{n}.toml")
+            with open(path, "w") as f:
+                f.write(toml)
+            scenarios.append(path)
+    planners = args.planners.split(",")
+    params = [f"{p}.max_time={args.time_limit:g}" for p in planners]
+    sweep(scenarios, planners, args.runs, args.jobs, args.out, args.time_limit, params=params, extra=["--progress"])
+    with open(os.path.join(args.out, "summary.md")) as f:
+        text = f.read()
+    table = text[text.index("Best cost over time"):]
+    md = os.path.join(HERE, "results", "optimal.md")
+    with open(md, "w") as f:
+        f.write("# Optimising planners: best cost over time\n\n")
+        f.write(f"`python benchmarks/optimal.py --runs {args.runs} --time-limit {args.time_limit:g} --jobs {args.jobs}"
+                f" --scenarios {args.scenarios}{' --tpcap DIR' if args.tpcap else ''}` ({os.cpu_count()}-core "
+                f"{platform.machine()}, Python {platform.python_version()}): each planner optimises until the time "
+                f"limit (max_time = the limit), every run in its own worker (`planarmp bench --fresh-process "
+                f"--progress`), on planarmp's compiled checker with certified motions. Cost: path length in the "
+                f"robot's metric (joint radians summed for the arm, the car's weighted SE(2) distance or curve "
+                f"length).\n\n")
+        f.write(table)
+    figs = os.path.join(ROOT, "docs", "figures")
+    for name in os.listdir(os.path.join(args.out, "plots")):
+        if name.startswith("progress-"):
+            shutil.copy(os.path.join(args.out, "plots", name), os.path.join(figs, "optimal-" + name[len("progress-"):]))
+    print(f"wrote {md}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
