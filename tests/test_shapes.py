@@ -48,10 +48,10 @@ def test_a_rectangle_as_shape_is_the_rectangle_in_every_checker():
 def test_random_convex_shapes_agree_with_shapely():
     rng = np.random.default_rng(4)
     checked = 0
-    for trial in range(8):
+    for trial in range(10):
         k = int(rng.integers(3, 9))
         ang = np.sort(rng.uniform(0, 2 * np.pi, k))
-        P = np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.2, 0.7, 2) + rng.uniform(-0.1, 0.1, 2)
+        P = np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.1, 0.35, 2) + rng.uniform(-0.05, 0.05, 2)
         text = SEED_CAR.replace("length = 1.0\nwidth = 0.3", f"shape = {P.tolist()}")
         try:
             sc = parse_scenario(text, "random")
