@@ -74,6 +74,8 @@ def test_bench_progress_reaches_the_log_the_database_and_the_summary(tmp_path):
     rows = con.execute("select p.name, r.seed, g.time, g.best_cost from progress g join runs r on g.runid = r.id "
                        "join plannerConfigs p on r.plannerid = p.id order by p.name, r.seed, g.time").fetchall()
     assert len(rows) == 2 * 2 * 100
+    kinds = {k for (k,) in con.execute("select distinct typeof(time) from progress")}
+    assert kinds == {"real"}, kinds  # Planner Arena plots numbers, not text
     for name in {x[0] for x in rows}:
         for seed in (0, 1):
             costs = [c for n, s, _, c in rows if n == name and s == seed and c is not None]

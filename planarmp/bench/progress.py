@@ -47,7 +47,8 @@ def log_lines(runs: list[dict], time_limit: float) -> list[str]:
     out = ["2 progress properties for each run", "time REAL", "best cost REAL", f"{len(runs)} runs"]
     ts = sample_times(time_limit)
     for r in runs:
-        out.append("".join(f"{t!r},{'inf' if math.isinf(c := cost_at(r, t)) else repr(c)},;" for t in ts))
+        out.append("".join(f"{float(t)!r},{'inf' if math.isinf(c := cost_at(r, t)) else repr(float(c))},;"
+                           for t in ts))
     return out
 
 
