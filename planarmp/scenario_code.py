@@ -1,9 +1,9 @@
-"""Scenarios built in Python: `Scenario.arm(...)`, `Scenario.car(...)`, `Scenario.needle(...)`.
-
-Each builder writes the scenario's TOML (docs/scenario-format.md) and parses it with the same
-parser as a file, so a scenario made in code is checked exactly as one loaded from disk; an error
-names the builder's argument (`links`, `obstacles[2]`, `goal[0]`), not the TOML key.  The TOML is
-kept: `scenario.to_toml()` gives it back, and parsing it gives an equal scenario.
+"""The TOML of scenarios built in Python (`Scenario.arm(...)`, `Scenario.car(...)`,
+`Scenario.needle(...)` in `scene`): each builder here writes the scenario's TOML
+(docs/scenario-format.md), which `scene` parses with the same parser as a file, so a scenario made
+in code is checked exactly as one loaded from disk; `argument_error` names the builder's argument
+(`links`, `obstacles[2]`, `goal[0]`) instead of the TOML key.  The TOML is kept:
+`scenario.to_toml()` gives it back, and parsing it gives an equal scenario.
 """
 from __future__ import annotations
 
@@ -58,18 +58,14 @@ def _argument(key: str) -> str:
     return key
 
 
-def _parse(text: str, builder: str):
-    from .scene import parse_scenario
+def argument_error(exc: ScenarioError, builder: str) -> ScenarioError:
+    """A parse error of a builder's TOML (source `Scenario.<builder>`), in the builder's words."""
     source = f"Scenario.{builder}"
-    try:
-        return parse_scenario(text, source)
-    except ScenarioError as exc:
-        msg = str(exc)
-        head = f"{source}: "
-        if msg.startswith(head) and ": " in msg[len(head):]:
-            key, reason = msg[len(head):].split(": ", 1)
-            raise type(exc)(f"{source}(): argument {_argument(key)}: {reason}") from None
-        raise
+    msg, head = str(exc), f"{source}: "
+    if msg.startswith(head) and ": " in msg[len(head):]:
+        key, reason = msg[len(head):].split(": ", 1)
+        return type(exc)(f"{source}(): argument {_argument(key)}: {reason}")
+    return exc
 
 
 def _common(lines: list[str], name: str, description: str, bounds: Bounds, obstacles: Sequence) -> None:
@@ -96,7 +92,7 @@ def arm(links: Sequence[float], *, start: dict, goal, base: tuple[float, float] 
     """An n-link planar arm (link lengths in workspace units) at `base`; `start` and each goal
     as the TOML tables are: {"joints_deg": [...]} or {"end_effector": [x, y]}; `goal` one such
     table or a list of them; `obstacles` vertex lists (any simple polygon) or {"segments": [...]}
-    walls.  Raises ScenarioError naming the argument."""
+    walls.  Returns the TOML."""
     lines: list[str] = []
     _common(lines, name, description, bounds, obstacles)
     _table(lines, "[robot]", {"type": "arm", "base": list(base), "link_lengths": list(links),
@@ -104,7 +100,7 @@ def arm(links: Sequence[float], *, start: dict, goal, base: tuple[float, float] 
     _table(lines, "[start]", dict(start))
     for g in _goals(goal):
         _table(lines, "[[goal]]", dict(g))
-    return _parse("\n".join(lines), "arm")
+    return "\n".join(lines)
 
 
 def _pose(p, what: str) -> dict:
@@ -124,8 +120,7 @@ def car(*, start, goal, length: float | None = None, width: float | None = None,
     ([[x, y], ...] in the pose's frame, x forward); holonomic (`steering` None), or
     "dubins" / "reeds-shepp" with `turning_radius`, optionally `wheelbase` and `limits`
     ({"speed", "accel", "steer_rate", ...}) for trajectories.  `start` and each goal: (x, y,
-    theta_deg) or {"pose": [...]}; `goal` may be a list of them.  Raises ScenarioError naming the
-    argument."""
+    theta_deg) or {"pose": [...]}; `goal` may be a list of them.  Returns the TOML."""
     lines: list[str] = []
     _common(lines, name, description, bounds, obstacles)
     _table(lines, "[robot]", {"type": "car", "length": length, "width": width,
@@ -137,14 +132,14 @@ def car(*, start, goal, length: float | None = None, width: float | None = None,
     goals = goal if isinstance(goal, list) else [goal]
     for i, g in enumerate(goals):
         _table(lines, "[[goal]]", _pose(g, f"goal[{i}]"))
-    return _parse("\n".join(lines), "car")
+    return "\n".join(lines)
 
 
 def needle(*, length: float, width: float, wheel_radius: float, speed: float, turn_rates_deg: Sequence[float],
            start, goal, obstacles=(), bounds: Bounds = ((0, 10), (0, 10)), name: str = "needle",
            description: str = ""):
     """A steerable needle (unicycle, forward only): `start` (x, y, theta_deg) or {"pose": ...};
-    each goal {"position": [x, y], "tolerance": r}.  Raises ScenarioError naming the argument."""
+    each goal {"position": [x, y], "tolerance": r}.  Returns the TOML."""
     lines: list[str] = []
     _common(lines, name, description, bounds, obstacles)
     _table(lines, "[robot]", {"type": "needle", "length": length, "width": width, "wheel_radius": wheel_radius,
@@ -152,4 +147,4 @@ def needle(*, length: float, width: float, wheel_radius: float, speed: float, tu
     _table(lines, "[start]", _pose(start, "start"))
     for g in _goals(goal):
         _table(lines, "[[goal]]", dict(g))
-    return _parse("\n".join(lines), "needle")
+    return "\n".join(lines)

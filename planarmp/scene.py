@@ -110,9 +110,22 @@ class Scenario:
     #: the TOML it was read from ("" when built otherwise)
     text: str = ""
 
-    arm = staticmethod(lambda *a, **k: _builders().arm(*a, **k))
-    car = staticmethod(lambda *a, **k: _builders().car(*a, **k))
-    needle = staticmethod(lambda *a, **k: _builders().needle(*a, **k))
+    @staticmethod
+    def arm(links, **kw) -> "Scenario":
+        """An n-link planar arm: see `scenario_code.arm` for the arguments.  ScenarioError names
+        the argument that is wrong."""
+        return _built("arm", links, **kw)
+
+    @staticmethod
+    def car(**kw) -> "Scenario":
+        """A car (rectangle or convex shape; holonomic, Dubins or Reeds-Shepp): see
+        `scenario_code.car`.  ScenarioError names the argument that is wrong."""
+        return _built("car", **kw)
+
+    @staticmethod
+    def needle(**kw) -> "Scenario":
+        """A steerable needle: see `scenario_code.needle`.  ScenarioError names the argument."""
+        return _built("needle", **kw)
 
     def to_toml(self) -> str:
         """The scenario as TOML: parsing it gives an equal scenario."""
@@ -134,9 +147,13 @@ class Scenario:
         return png_of_problem(self)
 
 
-def _builders():
+def _built(kind: str, *args, **kw) -> Scenario:
     from . import scenario_code
-    return scenario_code
+    text = getattr(scenario_code, kind)(*args, **kw)
+    try:
+        return parse_scenario(text, f"Scenario.{kind}")
+    except ScenarioError as exc:
+        raise scenario_code.argument_error(exc, kind) from None
 
 
 # ---------------------------------------------------------------------------------------------

@@ -6,13 +6,17 @@ import os
 import matplotlib
 
 matplotlib.use("Agg")
+from typing import TYPE_CHECKING  # noqa: E402
+
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 
 from . import outputs  # noqa: E402
 from .errors import PlanarmpError  # noqa: E402
-from .scene import Scenario, Scene  # noqa: E402
+
+if TYPE_CHECKING:
+    from .scene import Scenario, Scene
 
 OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
 
@@ -269,12 +273,34 @@ def plot_result(sc: Scenario, result, out: str, states_dense=None, ghosts: int =
     save(fig, out)
 
 
+#: the most frames a trajectory's real-time animation draws (longer ones play faster, and say so)
+MAX_TRAJECTORY_FRAMES = 1200
+
+
+def _trajectory_frames(traj, fps: int):
+    """Poses at 1/fps s steps of a trajectory (faster than real time past MAX_TRAJECTORY_FRAMES),
+    their times, and the speed-up."""
+    t = traj.column("t")
+    n = int(np.ceil(traj.duration * fps)) + 1
+    speed = max(1.0, n / MAX_TRAJECTORY_FRAMES)
+    ts = np.minimum(np.arange(min(n, MAX_TRAJECTORY_FRAMES)) * speed / fps, t[-1])
+    theta = np.unwrap(traj.column("theta"))
+    D = np.c_[np.interp(ts, t, traj.column("x")), np.interp(ts, t, traj.column("y")), np.interp(ts, t, theta)]
+    return D, ts, speed
+
+
 def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: int = 80, fps: int = 20):
-    """MP4 (ffmpeg from imageio-ffmpeg) or GIF, chosen by the file suffix; GIF if MP4 fails."""
+    """MP4 (ffmpeg from imageio-ffmpeg) or GIF, chosen by the file suffix; GIF if MP4 fails.  A
+    result with a trajectory plays in real time, with the clock and the speed and steering shown."""
     import imageio.v2 as imageio
     robot = sc.robot
-    D = states_dense if states_dense is not None else path_dense(robot, result, 16)
-    idx = np.linspace(0, len(D) - 1, min(frames, len(D))).astype(int)
+    traj = getattr(result, "trajectory", None)
+    if traj is not None:
+        D, times, speed = _trajectory_frames(traj, fps)
+        idx = np.arange(len(D))
+    else:
+        D = states_dense if states_dense is not None else path_dense(robot, result, 16)
+        idx = np.linspace(0, len(D) - 1, min(frames, len(D))).astype(int)
     tr = robot_trace(robot, D)
     images = []
     fig, ax = plt.subplots(figsize=(5, 5), dpi=80)
@@ -283,7 +309,14 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
         draw_scene(ax, sc.scene)
         ax.plot(tr[:k + 1, 0], tr[:k + 1, 1], "-", color="tab:orange", lw=1.2)
         draw_robot(ax, robot, D[k], color="k")
-        ax.set_title(f"{sc.name} | {result.planner}", fontsize=9)
+        title = f"{sc.name} | {result.planner}"
+        if traj is not None:
+            t = traj.column("t")
+            v = np.interp(times[k], t, traj.column("v"))
+            st = np.interp(times[k], t, traj.column("steer"))
+            title += (f"\nt = {times[k]:5.1f} s, v = {v:+.2f} m/s, steer = {np.degrees(st):+5.1f} deg"
+                      + (f" ({speed:.1f}x real time)" if speed > 1 else ""))
+        ax.set_title(title, fontsize=9)
         fig.canvas.draw()
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)

@@ -57,3 +57,16 @@ def test_a_planner_error_in_the_child_reaches_the_caller(spin):
     with pytest.raises(RuntimeError, match="boom from the child"):
         planarmp.plan("seed-arm", planner="test:raise-uninterruptible", time_limit=1)
     registry._REGISTRY.pop("test:raise-uninterruptible")
+
+
+def test_a_python_session_that_ran_ompl_exits_without_nanobinds_leak_report():
+    """OMPL's solve runs in a child that exits without tearing its objects down, so the user's
+    own interpreter has no OMPL objects left to report at its exit."""
+    import subprocess
+    import sys
+    code = ("import planarmp\n"
+            "r = planarmp.plan('seed-arm', planner='ompl:BITstar', seed=1, time_limit=5, max_time=0.1)\n"
+            "print(r.success)\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and p.stdout.strip() == "True", p.stderr
+    assert "leak" not in p.stderr, p.stderr

@@ -122,3 +122,14 @@ def test_cli_writes_the_trajectory_and_refuses_a_robot_that_cannot_have_one(tmp_
         assert not bad.exists()
     with pytest.raises(PlannerError, match="needs a car-like car"):
         planarmp.plan("seed-car", planner="rrt", trajectory=True)
+
+
+def test_an_animation_of_a_trajectory_plays_in_real_time():
+    from planarmp.viz import MAX_TRAJECTORY_FRAMES, _trajectory_frames
+    sc = parse_scenario(with_limits("parking-parallel"), "pp")
+    tr = planarmp.plan(sc, planner="hybrid-astar", seed=1, time_limit=20).trajectory
+    D, times, speed = _trajectory_frames(tr, 20)
+    assert speed == 1.0 and len(D) == int(np.ceil(tr.duration * 20)) + 1 <= MAX_TRAJECTORY_FRAMES
+    np.testing.assert_allclose(np.diff(times[:-1]), 0.05)
+    np.testing.assert_allclose(D[0], sc.start, atol=1e-9)
+    assert np.hypot(*(D[-1, :2] - sc.goals[0].state[:2])) < 0.05 * 2.5  # within a frame's travel
