@@ -209,7 +209,7 @@ def test_returns_on_every_shipped_scenario_of_its_robot_within_its_limit(planner
     Reeds-Shepp car), within the limit's grace plus time to verify and draw."""
     from planarmp.planners.bounded import grace
     from planarmp.scene import load_scenario
-    limit = 0.2
+    limit = 0.1
     names = _shipped_for(planner)
     assert names
     for name in names:

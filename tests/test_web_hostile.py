@@ -71,6 +71,24 @@ def dirs(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def served(tmp_path_factory, dirs):
+    """One `planarmp serve` for the probes that need a real server: --bench on the hostile and
+    plain directories and a large run file (20,000 records, > 5 MB), the test planners plugged in."""
+    root = dirs[0]
+    big = root / "c-big"
+    big.mkdir(exist_ok=True)
+    rec = json.loads((dirs[1] / "runs.jsonl").read_text().splitlines()[0])
+    with open(big / "runs.jsonl", "w") as f:
+        for i in range(20_000):
+            f.write(json.dumps(dict(rec, key=f"k{i}", run=i)) + "\n")
+    assert (big / "runs.jsonl").stat().st_size > 5_000_000
+    p, url = _serve(tmp_path_factory.mktemp("serve"), "--bench", root, "--jobs", "2")
+    yield url
+    p.terminate()
+    p.wait(20)
+
+
+@pytest.fixture(scope="module")
 def client(dirs):
     with TestClient(create_app([str(dirs[0])], max_jobs=2, max_time=60.0)) as c:
         yield c
@@ -104,6 +122,17 @@ def _serve(tmp: Path, *args):
     line = p.stdout.readline()
     assert line.startswith("planarmp serve: http://127.0.0.1:"), line + p.stderr.read()
     return p, line.split()[2]
+
+
+def _status(url: str, body=None) -> tuple[int, str]:
+    """(status, the first 200 bytes of the reply) of a request whose reply is not parsed."""
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(url, data, {"Content-Type": "application/json"} if body is not None else {})
+    try:
+        with urllib.request.urlopen(req, timeout=120) as r:
+            return r.status, r.read()[:200].decode("latin-1")
+    except urllib.error.HTTPError as e:
+        return e.code, e.read()[:200].decode("latin-1")
 
 
 def _request(url: str, body=None, headers=None, timeout=120):
@@ -195,45 +224,37 @@ def test_run_listings_come_in_pages(client, dirs, monkeypatch):
 
 
 # ---- the server as a process ------------------------------------------------------------------------
-def test_a_ping_answers_at_once_while_the_heaviest_requests_run(tmp_path, dirs):
+def test_a_ping_answers_at_once_while_the_heaviest_requests_run(served):
     """A 1024-cell Dijkstra, a large run file's listing and a 20,000-vertex parse at once: the
     event loop only routes, so a ping is answered within 100 ms (median of 10)."""
-    big = tmp_path / "big" / "runs"
-    big.mkdir(parents=True)
-    rec = json.loads((dirs[1] / "runs.jsonl").read_text().splitlines()[0])
-    with open(big / "runs.jsonl", "w") as f:
-        for i in range(20_000):
-            f.write(json.dumps(dict(rec, key=f"k{i}", run=i)) + "\n")
-    assert (big / "runs.jsonl").stat().st_size > 5_000_000
-    p, url = _serve(tmp_path, "--bench", tmp_path / "big", "--jobs", "2")
-    try:
-        n = 20_000
-        th = np.arange(n) * 2 * np.pi / n
-        r = 3 + np.random.default_rng(1).random(n)
-        verts = [[round(50 + float(a * np.cos(t)), 6), round(50 + float(a * np.sin(t)), 6)] for a, t in zip(r, th)]
-        text = _scene_text("big", "x").replace("[[obstacle]]", f"[[obstacle]]\nvertices = {verts}\n[[obstacle]]", 1)
-        text = re.sub(r"bounds = \[\[.*\]\]", "bounds = [[0, 100], [0, 100]]", text, count=1)
-        heavy = [lambda: _request(url + "api/grid/plan", {"kind": "density:0.1", "size": 1024, "algorithm": "dijkstra"}),
-                 lambda: _request(url + "api/bench/0"), lambda: _request(url + "api/bench/0"),
-                 lambda: _request(url + "api/parse", {"text": text})]
-        results = []
-        threads = [threading.Thread(target=lambda f=f: results.append(f())) for f in heavy]
-        for t in threads:
-            t.start()
-        time.sleep(0.3)
-        pings = []
-        for _ in range(10):
-            t0 = time.perf_counter()
-            assert _request(url + "api/ping")[0] == 200
-            pings.append(time.perf_counter() - t0)
-            time.sleep(0.1)
-        for t in threads:
-            t.join(120)
-        assert [r[0] for r in results] == [200] * 4, [(r[0], r[1] if r[0] != 200 else "") for r in results]
-        assert statistics.median(pings) < 0.1 and max(pings) < 1.0, pings
-    finally:
-        p.terminate()
-        p.wait(20)
+    url = served
+    big = next(d["id"] for d in _request(url + "api/bench")[1] if d["label"].endswith("c-big"))
+    n = 20_000
+    th = np.arange(n) * 2 * np.pi / n
+    r = 3 + np.random.default_rng(1).random(n)
+    verts = [[round(50 + float(a * np.cos(t)), 6), round(50 + float(a * np.sin(t)), 6)] for a, t in zip(r, th)]
+    text = _scene_text("big", "x").replace("[[obstacle]]", f"[[obstacle]]\nvertices = {verts}\n[[obstacle]]", 1)
+    text = re.sub(r"bounds = \[\[.*\]\]", "bounds = [[0, 100], [0, 100]]", text, count=1)
+    # the heavy replies are read as bytes: parsing 10 MB of JSON in this process would stall the
+    # ping's own thread here, not the server
+    heavy = [lambda: _status(url + "api/grid/plan", {"kind": "density:0.1", "size": 1024, "algorithm": "dijkstra"}),
+             lambda: _status(url + f"api/bench/{big}"), lambda: _status(url + f"api/bench/{big}"),
+             lambda: _status(url + "api/parse", {"text": text})]
+    results = []
+    threads = [threading.Thread(target=lambda f=f: results.append(f())) for f in heavy]
+    for t in threads:
+        t.start()
+    time.sleep(0.3)
+    pings = []
+    for _ in range(10):
+        t0 = time.perf_counter()
+        assert _request(url + "api/ping")[0] == 200
+        pings.append(time.perf_counter() - t0)
+        time.sleep(0.1)
+    for t in threads:
+        t.join(120)
+    assert [r[0] for r in results] == [200] * 4, [(r[0], r[1] if r[0] != 200 else "") for r in results]
+    assert statistics.median(pings) < 0.1 and max(pings) < 1.0, pings
 
 
 def test_sigterm_kills_running_plans_and_the_server_exits_at_once(tmp_path):
@@ -272,16 +293,10 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def test_a_planner_that_ignores_its_limit_is_stopped_and_reported(tmp_path):
-    p, url = _serve(tmp_path)
-    try:
-        status, d = _request(url + "api/plan", {"scenario": "seed-arm", "planner": "test:spin", "time_limit": 0.5})
-        assert status == 422 and d["error"] == "test:spin did not return within its time limit of 0.5 s: stopped " \
-                                               "after 1.5 s"
-        assert _request(url + "api/plan", {"scenario": "seed-arm", "planner": "rrt-connect"})[0] == 200
-    finally:
-        p.terminate()
-        p.wait(20)
+def test_a_planner_that_ignores_its_limit_is_stopped_and_reported(served):
+    status, d = _request(served + "api/plan", {"scenario": "seed-arm", "planner": "test:spin", "time_limit": 0.5})
+    assert status == 422 and d["error"] == "test:spin did not return within its time limit of 0.5 s: stopped after 1.5 s"
+    assert _request(served + "api/plan", {"scenario": "seed-arm", "planner": "rrt-connect"})[0] == 200
 
 
 # ---- the page in Chromium, under its own CSP --------------------------------------------------------
@@ -293,14 +308,14 @@ def _chromium() -> str | None:
 
 
 @pytest.fixture(scope="module")
-def page(tmp_path_factory, dirs):
+def page(served):
     pw_api = pytest.importorskip("playwright.sync_api", reason="skipped, because the Python package playwright is "
                                  "missing (pip install 'planarmp[browser-test]')")
     exe = _chromium()
     if exe is None:
         pytest.skip("skipped, because Chromium is not installed (apt-get install chromium; `make test` installs it "
                     "when run as root)")
-    p, url = _serve(tmp_path_factory.mktemp("serve"), "--bench", dirs[0])
+    url = served
     with pw_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu", "--no-first-run"])
         pg = browser.new_page(viewport={"width": 1200, "height": 800})  # the app's CSP in force
@@ -312,8 +327,6 @@ def page(tmp_path_factory, dirs):
         yield pg
         assert not errors and not dialogs, (errors, dialogs)
         browser.close()
-    p.terminate()
-    p.wait(20)
 
 
 def _until(page, js: str, timeout: float = 60.0):
@@ -338,8 +351,8 @@ def test_browser_shows_hostile_bench_names_as_text_and_runs_nothing(page):
     page.goto(page.url.split("#")[0] + "#bench")
     _pick_bench_dir(page, "b-hostile")
     label = f"{PLANNER}[{PARAM_KEY}={PARAM_VALUE}]"
-    _until(page, "document.querySelectorAll('#bench-table tbody tr').length === 1 && "
-                 "document.querySelectorAll('#bench-success .xtick text').length === 1")
+    _until(page, f"document.querySelector('#bench-table tbody td')?.textContent === {json.dumps(label)} && "
+                 f"document.querySelector('#bench-success .xtick text')?.textContent === {json.dumps(label)}")
     assert page.evaluate("document.querySelector('#bench-planners label').textContent") == f" {label}"
     assert page.evaluate("document.querySelector('#bench-planners input').value") == label
     assert page.evaluate("document.querySelector('#bench-table tbody td').textContent") == label
