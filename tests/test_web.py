@@ -511,3 +511,34 @@ def test_browser_bench_page_plots_a_sweep_and_shows_a_run(page):
     page.wait_for_function("document.querySelectorAll('#bench-time .boxlayer .trace').length === 1")
     page.locator("#bench-planners input").first.check()
     page.screenshot(path=str(SHOTS / "serve-bench.png"), full_page=True)
+
+
+def test_browser_plays_a_trajectory_in_real_time_with_its_clock(page):
+    """A car that states its drive limits: the plan's animation is its trajectory, evenly in
+    time, and the clock under the player shows time, speed and steering at the slider's time."""
+    import re
+    text = (Path(__file__).parents[1] / "planarmp" / "scenarios" / "parking-parallel.toml").read_text()
+    text = re.sub(r"(turning_radius = [0-9.]+\n)", r"\1wheelbase = 2.8\n[robot.limits]\nspeed = 2.5\naccel = 1.0\n"
+                  r"steer_rate = 0.5\n", text, count=1).replace('name = "parking-parallel"', 'name = "timed"')
+    page.goto(page.url.split("#")[0] + "#scenes")
+    page.fill("#parse-text", text)
+    page.click("#parse-btn")
+    page.wait_for_function("document.getElementById('scene-title').textContent === 'timed'")
+    page.click("#scene-plan-btn")
+    page.wait_for_function("[...document.querySelectorAll('#plan-planner option')].some(o => o.value === 'hybrid-astar')")
+    page.select_option("#plan-planner", "hybrid-astar")
+    page.dispatch_event("#plan-planner", "change")
+    n = page.locator("#results tbody tr").count()
+    page.click("#plan-btn")
+    page.wait_for_function(f"document.querySelectorAll('#results tbody tr').length > {n}", timeout=120_000)
+    duration = page.evaluate("state.results[state.results.length - 1].res.trajectory.duration_s")
+    assert duration > 5  # seconds of driving, not the 4 s of a path's animation
+    assert page.evaluate("playSeconds()") == pytest.approx(duration)
+    page.evaluate("play(false); setFrame(0.5)")
+    clock = page.inner_text("#clock")
+    m = re.match(r"t = ([0-9.]+) / ([0-9.]+) s, v = (-?[0-9.]+) m/s, steer = (-?[0-9.]+) deg", clock)
+    assert m, clock
+    assert float(m[2]) == pytest.approx(duration, abs=0.05)
+    assert abs(float(m[1]) - duration / 2) <= duration / 100 + 0.05
+    assert abs(float(m[3])) <= 2.5 and abs(float(m[4])) <= np.degrees(np.arctan(2.8 / 4.5)) + 0.1
+    page.click("#clear-btn")

@@ -87,10 +87,21 @@ def frames(sc: Scenario, res) -> np.ndarray:
     from ..viz import path_dense
     if not res.success or len(res.states) == 0:
         return np.zeros((0, sc.robot.dim))
+    if getattr(res, "trajectory", None) is not None:  # evenly spaced in time: the page plays it in real time
+        return trajectory_frames(res.trajectory)[0]
     D = np.asarray(res.dense_states) if res.dense_states is not None else path_dense(sc.robot, res, per_edge=12)
     if len(D) > MAX_FRAMES:
         D = D[np.linspace(0, len(D) - 1, MAX_FRAMES).round().astype(int)]
     return D
+
+
+def trajectory_frames(traj) -> tuple[np.ndarray, np.ndarray]:
+    """Poses and times of a trajectory at MAX_FRAMES even times from start to goal."""
+    t = traj.column("t")
+    ts = np.linspace(t[0], t[-1], MAX_FRAMES)
+    D = np.c_[np.interp(ts, t, traj.column("x")), np.interp(ts, t, traj.column("y")),
+              np.interp(ts, t, np.unwrap(traj.column("theta")))]
+    return D, ts
 
 
 def graph_json(robot, graph: dict | None) -> dict[str, Any] | None:
@@ -110,8 +121,15 @@ def draw_json(sc: Scenario, res, graph: bool = True) -> dict[str, Any]:
     """What the page draws of a result: the robot's outline and front along its animation
     frames, the traced path, and (graph) its tree or roadmap."""
     D = frames(sc, res)
-    return {"frames": bodies(sc.robot, D), "fronts": fronts(sc.robot, D), "trace": trace(sc.robot, D),
-            "graph": graph_json(sc.robot, res.graph) if graph else None}
+    out = {"frames": bodies(sc.robot, D), "fronts": fronts(sc.robot, D), "trace": trace(sc.robot, D),
+           "graph": graph_json(sc.robot, res.graph) if graph else None, "clock": None}
+    traj = getattr(res, "trajectory", None)
+    if traj is not None and res.success:
+        _, ts = trajectory_frames(traj)
+        t = traj.column("t")
+        out["clock"] = {"duration": traj.duration, "t": _r(ts), "v": _r(np.interp(ts, t, traj.column("v"))),
+                        "steer_deg": _r(np.degrees(np.interp(ts, t, traj.column("steer"))))}
+    return out
 
 
 def result_json(sc: Scenario, res) -> dict[str, Any]:

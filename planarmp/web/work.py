@@ -62,7 +62,10 @@ def _plan(job: dict) -> dict:
         raise JobError(f"goal {job['goal']} out of range ({sc.name} has {len(sc.goals)} goals)")
     req = prepare(sc, job["planner"], params=job["params"], seed=job["seed"], time_limit=job["time_limit"],
                   goal=job["goal"])
-    return result_json(sc, req.run_goal(req.goals[0]))
+    res = req.run_goal(req.goals[0])
+    if res.success and getattr(sc.robot, "limits", None) is not None:  # a car that states what it can drive
+        res.make_trajectory()
+    return result_json(sc, res)
 
 
 def _grid(job: dict) -> dict:

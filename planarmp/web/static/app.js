@@ -352,6 +352,21 @@ function setFrame(t) {
     a.e.dataset.frame = i;
   }
   $("plan-svg").dataset.t = state.t.toFixed(3);
+  // a trajectory's clock: time, speed and steering where the last one shown is now
+  const timed = (state.anim || []).filter((a) => a.r.res.draw.clock).pop();
+  if (timed) {
+    const c = timed.r.res.draw.clock, i = Math.round(state.t * (c.t.length - 1));
+    $("clock").textContent = `t = ${c.t[i].toFixed(1)} / ${c.duration.toFixed(1)} s, v = ${c.v[i].toFixed(2)} m/s, `
+      + `steer = ${c.steer_deg[i].toFixed(1)} deg`;
+  } else {
+    $("clock").textContent = "";
+  }
+}
+
+// Seconds a whole animation takes: the longest shown trajectory's own duration (real time), else 4.
+function playSeconds() {
+  const ds = (state.anim || []).map((a) => a.r.res.draw.clock && a.r.res.draw.clock.duration).filter((d) => d);
+  return ds.length ? Math.max(...ds) : 4;
 }
 
 function play(on) {
@@ -363,7 +378,7 @@ function play(on) {
   let last = performance.now();
   const step = (now) => {
     if (!state.playing) return;
-    setFrame(state.t + (now - last) / 4000);  // a whole path in 4 s
+    setFrame(state.t + (now - last) / (1000 * playSeconds()));  // a trajectory in real time, a path in 4 s
     last = now;
     if (state.t >= 1) { play(false); return; }
     requestAnimationFrame(step);
