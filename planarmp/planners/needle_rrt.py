@@ -22,9 +22,9 @@ from .registry import register
 @register("needle-rrt", ("needle",), (
     Param("step", float, 1.0, "duration of one extension (time units; the tip moves r*u_phi*step)",
           lo=0, lo_open=True, hi=1e6),
-    Param("max_iters", int, 5000, "iterations before giving up (the seed used 500)", lo=1, hi=10_000_000),
+    Param("max_iters", int, 5000, "iterations before giving up (the course report used 500)", lo=1, hi=10_000_000),
     Param("goal_bias", float, 0.1, "probability of sampling the goal disc instead of the workspace", lo=0, hi=1),
-), "hand-written control RRT over the discrete turn rates (the seed's method)", kernels=("state-checker",))
+), "hand-written control RRT over the discrete turn rates (the course report's method)", kernels=("state-checker",))
 def needle_rrt(problem: Problem, *, time_limit: float, seed: int, step: float, max_iters: int,
                goal_bias: float) -> Result:
     rng = np.random.default_rng(seed)

@@ -154,7 +154,7 @@ register("ompl:PRMstar", GEOMETRIC,
     Param("samples", int, 1000, "exact number of roadmap milestones; with grow, of the first roadmap",
           lo=1, hi=1_000_000),
     Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
-                               "configuration space dimension): the seed's 15 up to 3 joints, more for more",
+                               "configuration space dimension): the course report's 15 up to 3 joints, more for more",
           lo=0, hi=1000),
     Param("grow", bool, True, "when the roadmap does not connect start and goal, grow it to twice the "
                               "milestones and query again, until it does or the time limit is reached")),

@@ -45,7 +45,7 @@ class _Stuck(Exception):
 @register("potential", ("car",), (
     Param("zeta", float, 1.0, "attractive gain", lo=0, lo_open=True, hi=1e9),
     Param("rho_goal", float, 2.0, "distance where the attraction turns from quadratic to conic "
-                                  "(units; d* in the seed)", lo=0, lo_open=True, hi=1e9),
+                                  "(units; d* in the course report)", lo=0, lo_open=True, hi=1e9),
     Param("eta", float, 0.05, "repulsive gain", lo=0, hi=1e9),
     Param("q_star", float, 0.6, "repulsion range of obstacles and walls (units)", lo=0, lo_open=True, hi=1e9),
     Param("alpha", float, 0.05, "initial descent gain", lo=0, lo_open=True, hi=1e9),

@@ -244,7 +244,7 @@ MAX_CANDIDATE_EDGES = 20_000_000
     Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's",
           lo=1, hi=1_000_000),
     Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
-                               "configuration space dimension): the seed's 15 up to 3 joints, more for more",
+                               "configuration space dimension): the course report's 15 up to 3 joints, more for more",
           lo=0, hi=1000),
     Param("grow", bool, True, "when the roadmap does not connect start and goal, double N (new milestones "
                               "added to the roadmap, their edges checked) until it does or the time limit "

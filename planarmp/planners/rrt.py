@@ -97,7 +97,7 @@ _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed
           lo=0, hi=1e6),
     Param("goal_tolerance", float, 0.0, "within this metric distance join the exact goal; "
                                         "overrides goal_tolerance_deg", lo=0, hi=1e9)),
-    "hand-written RRT (the seed's): step extension, goal bias, goal tolerance joined by a checked edge",
+    "hand-written RRT (the course report's): step extension, goal bias, goal tolerance joined by a checked edge",
     kernels=("trees.rrt", "metric", "state-checker@carlike", "curve-rrt@carlike"))
 def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float, step: float,
               goal_bias: float, goal_tolerance_deg: float, goal_tolerance: float) -> Result:
