@@ -107,17 +107,22 @@ def _png(fig) -> bytes:
     return buf.getvalue()
 
 
-def png_of_problem(sc: Scenario) -> bytes:
-    """The scene, the robot at its start and goals, as PNG bytes (a notebook's picture)."""
-    fig, ax = plt.subplots(figsize=(5, 5))
+def draw_problem(ax, sc: Scenario, title: str) -> None:
+    """The scene, the robot at its start (green) and at its goals (red; the needle's as discs)."""
     draw_scene(ax, sc.scene)
     draw_robot(ax, sc.robot, sc.start, color="tab:green")
     for g in sc.goals:
         if g.state is not None:
             draw_robot(ax, sc.robot, g.state, color="tab:red")
         else:
-            ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.3))
-    ax.set_title(sc.name, fontsize=9)
+            ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.5))
+    ax.set_title(title, fontsize=9)
+
+
+def png_of_problem(sc: Scenario) -> bytes:
+    """The scene, the robot at its start and goals, as PNG bytes (a notebook's picture)."""
+    fig, ax = plt.subplots(figsize=(5, 5))
+    draw_problem(ax, sc, sc.name)
     return _png(fig)
 
 
@@ -130,14 +135,7 @@ def png_of_result(result) -> bytes:
 
 def plot_problem(sc: Scenario, out: str, title: str | None = None):
     fig, ax = plt.subplots(figsize=(6, 6))
-    draw_scene(ax, sc.scene)
-    draw_robot(ax, sc.robot, sc.start, color="tab:green")
-    for g in sc.goals:
-        if g.state is not None:
-            draw_robot(ax, sc.robot, g.state, color="tab:red")
-        else:
-            ax.add_patch(plt.Circle(g.position, g.tolerance, color="tab:red", alpha=0.5))
-    ax.set_title(title or f"{sc.name}: start (green), goal (red)")
+    draw_problem(ax, sc, title or f"{sc.name}: start (green), goal (red)")
     save(fig, out)
 
 

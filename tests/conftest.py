@@ -285,3 +285,23 @@ def pytest_unconfigure(config):
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(config._planarmp_exit)
+
+
+def chromium() -> str | None:
+    """Debian's Chromium (or PLANARMP_CHROMIUM), for the browser tests; None when missing."""
+    import shutil
+    for c in (os.environ.get("PLANARMP_CHROMIUM"), "chromium", "chromium-browser", "google-chrome"):
+        if c and shutil.which(c):
+            return shutil.which(c)
+    return None
+
+
+def playwright_and_chromium():
+    """(playwright.sync_api, Chromium's path) for a browser test, or the test skipped saying why."""
+    pw_api = pytest.importorskip("playwright.sync_api", reason="skipped, because the Python package playwright is "
+                                 "missing (pip install 'planarmp[browser-test]')")
+    exe = chromium()
+    if exe is None:
+        pytest.skip("skipped, because Chromium is not installed (apt-get install chromium; `make test` installs it "
+                    "when run as root)")
+    return pw_api, exe

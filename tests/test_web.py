@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 import time
@@ -16,7 +15,7 @@ import pytest
 pytest.importorskip("starlette", reason="skipped, because the web extra is not installed (pip install "
                                         "'planarmp[web]')")
 pytest.importorskip("httpx2", reason="skipped, because httpx2 (Starlette's test client) is not installed")
-from conftest import PLUGIN, assert_path_valid, cli  # noqa: E402
+from conftest import PLUGIN, assert_path_valid, cli, playwright_and_chromium  # noqa: E402
 from starlette.testclient import TestClient  # noqa: E402
 
 from planarmp.planners import Problem  # noqa: E402
@@ -224,13 +223,6 @@ def test_bench_records_paths_for_small_sweeps_only(tmp_path, bench_root):
 
 
 # ---- the command and the page in a real browser --------------------------------------------------
-def _chromium() -> str | None:
-    for c in (os.environ.get("PLANARMP_CHROMIUM"), "chromium", "chromium-browser", "google-chrome"):
-        if c and shutil.which(c):
-            return shutil.which(c)
-    return None
-
-
 @pytest.fixture(scope="module")
 def server(tmp_path_factory, bench_root):
     """`planarmp serve` as a user starts it, with a crashing planner plugged in."""
@@ -293,12 +285,7 @@ def test_serve_stops_cleanly_on_sigterm_and_ctrl_c(sig):
 
 @pytest.fixture(scope="module")
 def page(server):
-    pw_api = pytest.importorskip("playwright.sync_api", reason="skipped, because the Python package playwright is "
-                                 "missing (pip install 'planarmp[browser-test]')")
-    exe = _chromium()
-    if exe is None:
-        pytest.skip("skipped, because Chromium is not installed (apt-get install chromium; `make test` installs it "
-                    "when run as root)")
+    pw_api, exe = playwright_and_chromium()
     SHOTS.mkdir(parents=True, exist_ok=True)
     with pw_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=exe, args=[

@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import signal
 import statistics
 import subprocess
@@ -23,7 +22,7 @@ import pytest
 pytest.importorskip("starlette", reason="skipped, because the web extra is not installed (pip install "
                                         "'planarmp[web]')")
 pytest.importorskip("httpx2", reason="skipped, because httpx2 (Starlette's test client) is not installed")
-from conftest import PLUGIN, cli  # noqa: E402
+from conftest import PLUGIN, cli, playwright_and_chromium  # noqa: E402
 from starlette.testclient import TestClient  # noqa: E402
 
 from planarmp.web.app import create_app  # noqa: E402
@@ -300,21 +299,9 @@ def test_a_planner_that_ignores_its_limit_is_stopped_and_reported(served):
 
 
 # ---- the page in Chromium, under its own CSP --------------------------------------------------------
-def _chromium() -> str | None:
-    for c in (os.environ.get("PLANARMP_CHROMIUM"), "chromium", "chromium-browser", "google-chrome"):
-        if c and shutil.which(c):
-            return shutil.which(c)
-    return None
-
-
 @pytest.fixture(scope="module")
 def page(served):
-    pw_api = pytest.importorskip("playwright.sync_api", reason="skipped, because the Python package playwright is "
-                                 "missing (pip install 'planarmp[browser-test]')")
-    exe = _chromium()
-    if exe is None:
-        pytest.skip("skipped, because Chromium is not installed (apt-get install chromium; `make test` installs it "
-                    "when run as root)")
+    pw_api, exe = playwright_and_chromium()
     url = served
     with pw_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu", "--no-first-run"])

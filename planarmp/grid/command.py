@@ -20,7 +20,8 @@ def add_grid_commands(sub):
     p.add_argument("--json")
     p.add_argument("--plot")
     p.set_defaults(fn=lazy_command("planarmp.grid.cli", "cmd_grid_plan"))
-    m = gs.add_parser("maze", help="write a map: the course report's mazes (kind seed), or MovingAI's kinds (maze:W, rooms:S, random:P)")
+    m = gs.add_parser("maze", help="write a map: the course report's mazes (kind seed), or MovingAI's kinds "
+                                   "(maze:W, rooms:S, random:P)")
     m.add_argument("--size", type=int, required=True, help="cells per side")
     m.add_argument("--kind", default="seed", help="seed, perfect, braided, density:P, or maze:W, rooms:S, random:P")
     m.add_argument("--seed", type=int, default=0)
