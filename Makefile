@@ -4,7 +4,7 @@ BIN := $(VENV)/bin
 # one test process more than cores: many tests wait on a subprocess (the CLI, OMPL's workers, a browser)
 TEST_JOBS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 2) + 1 )))
 
-.PHONY: demo test install install-test browser clean bench bench-defaults serve warmup
+.PHONY: demo test install install-test browser clean bench bench-defaults serve warmup docs
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -36,6 +36,11 @@ demo: install
 test: install-test browser
 	$(BIN)/ruff check .
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup
+
+# the API reference from the docstrings: HTML in out/api, any Sphinx warning an error
+docs: install
+	$(BIN)/pip install -q -e ".[docs]"
+	$(BIN)/sphinx-build -q -W -b html docs/api out/api
 
 bench: install
 	$(BIN)/python benchmarks/ompl_callbacks.py

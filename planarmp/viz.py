@@ -2,10 +2,12 @@
 from __future__ import annotations
 
 import os
+import sys
 
 import matplotlib
 
-matplotlib.use("Agg")
+if "ipykernel" not in sys.modules and not os.environ.get("MPLBACKEND"):
+    matplotlib.use("Agg")  # files only; a notebook keeps its inline figures
 from typing import TYPE_CHECKING  # noqa: E402
 
 import matplotlib.pyplot as plt  # noqa: E402

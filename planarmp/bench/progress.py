@@ -86,14 +86,13 @@ def summary(groups: dict, time_limit: float) -> str:
 
 def plot(out_dir: str, groups: dict, time_limit: float) -> list[str]:
     """Median best cost against time per planner, one figure per scenario#goal."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: a user's backend (a notebook's) stays as it is
     os.makedirs(out_dir, exist_ok=True)
     ts = sample_times(time_limit)
     written = []
     for exp in sorted({e for e, _ in groups}):
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig = Figure(figsize=(6, 4))
+        ax = fig.subplots()
         for (e, name), rs in groups.items():
             if e != exp:
                 continue
@@ -108,6 +107,5 @@ def plot(out_dir: str, groups: dict, time_limit: float) -> list[str]:
         path = os.path.join(out_dir, f"progress-{exp.replace('#', '-goal').replace('/', '_')}.png")
         fig.tight_layout()
         fig.savefig(path, dpi=90)
-        plt.close(fig)
         written.append(path)
     return written

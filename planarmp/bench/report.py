@@ -56,9 +56,7 @@ def summary(records: list[dict]) -> str:
 
 def plots(out_dir: str, records: list[dict]) -> list[str]:
     """Success-rate bars and time / path-length box plots per planner, one figure per scenario."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: a user's backend (a notebook's) stays as it is
 
     from ..viz import save
     os.makedirs(out_dir, exist_ok=True)
@@ -67,7 +65,8 @@ def plots(out_dir: str, records: list[dict]) -> list[str]:
     for exp in exps:
         rs = [r for r in records if f"{r['scenario']}#{r['goal_index']}" == exp]
         names = sorted({planner_label(r) for r in rs})
-        fig, axes = plt.subplots(1, 3, figsize=(5 + 2.2 * len(names), 4.5))
+        fig = Figure(figsize=(5 + 2.2 * len(names), 4.5))
+        axes = fig.subplots(1, 3)
         succ = [np.mean([r["success"] for r in rs if planner_label(r) == n]) for n in names]
         axes[0].bar(range(len(names)), succ, color="tab:blue")
         axes[0].set_ylim(0, 1.05); axes[0].set_ylabel("success rate")

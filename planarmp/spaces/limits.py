@@ -13,15 +13,15 @@ class DriveLimits:
 
     #: distance from the pose point (rear axle) to the front axle [m]
     wheelbase: float
-    #: largest |v| forward [m/s]
+    #: largest speed forward, abs(v) [m/s]
     speed: float
-    #: largest |dv/dt| [m/s^2]
+    #: largest acceleration, abs(dv/dt) [m/s^2]
     accel: float
-    #: largest |d steer / dt| [rad/s]
+    #: largest steering rate, abs(d steer / dt) [rad/s]
     steer_rate: float
-    #: largest |v| in reverse [m/s] (default: `speed`)
+    #: largest speed in reverse [m/s] (default: `speed`)
     reverse_speed: float | None = None
-    #: largest |d^2 v / dt^2| [m/s^3]; None: unlimited
+    #: largest jerk, abs(d^2 v / dt^2) [m/s^3]; None: unlimited
     jerk: float | None = None
 
     def __post_init__(self):
@@ -32,7 +32,7 @@ class DriveLimits:
 
     @property
     def reverse(self) -> float:
-        """Largest |v| in reverse [m/s]."""
+        """Largest speed in reverse [m/s]."""
         return self.speed if self.reverse_speed is None else self.reverse_speed
 
     def max_steer(self, turning_radius: float) -> float:
