@@ -13,7 +13,11 @@ def plan(scenario: Scenario | str, planner: str = "prm", *, seed: int = 0, goal:
     own [planner.*] tables apply, `params` override them; the path is verified before it is
     returned.  The Result can draw itself (`result.plot()`, `result.animate("path.mp4")`).
     `trajectory`: also make `result.trajectory` (samples every `dt` s); None: when the robot is
-    a car-like car with drive limits; True for any other robot is a one-line error."""
+    a car-like car with drive limits; True for any other robot is a one-line error.
+    `time_limit` is in seconds (a planner that does not return within it plus max(1 s, 10%) is
+    stopped and reported failed); `seed` an integer in [0, 2^32 - 1].  Raises ScenarioError for a
+    bad scenario and PlannerError for a bad planner, parameter, seed, time limit or goal, each one
+    line naming what is wrong; a plan that fails is a Result with `success` False and a `reason`."""
     from .planners.pipeline import prepare
     req = prepare(scenario, planner, params=params, seed=seed, time_limit=time_limit, goal=goal)
     robot = req.scenario.robot

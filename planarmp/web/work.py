@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 #: the most obstacle vertices, in all, one scenario sent to this server may have
-MAX_VERTICES = 200_000
+MAX_VERTICES = 100_000
 
 
 class JobError(Exception):
