@@ -36,9 +36,10 @@ NOTEBOOKS = {
         "                              [(12, 7), (16.5, 7), (16.5, 8.8), (12, 8.8)]])\n"
         "car",
         "res = planarmp.plan(car, planner='hybrid-astar', seed=0, time_limit=20)\nres",
+        "from planarmp.viz import plot_trajectory_panels\n\n"
         "tr = res.trajectory\nprint(f'{tr.duration:.1f} s to park, {len(tr.cusp_times)} cusps')\n"
-        "from planarmp.viz import plot_trajectory_panels\nplot_trajectory_panels(tr);",
-        "import numpy as np\nassert res.success and tr.samples[0, 4] == 0 and tr.samples[-1, 4] == 0\n"
+        "plot_trajectory_panels(tr);",
+        "import numpy as np\n\nassert res.success and tr.samples[0, 4] == 0 and tr.samples[-1, 4] == 0\n"
         "assert np.abs(tr.column('v')).max() <= 2.5 + 1e-9",
     ]),
     "needle": ("A steerable needle: control planning over discrete turn rates", [
@@ -47,7 +48,7 @@ NOTEBOOKS = {
         "assert res.success and res.controls is not None\nprint(len(res.controls), 'arcs')",
     ]),
     "grids": ("Grid mazes: A*, Dijkstra, JPS", [
-        "from planarmp.grid.mazes import make_maze\nfrom planarmp.grid.search import search\n"
+        "from planarmp.grid.mazes import make_maze\nfrom planarmp.grid.search import search\n\n"
         "grid = make_maze(128, 'perfect', 3)",
         "results = {alg: search(grid, (127, 0), (0, 127), alg, 8) for alg in ('astar-octile', 'dijkstra', 'jps')}\n"
         "for alg, r in results.items():\n    print(f'{alg:13s} cost {r.cost:.2f}, {r.expansions} expanded')",
