@@ -3,7 +3,8 @@ certified motion, and in-process warm query medians of the hand and OMPL RRT-Con
 checker (200 seeds; one-time loading excluded on both sides; OMPL's solve in place, as in a bench
 worker).  The figures a vectorised motion check has to beat.
 
-    python benchmarks/microseconds.py [--seeds 200] [--scenes seed-arm,seed-arm5,seed-car,car-slot,car-trap]
+    python benchmarks/microseconds.py [--seeds 200] [--scenes seed-arm,...,kinematic-chain-10]
+                                      (kinematic-chain-N for any N is accepted)
 
 Writes benchmarks/results/microseconds.md.
 """
@@ -18,7 +19,7 @@ import time
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SCENES = ["seed-arm", "seed-arm5", "seed-car", "car-slot", "car-trap", "kinematic-chain-10", "kinematic-chain-20"]
+SCENES = ["seed-arm", "seed-arm5", "seed-car", "car-slot", "car-trap", "kinematic-chain-10"]
 
 
 def _cpu() -> str:

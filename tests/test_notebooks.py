@@ -17,7 +17,8 @@ def test_every_task_has_a_notebook():
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_the_notebook_runs_and_its_checks_pass(path, tmp_path):
+def test_the_notebook_runs_and_its_checks_pass(path, tmp_path, monkeypatch):
+    monkeypatch.delenv("MPLBACKEND", raising=False)  # the kernel's own inline figures, as a user's notebook has
     raw = json.loads(path.read_text())
     assert all(not c.get("outputs") and c.get("execution_count") is None for c in raw["cells"]
                if c["cell_type"] == "code"), f"{path.name}: outputs are kept in git"
