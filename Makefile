@@ -38,8 +38,9 @@ test: install-test browser
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_JOBS) --dist loadgroup
 
 # the API reference from the docstrings: HTML in out/api, any Sphinx warning an error
-docs: install
-	$(BIN)/pip install -q -e ".[docs]"
+docs: $(BIN)/python
+	@$(BIN)/python -c "import planarmp" 2>/dev/null || $(BIN)/pip install -q -e .
+	@$(BIN)/python -c "import sphinx" 2>/dev/null || $(BIN)/pip install -q "sphinx>=7"
 	$(BIN)/sphinx-build -q -W -b html docs/api out/api
 
 bench: install

@@ -61,13 +61,5 @@ def test_a_bad_argument_is_named_in_one_line(build, words):
     assert str(e.value).startswith(words) and "\n" not in str(e.value), str(e.value)
 
 
-def test_a_benchmark_is_one_call_that_returns_a_dataframe(tmp_path):
-    pytest.importorskip("pandas")
-    df = planarmp.bench([five_link_arm(), "seed-car"], ["rrt-connect", "prm", "ompl:RRTConnect"], runs=3,
-                        time_limit=10, jobs=2, out=str(tmp_path / "b"))
-    assert len(df) == 2 * 3 * 3 and set(df["scenario"]) == {"arm", "seed-car"}
-    assert set(df["planner"]) == {"rrt-connect", "prm", "ompl:RRTConnect"} and df["success"].all()
-    assert sorted(df[(df.scenario == "arm") & (df.planner == "prm")]["seed"]) == [0, 1, 2]
-    assert (df["time_s"] > 0).all() and (df["collision_checks"] > 0).all()
-    same = planarmp.load_bench(tmp_path / "b")
-    assert same.equals(planarmp.load_bench(str(tmp_path / "b"))) and len(same) == len(df)
+# planarmp.bench and planarmp.load_bench: examples/notebooks/benchmark.ipynb runs a sweep and checks its
+# DataFrame (tests/test_notebooks.py)

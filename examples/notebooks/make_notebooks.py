@@ -60,13 +60,15 @@ NOTEBOOKS = {
         "                   start={'joints_deg': [0, 0, 0, 0, 0]}, goal={'end_effector': [-4, 3]},\n"
         "                   bounds=((-8, 8), (-8, 8)))\n"
         "df = planarmp.bench([arm, 'seed-car'], ['rrt-connect', 'prm', 'ompl:RRTConnect'], runs=3, time_limit=10,\n"
-        "                    jobs=2)\ndf.head()",
+        "                    jobs=2, out='bench-out')  # out: also the usual directory (logs, results.db, plots)\n"
+        "df.head()",
         "summary = df.groupby(['scenario', 'planner'])[['success', 'time_s', 'path_length']].median()\nsummary",
         "ax = df[df.scenario == 'arm'].boxplot(column='time_s', by='planner', figsize=(6, 4))\n"
         "ax.set_yscale('log'); ax.set_ylabel('time [s]');",
         "assert len(df) == 18 and set(df.scenario) == {'arm', 'seed-car'} and df.success.all()\n"
         "assert sorted(df[(df.scenario == 'arm') & (df.planner == 'prm')].seed) == [0, 1, 2]\n"
-        "assert (df.time_s > 0).all() and (df.collision_checks > 0).all()",
+        "assert (df.time_s > 0).all() and (df.collision_checks > 0).all()\n"
+        "assert len(planarmp.load_bench('bench-out')) == len(df)  # the same runs, read back from the directory",
     ]),
 }
 
