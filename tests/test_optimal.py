@@ -35,7 +35,8 @@ def _check_progress(pb, res):
     assert_path_valid(pb, res)
 
 
-@pytest.mark.parametrize("name,planner", [("seed-arm", "anytime-rrt-connect"), ("seed-car", "anytime-rrt-connect"),
+@pytest.mark.parametrize("name,planner", [("seed-needle-2", "sst"), ("seed-arm", "anytime-rrt-connect"),
+                                          ("seed-car", "anytime-rrt-connect"),
                                           ("car-slot", "anytime-rrt-connect"), ("seed-car", "ompl:RRTstar"),
                                           ("seed-arm", "ompl:BITstar"), ("three-point-turn", "ompl:RRTstar")])
 def test_the_best_cost_never_rises_and_ends_on_the_returned_path(name, planner):
@@ -46,6 +47,8 @@ def test_the_best_cost_never_rises_and_ends_on_the_returned_path(name, planner):
     if planner == "anytime-rrt-connect":
         first = res.stats["progress"][0][1]
         assert res.path_length <= first and res.stats["searches"] >= 2
+    if planner == "sst":  # sparse: far fewer nodes kept than iterations made, and it improves on its first path
+        assert res.stats["nodes"] < res.stats["iterations"] and len(res.stats["progress"]) >= 2
 
 
 def test_in_an_empty_workspace_the_cost_reaches_the_straight_line():
