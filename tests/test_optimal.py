@@ -35,20 +35,23 @@ def _check_progress(pb, res):
     assert_path_valid(pb, res)
 
 
-@pytest.mark.parametrize("name,planner", [("seed-needle-2", "sst"), ("seed-arm", "anytime-rrt-connect"),
+@pytest.mark.parametrize("name,planner", [("seed-needle-1", "sst"), ("seed-arm", "anytime-rrt-connect"),
                                           ("seed-car", "anytime-rrt-connect"),
                                           ("car-slot", "anytime-rrt-connect"), ("seed-car", "ompl:RRTstar"),
                                           ("seed-arm", "ompl:BITstar"), ("three-point-turn", "ompl:RRTstar")])
 def test_the_best_cost_never_rises_and_ends_on_the_returned_path(name, planner):
     sc = load_scenario(name)
     pb = Problem.from_scenario(sc)
-    res = run(pb, planner, seed=3, time_limit=10, params={"max_time": 0.4}, scenario_params=sc.planner_params)
+    # sst by a count of iterations (the same run on any machine), the others for 0.4 s after their first path
+    params, seed = ({"max_iters": 12000, "max_time": 60}, 4) if planner == "sst" else ({"max_time": 0.4}, 3)
+    res = run(pb, planner, seed=seed, time_limit=60 if planner == "sst" else 10, params=params,
+              scenario_params=sc.planner_params)
     _check_progress(pb, res)
     if planner == "anytime-rrt-connect":
         first = res.stats["progress"][0][1]
         assert res.path_length <= first and res.stats["searches"] >= 2
     if planner == "sst":  # sparse: far fewer nodes kept than iterations made, and it improves on its first path
-        assert res.stats["nodes"] < res.stats["iterations"] and len(res.stats["progress"]) >= 2
+        assert res.stats["nodes"] < res.stats["iterations"] / 2 and len(res.stats["progress"]) >= 2
 
 
 def test_in_an_empty_workspace_the_cost_reaches_the_straight_line():

@@ -4,9 +4,10 @@ optimal sampling-based kinodynamic planning", IJRR 2016), hand-written in numpy.
 Each iteration draws a state, takes the cheapest active node within `best_near` of it (the nearest
 when none is), and propagates it with a random allowed turn rate for a random time in
 [step / 2, step] (certified arcs, as needle-rrt's).  The workspace is covered by witnesses
-`witness` apart: a new node is kept only if it is the cheapest to reach its witness's
-neighbourhood, and the node it displaces becomes inactive (removed when it has no children), so
-the tree stays sparse while every kept path is the best one found to its region.  Costs are arc
+`witness` apart (by default 0.8 of the shortest propagation's arc): a new node is kept only if it
+is the cheapest to reach its witness's neighbourhood, and the node it displaces becomes inactive
+(removed when it has no children), so the tree stays sparse while every kept path is the best one
+found to its region.  Costs are arc
 lengths; the first path that reaches the goal disc is then improved for `max_time` seconds
 (within the time limit), each improvement recorded in `progress` (seconds, best cost).
 Asymptotically near-optimal over the discrete controls (SST's guarantee); not compiled.
@@ -33,8 +34,8 @@ def _heading_weight(problem: Problem) -> float:
     Param("step", float, 1.0, "longest duration of one propagation (time units)", lo=0, lo_open=True, hi=1e6),
     Param("best_near", float, 0.0, "selection radius in the workspace (units; 0: twice the witness radius)",
           lo=0, hi=1e9),
-    Param("witness", float, 0.0, "witness radius (units; 0: a fifth of the shortest propagation's arc, so a child "
-                                 "always leaves its parent's witness)", lo=0, hi=1e9),
+    Param("witness", float, 0.0, "witness radius (units; 0: 0.8 of the shortest propagation's arc, so a child "
+                                 "leaves its parent's witness)", lo=0, hi=1e9),
     Param("goal_bias", float, 0.05, "probability of drawing a state in the goal disc", lo=0, hi=1),
     Param("max_time", float, 1.0, "seconds of optimisation after the first solution (within the time limit)",
           lo=0, hi=1e6),
@@ -51,7 +52,7 @@ def sst(problem: Problem, *, time_limit: float, seed: int, step: float, best_nea
     arcs = ArcChecker(problem.single_checker())
     rates = np.asarray(robot.turn_rates, float)
     (x0, x1), (y0, y1) = problem.scene.bounds
-    d_s = witness if witness > 0 else 0.2 * robot.v * 0.5 * step
+    d_s = witness if witness > 0 else 0.8 * robot.v * 0.5 * step
     d_bn = best_near if best_near > 0 else 2 * d_s
     wh = _heading_weight(problem)
     gx, gy, tol = float(goal.position[0]), float(goal.position[1]), float(goal.tolerance)
@@ -59,7 +60,9 @@ def sst(problem: Problem, *, time_limit: float, seed: int, step: float, best_nea
     Q, parent, rate, dur = np.empty((cap, 3)), np.full(cap, -1), np.full(cap, -1), np.zeros(cap)
     cost, active, kids = np.zeros(cap), np.zeros(cap, bool), np.zeros(cap, np.int64)
     Q[0], active[0], n = problem.start, True, 1
-    W, rep = [problem.start[:2].copy()], [0]  # witnesses and the node each one keeps
+    W = np.empty((1024, 2))  # witnesses, and the node each one keeps
+    rep = np.full(1024, -1)
+    W[0], rep[0], nw = problem.start[:2], 0, 1
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     best, best_cost, progress, first = -1, math.inf, [], None
@@ -84,14 +87,14 @@ def sst(problem: Problem, *, time_limit: float, seed: int, step: float, best_nea
         c = cost[sel] + robot.v * T
         if c >= best_cost:  # cannot lead to a better path
             continue
-        Wa = np.asarray(W)
-        dw = np.hypot(Wa[:, 0] - child[0], Wa[:, 1] - child[1])
+        dw = np.hypot(W[:nw, 0] - child[0], W[:nw, 1] - child[1])
         j = int(np.argmin(dw))
         if dw[j] > d_s:
-            W.append(child[:2].copy())
-            rep.append(-1)
-            j = len(W) - 1
-        old = rep[j]
+            if nw == len(W):
+                W, rep = np.resize(W, (2 * nw, 2)), np.resize(rep, 2 * nw)
+            W[nw], rep[nw] = child[:2], -1
+            j, nw = nw, nw + 1
+        old = int(rep[j])
         if old >= 0 and cost[old] <= c:
             continue  # the witness's node is already cheaper
         if not arcs.arc_valid(q, float(rates[k]), T):
@@ -119,7 +122,7 @@ def sst(problem: Problem, *, time_limit: float, seed: int, step: float, best_nea
                 deadline = min(deadline, t0 + first + max_time)
         n += 1
     live = parent[:n] != -2
-    stats = {"iterations": it, "nodes": int(live.sum()), "witnesses": len(W), "progress": progress,
+    stats = {"iterations": it, "nodes": int(live.sum()), "witnesses": nw, "progress": progress,
              "first_solution_s": first}
     keep = np.flatnonzero(live[1:]) + 1
     graph = {"vertices": Q[:n].copy(), "edges": np.c_[parent[keep], keep]}
