@@ -50,6 +50,7 @@ class PlanRunner:
         self._ctx = None
         self._active: set = set()
         self._stopping = False
+        self._lock = threading.Lock()
 
     def _context(self):
         if self._ctx is None:
@@ -93,7 +94,10 @@ class PlanRunner:
         recv, send = ctx.Pipe(duplex=False)
         p = ctx.Process(target=_child, args=(job, send), daemon=True)
         p.start()
-        self._active.add(p)
+        with self._lock:  # a stop that came while it started: it ends now, not at its time limit
+            self._active.add(p)
+            if self._stopping:
+                p.kill()
         send.close()
         try:
             return self._wait(p, recv, job)
@@ -102,8 +106,10 @@ class PlanRunner:
 
     def shutdown(self) -> None:
         """Kill every job still running, at once, and start no more (the server is stopping)."""
-        self._stopping = True
-        for p in list(self._active):
+        with self._lock:
+            self._stopping = True
+            running = list(self._active)
+        for p in running:
             if p.is_alive():
                 p.kill()
 
