@@ -15,12 +15,8 @@ import numpy as np
 from .geometry import point_array, polygon_area2, polygon_array
 
 
-def _cross(o, a, b) -> float:
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-
 def _cross_rows(O: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """_cross over rows of (m, 2) arrays."""
+    """The cross products (A - O) x (B - O) over rows of (m, 2) arrays: > 0 where O -> A -> B turns left."""
     return (A[:, 0] - O[:, 0]) * (B[:, 1] - O[:, 1]) - (A[:, 1] - O[:, 1]) * (B[:, 0] - O[:, 0])
 
 

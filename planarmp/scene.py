@@ -522,7 +522,7 @@ def _car_shape(rd, rob):
     return P
 
 
-def _drive_limits(rd, rob, length=None):
+def _drive_limits(rd, rob, length: float):
     """A car-like car's `wheelbase` and `[robot.limits]` table, or None when it gives neither."""
     from .spaces.limits import DriveLimits
     if "wheelbase" not in rob and "limits" not in rob:
@@ -536,7 +536,6 @@ def _drive_limits(rd, rob, length=None):
     vals = {k: rd.number(lim, k, "robot.limits.", required=k in ("speed", "accel", "steer_rate"), positive=True)
             for k in ("speed", "accel", "steer_rate", "reverse_speed", "jerk")}
     wheelbase = rd.number(rob, "wheelbase", "robot.", positive=True)
-    length = float(rob.get("length", 0)) if length is None else length
     if wheelbase > length:
         rd.fail("robot.wheelbase", f"must not exceed the car's length ({length:g}), got {wheelbase:g}")
     return DriveLimits(wheelbase, **vals)

@@ -280,13 +280,10 @@ MAX_TRAJECTORY_FRAMES = 1200
 def _trajectory_frames(traj, fps: int):
     """Poses at 1/fps s steps of a trajectory (faster than real time past MAX_TRAJECTORY_FRAMES),
     their times, and the speed-up."""
-    t = traj.column("t")
     n = int(np.ceil(traj.duration * fps)) + 1
     speed = max(1.0, n / MAX_TRAJECTORY_FRAMES)
-    ts = np.minimum(np.arange(min(n, MAX_TRAJECTORY_FRAMES)) * speed / fps, t[-1])
-    theta = np.unwrap(traj.column("theta"))
-    D = np.c_[np.interp(ts, t, traj.column("x")), np.interp(ts, t, traj.column("y")), np.interp(ts, t, theta)]
-    return D, ts, speed
+    ts = np.minimum(np.arange(min(n, MAX_TRAJECTORY_FRAMES)) * speed / fps, traj.column("t")[-1])
+    return traj.at(ts, "x", "y", "theta"), ts, speed
 
 
 def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: int = 80, fps: int = 20):
@@ -298,6 +295,7 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
     if traj is not None:
         D, times, speed = _trajectory_frames(traj, fps)
         idx = np.arange(len(D))
+        v_steer = traj.at(times, "v", "steer")
     else:
         D = states_dense if states_dense is not None else path_dense(robot, result, 16)
         idx = np.linspace(0, len(D) - 1, min(frames, len(D))).astype(int)
@@ -311,9 +309,7 @@ def animate_result(sc: Scenario, result, out: str, states_dense=None, frames: in
         draw_robot(ax, robot, D[k], color="k")
         title = f"{sc.name} | {result.planner}"
         if traj is not None:
-            t = traj.column("t")
-            v = np.interp(times[k], t, traj.column("v"))
-            st = np.interp(times[k], t, traj.column("steer"))
+            v, st = v_steer[k]
             title += (f"\nt = {times[k]:5.1f} s, v = {v:+.2f} m/s, steer = {np.degrees(st):+5.1f} deg"
                       + (f" ({speed:.1f}x real time)" if speed > 1 else ""))
         ax.set_title(title, fontsize=9)

@@ -47,22 +47,15 @@ class _Waypoint:
     kappa: float
 
 
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
 #: wider turning radii tried between consecutive path states (times the car's own), widest first:
 #: arcs below full lock leave the clothoids room to change steering on the move
 WIDER = (1.6, 1.3)
 
 
-def _curves(robot, scene, Q: np.ndarray, wider: bool) -> list:
-    """The curve between each pair of consecutive states: the car's own shortest one, or (wider)
-    the shortest one of a wider turning radius where it is clear (certified), no longer than
-    1.3 times the car's own and with no more cusps."""
-    own = [robot.curve(a, b) for a, b in zip(Q[:-1], Q[1:])]
-    if not wider or len(Q) < 2:
-        return own
+def _wider_curves(robot, scene, Q: np.ndarray, own: list) -> list:
+    """The curves `own` between consecutive states, each replaced by the shortest one of a wider
+    turning radius where that is clear (certified), no longer than 1.3 times the car's own and
+    with no more cusps."""
     from ..validity.batch import BatchChecker
     out = list(own)
     todo = np.ones(len(own), bool)
@@ -74,24 +67,22 @@ def _curves(robot, scene, Q: np.ndarray, wider: bool) -> list:
         ok = BatchChecker(wide, scene).motions_valid(Q[idx], Q[idx + 1])
         for i in idx[ok]:
             c = wide.curve(Q[i], Q[i + 1])
-            cusps = lambda curve: int(np.count_nonzero(np.diff(np.sign([v for _, v in curve.segments])) != 0))
-            if c.length <= 1.3 * own[i].length + 1e-9 and cusps(c) <= cusps(own[i]):
+            if c.length <= 1.3 * own[i].length + 1e-9 and len(c.cusps()) <= len(own[i].cusps()):
                 out[i], todo[i] = c, False
     return out
 
 
-def _pieces(robot, curves) -> list[_Piece]:
+def _pieces(curves) -> list[_Piece]:
+    """The curves' segments in order; an arc's heading turns left (L) or right (R) when driven
+    forward, the other way in reverse."""
     out = []
     for c in curves:
         s0 = 0.0
         for kind, v in c.segments:
-            L = abs(v)
-            kappa = 0.0
-            if kind != "S":
-                eps = min(L, c.R) * 1e-3
-                kappa = float(np.sign(_wrap(c.pose_at(s0 + eps)[2] - c.pose_at(s0)[2]))) / c.R
-            out.append(_Piece(c, s0, L, 1 if v > 0 else -1, kappa))
-            s0 += L
+            d = 1 if v > 0 else -1
+            kappa = 0.0 if kind == "S" else (1.0 if kind == "L" else -1.0) * d / c.R
+            out.append(_Piece(c, s0, abs(v), d, kappa))
+            s0 += abs(v)
     return out
 
 
@@ -254,20 +245,21 @@ def trajectory(robot, scene, states, *, dt: float = 0.05, smooth: bool = True) -
 
     def stretches_of(curves):
         groups = []
-        for p in _pieces(robot, curves):
+        for p in _pieces(curves):
             if groups and groups[-1][-1].d == p.d:
                 groups[-1].append(p)
             else:
                 groups.append([p])
         return [_Stretch(g) for g in groups]
-    own_st = stretches_of(_curves(robot, scene, Q, wider=False))
-    own = _timed(Q, lim, dt, [(st.d, *_own_curve(st, ds)) for st in own_st], R)
+    curves = [robot.curve(a, b) for a, b in zip(Q[:-1], Q[1:])]
+    own_st = stretches_of(curves)
+    own = _timed(Q, lim, dt, [(st.d, *_own_curve(st, ds)) for st in own_st])
     best, smoothed, kept = own, 0, sum(len(st.pieces) for st in own_st)
     if smooth and own_st:
-        for wider in (False, True):
-            st_list = own_st if not wider else stretches_of(_curves(robot, scene, Q, wider=True))
-            fitter = _Fitter(robot, scene, ds)
-            fitted = _timed(Q, lim, dt, [(st.d, *fitter.stretch(st, spacing=max(R, 4 * ds))) for st in st_list], R)
+        fitter = _Fitter(robot, scene, ds)
+        for st_list in (own_st, stretches_of(_wider_curves(robot, scene, Q, curves))):
+            fitter.smoothed = fitter.kept = 0
+            fitted = _timed(Q, lim, dt, [(st.d, *fitter.stretch(st, spacing=max(R, 4 * ds))) for st in st_list])
             if fitted.duration < best.duration:
                 best, smoothed, kept = fitted, fitter.smoothed, fitter.kept
     best.stats.update(trajectory_s=time.perf_counter() - t0, stop_and_steer_s=own.duration,
@@ -280,7 +272,7 @@ def _own_curve(st: _Stretch, ds: float):
     return np.array([q[0] for q in own]), np.array([q[1] for q in own]), np.array([q[2] for q in own])
 
 
-def _timed(Q: np.ndarray, lim, dt: float, curves, R: float) -> Trajectory:
+def _timed(Q: np.ndarray, lim, dt: float, curves) -> Trajectory:
     """The trajectory along curves [(direction, s, poses, curvature), ...]."""
     curves = [(d, s, P, np.arctan(d * lim.wheelbase * K)) for d, s, P, K in curves]
     if not curves:  # start == goal: at rest

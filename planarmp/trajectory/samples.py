@@ -25,6 +25,13 @@ class Trajectory:
     def column(self, name: str) -> np.ndarray:
         return self.samples[:, COLUMNS.index(name)]
 
+    def at(self, times, *names: str) -> np.ndarray:
+        """Columns `names` at `times` [s] (k, len(names)), linear in time between samples (the
+        heading unwrapped first, so it turns the short way)."""
+        t = self.column("t")
+        return np.stack([np.interp(times, t, np.unwrap(self.column(n)) if n == "theta" else self.column(n))
+                         for n in names], axis=-1)
+
     @property
     def duration(self) -> float:
         """Seconds from the start to the goal."""

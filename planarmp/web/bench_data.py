@@ -62,12 +62,6 @@ def _scan_version(path: str, size: int, mtime_ns: int) -> tuple[list[dict], int]
     return records, len(bad)
 
 
-def load_runs(d: BenchDir) -> dict[str, Any]:
-    """The directory's usable records (listing fields and `has_path`) and how many lines were
-    damaged."""
-    return runs_page(d, 0, None)
-
-
 def runs_page(d: BenchDir, offset: int, limit: int | None) -> dict[str, Any]:
     """Records offset .. offset + limit of the listing (listing fields and `has_path`), the
     total and the next page's offset (None after the last)."""
@@ -84,7 +78,7 @@ def runs_page(d: BenchDir, offset: int, limit: int | None) -> dict[str, Any]:
 
 
 def run_record(d: BenchDir, index: int) -> dict:
-    """Record number `index` (as `load_runs` numbers them), path included."""
+    """Record number `index` (as `runs_page` numbers them), path included."""
     records, _ = _scan(d)
     if not 0 <= index < len(records):
         raise IndexError(f"run {index} out of range ({len(records)} runs)")

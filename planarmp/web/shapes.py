@@ -99,9 +99,7 @@ def trajectory_frames(traj) -> tuple[np.ndarray, np.ndarray]:
     """Poses and times of a trajectory at MAX_FRAMES even times from start to goal."""
     t = traj.column("t")
     ts = np.linspace(t[0], t[-1], MAX_FRAMES)
-    D = np.c_[np.interp(ts, t, traj.column("x")), np.interp(ts, t, traj.column("y")),
-              np.interp(ts, t, np.unwrap(traj.column("theta")))]
-    return D, ts
+    return traj.at(ts, "x", "y", "theta"), ts
 
 
 def graph_json(robot, graph: dict | None) -> dict[str, Any] | None:
@@ -126,9 +124,8 @@ def draw_json(sc: Scenario, res, graph: bool = True) -> dict[str, Any]:
     traj = getattr(res, "trajectory", None)
     if traj is not None and res.success:
         _, ts = trajectory_frames(traj)
-        t = traj.column("t")
-        out["clock"] = {"duration": traj.duration, "t": _r(ts), "v": _r(np.interp(ts, t, traj.column("v"))),
-                        "steer_deg": _r(np.degrees(np.interp(ts, t, traj.column("steer"))))}
+        v, steer = traj.at(ts, "v", "steer").T
+        out["clock"] = {"duration": traj.duration, "t": _r(ts), "v": _r(v), "steer_deg": _r(np.degrees(steer))}
     return out
 
 

@@ -39,14 +39,12 @@ def do(job: dict) -> dict[str, Any]:
 
 
 def scenario_of(job: dict):
-    """The scenario a job names (a shipped name) or carries (TOML text, parsed under the vertex cap)."""
-    from ..scene import load_scenario, parse_scenario, shipped_scenarios
+    """The scenario a job carries (TOML text, parsed under the vertex cap) or names (a shipped
+    name, which the app checked)."""
+    from ..scene import load_scenario, parse_scenario
     if job.get("text"):
         return parse_scenario(job["text"], job.get("source") or "<pasted scenario>", max_vertices=MAX_VERTICES)
-    name = job.get("scenario")
-    if not isinstance(name, str) or name not in shipped_scenarios():
-        raise JobError(f"unknown scenario {name!r} (shipped: {', '.join(shipped_scenarios())})", 404)
-    return load_scenario(name)
+    return load_scenario(job["scenario"])
 
 
 def _parse(job: dict) -> dict:
