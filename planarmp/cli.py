@@ -189,6 +189,50 @@ def cmd_import_tpcap(args):
     return 0
 
 
+def cmd_import_omplapp(args):
+    from .omplapp import import_problem
+    if args.out and (why := outputs.output_problem(args.out, "scenario")):
+        raise PlannerError(f"-o {why}")
+    toml, report = import_problem(args.problem)
+    if args.out:
+        outputs.write_text(args.out, toml)
+        sys.stderr.write(f"planarmp: {args.problem}: {report}; wrote {args.out}\n")
+    else:
+        sys.stdout.write(toml)
+        sys.stderr.write(f"planarmp: {args.problem}: {report}\n")
+    return 0
+
+
+def cmd_import_omplapp_path(args):
+    """An OMPL.app solution file as a result file, its waypoints and motions checked."""
+    import numpy as np
+
+    from .omplapp import read_path
+    from .planners.base import Result
+    from .scene import load_scenario
+    from .validity.batch import BatchChecker
+    if why := outputs.output_problem(args.out, "json"):
+        raise PlannerError(f"-o {why}")
+    sc = load_scenario(args.scenario)
+    Q = read_path(args.path)
+    if sc.robot.kind not in ("car", "carlike"):
+        raise PlannerError(f"--scenario {args.scenario}: an OMPL.app path is of an SE(2) body, not a {sc.robot.kind}")
+    chk = BatchChecker(sc.robot, sc.scene)
+    free = chk.valid_mask(Q)
+    motions = chk.motions_valid(Q[:-1], Q[1:])
+    length = float(np.sum(sc.robot.distance(Q[:-1], Q[1:])))
+    res = Result(planner="omplapp-path", success=True, states=Q, path_length=length,
+                 stats={"source": os.path.basename(args.path), "waypoints_free": int(free.sum()),
+                        "motions_certified": int(motions.sum())})
+    outputs.write_json(args.out, {"format": 1, "scenario": sc.name, "robot": sc.robot.kind,
+                                  "results": [res.to_json()]})
+    bad = np.flatnonzero(~free)
+    verdict = "all free" if not len(bad) else f"{len(bad)} in collision (the first: waypoint {int(bad[0])})"
+    sys.stderr.write(f"planarmp: {args.path}: {len(Q)} waypoints, {verdict}; {int(motions.sum())} of {len(motions)} "
+                     f"motions certified free; length {length:.6g}; wrote {args.out}\n")
+    return 1 if len(bad) else 0
+
+
 def _per_goal(path: str, res, n: int) -> str:
     """`path`, or with several goals path-goalI.ext."""
     if n == 1:
@@ -245,6 +289,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("case", metavar="CaseN.csv")
     s.add_argument("-o", "--out", metavar="OUT.toml", help="the scenario file (default: print it)")
     s.set_defaults(fn=cmd_import_tpcap)
+    s = isub.add_parser("omplapp", help="an OMPL.app planar problem (PROBLEM.cfg and its Collada meshes)")
+    s.add_argument("problem", metavar="PROBLEM.cfg")
+    s.add_argument("-o", "--out", metavar="OUT.toml", help="the scenario file (default: print it)")
+    s.set_defaults(fn=cmd_import_omplapp)
+    s = isub.add_parser("omplapp-path", help="an OMPL.app solution (X.path) as a result file, checked")
+    s.add_argument("path", metavar="X.path")
+    s.add_argument("--scenario", required=True, help="the imported scenario (.toml) the path solves")
+    s.add_argument("-o", "--out", required=True, metavar="OUT.json", help="the result file")
+    s.set_defaults(fn=cmd_import_omplapp_path)
     s = sub.add_parser("warmup", help="compile the kernels ahead of time (a container image, a cluster worker)")
     s.add_argument("--all", action="store_true", help="every kernel of every planner, robot and the grids")
     s.add_argument("--robot", action="append", choices=("arm", "car", "carlike", "needle"),

@@ -112,19 +112,22 @@ def _pose(p, what: str) -> dict:
     return {"pose": p}
 
 
-def car(*, start, goal, length: float | None = None, width: float | None = None, shape=None,
+def car(*, start, goal, length: float | None = None, width: float | None = None, shape=None, shapes=None,
         steering: str | None = None, turning_radius: float | None = None,
         pose_point: float | None = None, wheelbase: float | None = None, limits: dict | None = None, obstacles=(),
         bounds: Bounds = ((0, 10), (0, 10)), name: str = "car", description: str = ""):
-    """A car: a rectangle (`length` x `width`, workspace units) or a convex polygon `shape`
-    ([[x, y], ...] in the pose's frame, x forward); holonomic (`steering` None), or
+    """A car: a rectangle (`length` x `width`, workspace units), a simple polygon `shape`
+    ([[x, y], ...] in the pose's frame, x forward, convex or not) or a body of several polygons
+    `shapes` ([polygon, ...]); holonomic (`steering` None), or
     "dubins" / "reeds-shepp" with `turning_radius`, optionally `wheelbase` and `limits`
     ({"speed", "accel", "steer_rate", ...}) for trajectories.  `start` and each goal: (x, y,
     theta_deg) or {"pose": [...]}; `goal` may be a list of them.  Returns the TOML."""
     lines: list[str] = []
     _common(lines, name, description, bounds, obstacles)
     _table(lines, "[robot]", {"type": "car", "length": length, "width": width,
-                              "shape": None if shape is None else [list(p) for p in shape], "steering": steering,
+                              "shape": None if shape is None else [list(p) for p in shape],
+                              "shapes": None if shapes is None else [[list(p) for p in P] for P in shapes],
+                              "steering": steering,
                               "turning_radius": turning_radius, "pose_point": pose_point, "wheelbase": wheelbase})
     if limits is not None:
         _table(lines, "[robot.limits]", dict(limits))

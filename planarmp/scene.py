@@ -118,7 +118,7 @@ class Scenario:
 
     @staticmethod
     def car(**kw) -> "Scenario":
-        """A car (rectangle or convex shape; holonomic, Dubins or Reeds-Shepp): see
+        """A car (rectangle, or any shape: one polygon or several; holonomic, Dubins or Reeds-Shepp): see
         `scenario_code.car`.  ScenarioError names the argument that is wrong."""
         return _built("car", **kw)
 
@@ -456,9 +456,11 @@ def _parse_car(rd, data, rob, scene):
     steering = rd.string(rob, "steering", "robot.", required=False, default="holonomic")
     if steering not in STEERING:
         rd.fail("robot.steering", f"must be one of {', '.join(repr(x) for x in STEERING)}, got {steering!r}")
-    shape = _car_shape(rd, rob)
-    if shape is not None:
-        length, width, pose_point = float(np.ptp(shape[:, 0])), float(np.ptp(shape[:, 1])), 0.0
+    body = _car_shape(rd, rob)
+    shape = {} if body is None else {body[0]: body[1]}
+    if body is not None:
+        V = np.vstack([body[1]] if body[0] == "shape" else body[1])
+        length, width, pose_point = float(np.ptp(V[:, 0])), float(np.ptp(V[:, 1])), 0.0
     else:
         length = rd.number(rob, "length", "robot.", positive=True)
         width = rd.number(rob, "width", "robot.", positive=True)
@@ -473,13 +475,13 @@ def _parse_car(rd, data, rob, scene):
         if "turning_radius" in rob:
             rd.fail("robot.turning_radius", "only for steering = \"dubins\" or \"reeds-shepp\" (a holonomic car "
                                             "turns in place)")
-        robot = Car(length, width, pose_point, shape=shape)
+        robot = Car(length, width, pose_point, **shape)
     else:
         if "turning_radius" not in rob:
             rd.fail("robot.turning_radius", f"missing required key (steering = {steering!r} needs it)")
         R = rd.number(rob, "turning_radius", "robot.", positive=True)
         _check_sizes(rd, scene, {"robot.turning_radius": R})
-        robot = CarLike(length, width, steering, R, pose_point, limits=_drive_limits(rd, rob, length), shape=shape)
+        robot = CarLike(length, width, steering, R, pose_point, limits=_drive_limits(rd, rob, length), **shape)
     _check_sizes(rd, scene, {"robot.length": robot.length, "robot.width": robot.width})
     chk = _checker(robot, scene)
     st = rd.table(data, "start")
@@ -496,30 +498,40 @@ def _parse_car(rd, data, rob, scene):
 
 
 def _car_shape(rd, rob):
-    """The car's `shape` (one convex polygon in the pose's frame, x forward), or None for the
+    """The car's body: ("shape", polygon) or ("shapes", [polygon, ...]) in the pose's frame
+    (x forward, the origin at the pose; simple polygons, convex or not), or None for the
     rectangle of `length` and `width`."""
-    if "shapes" in rob:
-        rd.fail("robot.shapes", "a body of several polygons is not supported yet: give one convex `shape` (or "
-                                "length and width)")
-    if "shape" not in rob:
+    given = [k for k in ("shape", "shapes") if k in rob]
+    if not given:
         return None
-    for key in ("length", "width", "pose_point"):
-        if key in rob:
-            rd.fail(f"robot.{key}", "give either shape (the body in the pose's frame) or length and width")
-    verts = rob["shape"]
-    if (not isinstance(verts, list) or any(not isinstance(v, list) or len(v) != 2 for v in verts)
-            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for v in verts for x in v)):
-        rd.fail("robot.shape", "expected a list of [x, y] pairs")
-    try:
-        P = simple_ccw(verts)
-    except ValueError as exc:
-        rd.fail("robot.shape", str(exc))
-    try:
-        P = geo.as_ccw_convex(drop_flat(P))
-    except ValueError:
-        rd.fail("robot.shape", "a non-convex body is not supported yet: give a convex shape (its convex hull, or "
-                               "the part that matters)")
-    return P
+    if len(given) == 2:
+        rd.fail("robot.shapes", "give either shape (one polygon) or shapes (several), not both")
+    key = given[0]
+    for other in ("length", "width", "pose_point"):
+        if other in rob:
+            rd.fail(f"robot.{other}", f"give either {key} (the body in the pose's frame) or length and width")
+
+    def polygon(verts, where):
+        if (not isinstance(verts, list) or any(not isinstance(v, list) or len(v) != 2 for v in verts)
+                or any(isinstance(x, bool) or not isinstance(x, (int, float)) for v in verts for x in v)):
+            rd.fail(where, "expected a list of [x, y] pairs")
+        try:
+            return drop_flat(simple_ccw(verts))
+        except ValueError as exc:
+            rd.fail(where, str(exc))
+    if key == "shape":
+        out = [polygon(rob["shape"], "robot.shape")]
+    else:
+        polys = rob["shapes"]
+        if not isinstance(polys, list) or not polys:
+            rd.fail("robot.shapes", "expected a non-empty list of polygons (each a list of [x, y] pairs)")
+        out = [polygon(P, f"robot.shapes[{i}]") for i, P in enumerate(polys)]
+    for i, P in enumerate(out):
+        try:
+            convex_parts(P)
+        except ValueError as exc:
+            rd.fail("robot.shape" if key == "shape" else f"robot.shapes[{i}]", str(exc))
+    return (key, out[0]) if key == "shape" else (key, out)
 
 
 def _drive_limits(rd, rob, length: float):

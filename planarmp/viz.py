@@ -45,8 +45,14 @@ def draw_robot(ax, robot, q, color="k", alpha=1.0, lw=2.0, zorder=3):
         ax.plot(P[:, 0], P[:, 1], "-", color=color, alpha=alpha, lw=lw, zorder=zorder)
         ax.plot(P[:-1, 0], P[:-1, 1], "o", color=color, alpha=alpha, ms=3, zorder=zorder)
     else:
-        B = robot.body(q[None])[0]
-        ax.add_patch(MplPolygon(B, closed=True, fc=color, alpha=0.35 * alpha, ec=color, lw=lw * 0.5, zorder=zorder))
+        for B in outlines(robot, q[None]):
+            ax.add_patch(MplPolygon(B[0], closed=True, fc=color, alpha=0.35 * alpha, ec=color, lw=lw * 0.5,
+                                    zorder=zorder))
+
+
+def outlines(robot, Q) -> list[np.ndarray]:
+    """A rigid body's outlines at states Q: a list of (m, k, 2), one per polygon of the body."""
+    return robot.outlines_at(Q) if hasattr(robot, "outlines_at") else [robot.body(Q)]
 
 
 def robot_trace(robot, Q):

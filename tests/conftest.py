@@ -60,21 +60,31 @@ def shapely_state_valid(robot, scene, Q: np.ndarray) -> np.ndarray:
                                              lambda rows, j=j: shapely.linestrings(pts[rows, j:j + 2]), near & ok)
     else:
         c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
-        if robot.kind in ("car", "carlike") and getattr(robot, "shape", None) is not None:
-            local = np.asarray(robot.shape, float)  # the body as the scenario gives it
+        if robot.kind in ("car", "carlike") and getattr(robot, "shapes", None) is not None:
+            outlines = [np.asarray(P, float) for P in robot.shapes]  # the body as the scenario gives it
+        elif robot.kind in ("car", "carlike") and getattr(robot, "shape", None) is not None:
+            outlines = [np.asarray(robot.shape, float)]
         elif robot.kind in ("car", "carlike"):
             hl, hw, pp = robot.length / 2, robot.width / 2, getattr(robot, "pose_point", 0.0)
-            local = np.array([[hl - pp, -hw], [hl - pp, hw], [-hl - pp, hw], [-hl - pp, -hw]])
+            outlines = [np.array([[hl - pp, -hw], [hl - pp, hw], [-hl - pp, hw], [-hl - pp, -hw]])]
         else:
-            local = np.array([[0, 0], [-robot.length, robot.width / 2], [-robot.length, -robot.width / 2]])
-        X = Q[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
-        Y = Q[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
-        pts = np.stack([X, Y], -1)
-        inside = pts if robot.kind in ("car", "carlike") else Q[:, None, :2]
-
-        def body(rows):
-            return shapely.polygons(pts[rows])
+            outlines = [np.array([[0, 0], [-robot.length, robot.width / 2], [-robot.length, -robot.width / 2]])]
+        for local in outlines:
+            X = Q[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
+            Y = Q[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
+            pts = np.stack([X, Y], -1)
+            inside = pts if robot.kind in ("car", "carlike") else Q[:, None, :2]
+            ok &= ((inside[..., 0] >= x0) & (inside[..., 0] <= x1) & (inside[..., 1] >= y0)
+                   & (inside[..., 1] <= y1)).all(1)
+            ok = _clear_of(obstacles, pts, lambda rows, pts=pts: shapely.polygons(pts[rows]), ok)
+        return ok
     ok &= ((inside[..., 0] >= x0) & (inside[..., 0] <= x1) & (inside[..., 1] >= y0) & (inside[..., 1] <= y1)).all(1)
+    return _clear_of(obstacles, pts, body, ok)
+
+
+def _clear_of(obstacles, pts, body, ok):
+    """ok, and False where the body (shapely geometries of rows `body(rows)`, points pts) meets an obstacle."""
+    ok = ok.copy()
     body_lo, body_hi = pts.min(1), pts.max(1)
     for P in obstacles:
         b = np.asarray(shapely.bounds(P))

@@ -28,6 +28,7 @@ import time
 
 import numpy as np
 
+from ..errors import PlannerError
 from .base import Param, Problem, Result
 from .registry import register
 from .shortcut import shortcut, thin
@@ -68,7 +69,7 @@ class _Stuck(Exception):
     Param("nav_cell", float, 0.0, "navigation grid cell (units; 0: a quarter of the car's width)", lo=0, hi=1e9),
     Param("nav_margin", float, 0.0, "navigation cells nearer an obstacle than this cost 20x to cross "
                                     "(units; 0: a quarter of the car's width)", lo=0, hi=1e9),
-), "randomized potential field on 4 corner control points (NF1 attraction, Barraquand-Latombe escapes)",
+), "randomized potential field on the body's vertices as control points (NF1 attraction, Barraquand-Latombe escapes)",
     kernels=("state-checker", "potential", "navigation", "walk"))
 def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rho_goal: float, eta: float,
               q_star: float, alpha: float, max_step: float, max_iters: int, escape_walks: int,
@@ -80,6 +81,9 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
     from . import walk_kernels
     deadline = time.perf_counter() + time_limit  # building the fields is the planner's time too
     robot, goal = problem.robot, problem.goal.state
+    if len(robot.rigid_body.outlines) > 1:
+        raise PlannerError("potential: a body of several polygons (robot.shapes) is not supported: its control "
+                           "points and repelling edges are one outline's (give one shape, or use another planner)")
     nav = None
     if navigation:
         nav = NavigationGrid(problem.scene, nav_cell if nav_cell > 0 else robot.width / 4,

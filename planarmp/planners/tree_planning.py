@@ -11,6 +11,7 @@ import numpy as np
 from ..compiled import on_warm_up
 from ..scene import Scene
 from ..spaces.base import Robot
+from ..spaces.body import kernel_body
 from ..validity.kernels import PackedScene, pack_scene
 from . import tree_kernels as _t
 
@@ -49,7 +50,7 @@ class TreeKernel:
             kb = 3
         else:
             self.arm = False
-            local = np.ascontiguousarray(robot.local_polygon, float)
+            local = kernel_body(robot)
             self.rb = (local, bool(robot.walls_in_clearance), float(robot.rho), bounds)
             kb = len(local)
         self.W = (np.empty((n + 1, 2)), np.empty(n), np.empty((3, n)), np.empty((4096, 2)), np.empty((kb, 2)))

@@ -21,16 +21,25 @@ class Car(SE2Metric, Robot):
     dim = 3
     angular = np.array([False, False, True])
 
-    def __init__(self, length: float, width: float, pose_point: float = 0.0, shape=None):
-        """A rectangle, or (`shape`) a convex polygon (k, 2) in the pose's frame, x forward, the
-        origin at the pose; `length` and `width` are then its extents along and across."""
-        #: the body as given (a convex CCW polygon in the pose's frame), or None: the rectangle
-        self.shape = None
-        if shape is not None:
-            from ..geometry import as_ccw_convex
-            P = as_ccw_convex(shape)
-            self.shape = P
-            length, width = float(np.ptp(P[:, 0])), float(np.ptp(P[:, 1]))
+    def __init__(self, length: float, width: float, pose_point: float = 0.0, shape=None, shapes=None):
+        """A rectangle; or (`shape`) one simple polygon (k, 2), convex or not, in the pose's
+        frame, x forward, the origin at the pose; or (`shapes`) a body of several simple polygons,
+        possibly disjoint.  `length` and `width` are then the body's extents along and across."""
+        from .body import RigidBody
+        #: the body as given: one outline (`shape`), several (`shapes`), or None: the rectangle
+        self.shape = self.shapes = None
+        if shape is not None and shapes is not None:
+            raise ValueError("give shape or shapes, not both")
+        if shapes is not None and len(shapes) == 0:
+            raise ValueError("shapes needs at least one polygon")
+        if shape is not None or shapes is not None:
+            body = RigidBody.of([shape] if shape is not None else list(shapes))
+            if shape is not None:
+                self.shape = body.outlines[0]
+            else:
+                self.shapes = list(body.outlines)
+            V = body.vertices
+            length, width = float(np.ptp(V[:, 0])), float(np.ptp(V[:, 1]))
             pose_point = 0.0
         if not (np.isfinite(length) and np.isfinite(width)) or length <= 0 or width <= 0:
             raise ValueError("car length and width must be positive and finite")
@@ -40,11 +49,14 @@ class Car(SE2Metric, Robot):
             raise ValueError(f"pose_point must lie on the body, in [{-hl:g}, {hl:g}], got {pose_point!r}")
         self.pose_point = float(pose_point)
         front, rear = hl - self.pose_point, -hl - self.pose_point
-        if self.shape is not None:
-            self.local_corners = self.shape.copy()
-        else:
+        if self.shape is None and self.shapes is None:
             #: corners in the pose point's frame, CCW: front-right, front-left, rear-left, rear-right
-            self.local_corners = np.array([[front, -hw], [front, hw], [rear, hw], [rear, -hw]])
+            corners = np.array([[front, -hw], [front, hw], [rear, hw], [rear, -hw]])
+            body = RigidBody((corners,), (corners,))
+        #: the body's outlines and convex parts (what every checker tests)
+        self.rigid_body = body
+        #: every outline vertex in the pose's frame: the points that bound the body
+        self.local_corners = body.vertices
         #: the farthest body point from the pose: bounds how fast any body point moves per radian
         self.rho = float(np.hypot(self.local_corners[:, 0], self.local_corners[:, 1]).max())
         self.metric_weights, self.metric_p = np.array([1.0, 1.0, self.rho]), 2
@@ -72,11 +84,22 @@ class Car(SE2Metric, Robot):
 
     @property
     def local_polygon(self) -> np.ndarray:
-        """The body polygon (k, 2), CCW, in the pose's frame."""
-        return self.local_corners
+        """The body polygon (k, 2), CCW, in the pose's frame (a body of one convex part)."""
+        if not self.rigid_body.convex:
+            raise ValueError("this body has several convex parts: use rigid_body.parts")
+        return self.rigid_body.parts[0]
 
     def body(self, Q):
-        return self.corners(Q)
+        """The body polygon at poses Q (m, k, 2) (a body of one convex part; see `outlines_at`)."""
+        return self.points_at(Q, self.local_polygon)
+
+    def outlines_at(self, Q) -> list[np.ndarray]:
+        """Each outline of the body at poses Q: a list of (m, k_i, 2)."""
+        return [self.points_at(Q, P) for P in self.rigid_body.outlines]
+
+    def parts_at(self, Q) -> list[np.ndarray]:
+        """Each convex part of the body at poses Q: a list of (m, k_i, 2)."""
+        return [self.points_at(Q, P) for P in self.rigid_body.parts]
 
     def bound_points(self, Q):
         return self.corners(Q)
@@ -91,8 +114,8 @@ class Car(SE2Metric, Robot):
         return Q[:, :2] - self.pose_point * np.stack([np.cos(Q[:, 2]), np.sin(Q[:, 2])], -1)
 
     def describe(self):
-        if self.shape is not None:
-            return {"type": "car", "shape": self.shape.tolist()}
+        if self.shape is not None or self.shapes is not None:
+            return {"type": "car", **self.rigid_body.describe()}
         out = {"type": "car", "length": self.length, "width": self.width}
         if self.pose_point != 0.0:
             out["pose_point"] = self.pose_point
@@ -103,8 +126,8 @@ class Car(SE2Metric, Robot):
         `turning_radius` (and `limits`)."""
         if "steering" in change:
             return CarLike(self.length, self.width, change["steering"], change["turning_radius"], self.pose_point,
-                           limits=change.get("limits"), shape=self.shape)
-        return Car(self.length, self.width, self.pose_point, shape=self.shape)
+                           limits=change.get("limits"), shape=self.shape, shapes=self.shapes)
+        return Car(self.length, self.width, self.pose_point, shape=self.shape, shapes=self.shapes)
 
 
 #: steering models of a car and their curve kinds (the compiled curves' `kind` argument)
@@ -122,8 +145,8 @@ class CarLike(Car):
     kind = "carlike"
 
     def __init__(self, length: float, width: float, steering: str, turning_radius: float, pose_point: float = 0.0,
-                 limits=None, shape=None):
-        super().__init__(length, width, pose_point, shape=shape)
+                 limits=None, shape=None, shapes=None):
+        super().__init__(length, width, pose_point, shape=shape, shapes=shapes)
         #: `spaces.limits.DriveLimits` when the scenario states them (needed for trajectories)
         self.limits = limits
         if steering not in CURVE_KIND:

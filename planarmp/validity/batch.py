@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import geometry as geo
 from ..spaces.base import Robot
+from ..spaces.body import kernel_body
 from . import batch_kernels as _k
 from .kernels import MAX_EVALS, pack_scene
 from .reference import ReferenceChecker
@@ -45,7 +46,7 @@ class BatchChecker:
         #: the scene as the compiled kernels read it (shared with the compiled tree planners)
         self.packed = pack_scene(scene)
         self._bounds, self._G = self.packed.bounds, self.packed.G
-        self._local = None if robot.body_kind == "segments" else np.ascontiguousarray(robot.local_polygon, float)
+        self._local = None if robot.body_kind == "segments" else kernel_body(robot)
         self.method = method
         self.resolution = float(resolution if resolution is not None else 0.005 * scene.size)
         self.eps = float(eps if eps is not None else 1e-6 * scene.size)

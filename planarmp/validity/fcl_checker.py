@@ -68,8 +68,8 @@ class FclChecker:
             if robot.self_collision:
                 n = robot.dim
                 self._pairs = [(i, j) for i in range(n) for j in range(i + 2, n)]
-        elif isinstance(robot, Car) and robot.shape is not None:
-            self.parts = [fcl.CollisionObject(_prism(robot.shape, -0.5, 0.5))]
+        elif isinstance(robot, Car) and (robot.shape is not None or robot.shapes is not None):
+            self.parts = [fcl.CollisionObject(_prism(P, -0.5, 0.5)) for P in robot.rigid_body.parts]
         elif isinstance(robot, Car):
             self.parts = [fcl.CollisionObject(fcl.Box(robot.length, robot.width, 1.0))]
         elif isinstance(robot, Needle):
@@ -100,9 +100,11 @@ class FclChecker:
             return pts
         x, y, th = float(q[0]), float(q[1]), float(q[2])
         self.parts[0].setQuatRotation(_quat(th))
-        if isinstance(r, Car) and r.shape is not None:
+        if isinstance(r, Car) and (r.shape is not None or r.shapes is not None):
             c, s = math.cos(th), math.sin(th)
-            self.parts[0].setTranslation(np.array([x, y, 0.0]))
+            for obj in self.parts:
+                obj.setQuatRotation(_quat(th))
+                obj.setTranslation(np.array([x, y, 0.0]))
             return [(x + c * lx - s * ly, y + s * lx + c * ly) for lx, ly in r.local_corners.tolist()]
         if isinstance(r, Car):
             c, s = math.cos(th), math.sin(th)

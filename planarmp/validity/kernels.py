@@ -148,23 +148,24 @@ def _seg_dist(ax, ay, bx, by, G, k, best):
 
 
 @njit(cache=True)
-def _obst_sep(P, kb, G, k):
-    """max over the obstacle's edges of the body's smallest signed distance to the edge line."""
+def _obst_sep(P, s, e, G, k):
+    """max over the obstacle's edges of the body part's (rows s..e-1 of P) smallest signed
+    distance to the edge line."""
     lb = -np.inf
     for j in range(k):
         m = np.inf
-        for i in range(kb):
+        for i in range(s, e):
             m = min(m, G[j, NX] * P[i, 0] + G[j, NY] * P[i, 1] - G[j, NC])
         lb = max(lb, m * G[j, INORM])
     return lb
 
 
 @njit(cache=True)
-def _body_sep(P, kb, G, k):
-    """max over the body's edges (CCW) of the obstacle's smallest signed distance to the edge line."""
+def _body_sep(P, s, e, G, k):
+    """max over the body part's edges (CCW) of the obstacle's smallest signed distance to the edge line."""
     lb = -np.inf
-    for i in range(kb):
-        i2 = i + 1 if i + 1 < kb else 0
+    for i in range(s, e):
+        i2 = i + 1 if i + 1 < e else s
         nx, ny = P[i2, 1] - P[i, 1], P[i, 0] - P[i2, 0]
         c = nx * P[i, 0] + ny * P[i, 1]
         m = np.inf
@@ -175,25 +176,25 @@ def _body_sep(P, kb, G, k):
 
 
 @njit(cache=True)
-def _poly_hit(P, kb, G, k):
-    """Convex CCW body P (kb rows) touches or overlaps the convex obstacle."""
-    return _obst_sep(P, kb, G, k) <= 0.0 and _body_sep(P, kb, G, k) <= 0.0
+def _poly_hit(P, s, e, G, k):
+    """The convex CCW body part P[s:e] touches or overlaps the convex obstacle."""
+    return _obst_sep(P, s, e, G, k) <= 0.0 and _body_sep(P, s, e, G, k) <= 0.0
 
 
 @njit(cache=True)
-def _poly_dist(P, kb, G, k, best):
-    lb = _obst_sep(P, kb, G, k)
+def _poly_dist(P, s, e, G, k, best):
+    lb = _obst_sep(P, s, e, G, k)
     if lb >= best:
         return best
     if lb <= 0.0:
-        lb = _body_sep(P, kb, G, k)
+        lb = _body_sep(P, s, e, G, k)
         if lb <= 0.0:
             return 0.0
         if lb >= best:
             return best
     d2 = best * best
-    for i in range(kb):
-        i2 = i + 1 if i + 1 < kb else 0
+    for i in range(s, e):
+        i2 = i + 1 if i + 1 < e else s
         px, py = P[i, 0], P[i, 1]
         ex, ey = P[i2, 0] - px, P[i2, 1] - py
         ll = ex * ex + ey * ey
@@ -494,9 +495,19 @@ def _poly_wall(x, y, P, kb, walls, bounds):
 
 
 @njit(cache=True)
-def _box(P, kb):
-    x0, x1, y0, y1 = P[0, 0], P[0, 0], P[0, 1], P[0, 1]
-    for i in range(1, kb):
+def _part_end(local, s, kb):
+    """The end (exclusive) of the body part whose first row is s: rows of `local` (x, y, part)
+    with the same part index."""
+    e = s + 1
+    while e < kb and local[e, 2] == local[s, 2]:
+        e += 1
+    return e
+
+
+@njit(cache=True)
+def _box(P, s, e):
+    x0, x1, y0, y1 = P[s, 0], P[s, 0], P[s, 1], P[s, 1]
+    for i in range(s + 1, e):
         x0, x1 = min(x0, P[i, 0]), max(x1, P[i, 0])
         y0, y1 = min(y0, P[i, 1]), max(y1, P[i, 1])
     return x0, y0, x1, y1
@@ -509,12 +520,16 @@ def poly_valid(q, local, walls, bounds, G, K, lo, hi, P, cnt):
     _place(q[0], q[1], q[2], local, P)
     if _poly_wall(q[0], q[1], P, kb, walls, bounds) < 0.0:
         return False
-    x0, y0, x1, y1 = _box(P, kb)
-    for o in range(G.shape[0]):
-        if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) > 0.0:
-            continue
-        if _poly_hit(P, kb, G[o], K[o]):
-            return False
+    s = 0
+    while s < kb:
+        e = _part_end(local, s, kb)
+        x0, y0, x1, y1 = _box(P, s, e)
+        for o in range(G.shape[0]):
+            if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) > 0.0:
+                continue
+            if _poly_hit(P, s, e, G[o], K[o]):
+                return False
+        s = e
     return True
 
 
@@ -526,13 +541,17 @@ def _poly_clear(x, y, th, cap, local, walls, bounds, G, K, lo, hi, P):
     if w < 0.0 or (w == 0.0 and walls):
         return 0.0
     best = min(w, cap)
-    x0, y0, x1, y1 = _box(P, kb)
-    for o in range(G.shape[0]):
-        if best <= 0.0:
-            break
-        if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) >= best:
-            continue
-        best = min(best, _poly_dist(P, kb, G[o], K[o], best))
+    s = 0
+    while s < kb and best > 0.0:
+        e = _part_end(local, s, kb)
+        x0, y0, x1, y1 = _box(P, s, e)
+        for o in range(G.shape[0]):
+            if best <= 0.0:
+                break
+            if _aabb_gap(x0, y0, x1, y1, lo[o], hi[o]) >= best:
+                continue
+            best = min(best, _poly_dist(P, s, e, G[o], K[o], best))
+        s = e
     return max(best, 0.0)
 
 

@@ -31,15 +31,16 @@ class ReferenceChecker:
 
     def obstacle_hits(self, Q: np.ndarray) -> np.ndarray:
         """(m, k) True where the body at Q[i] touches obstacle part j."""
-        body = self.robot.body(Q)
         if len(self.obstacles) == 0:
             return np.zeros((len(Q), 0), bool)
         if self.robot.body_kind == "segments":
+            body = self.robot.body(Q)
             m, n = body.shape[:2]
             hit = geo.segments_intersect_polygons(body[:, :, 0].reshape(-1, 2), body[:, :, 1].reshape(-1, 2),
                                                   self.obstacles)
             return hit.reshape(m, n, -1).any(axis=1)
-        return geo.polygons_intersect_polygons(body, self.obstacles)
+        parts = self.robot.parts_at(Q) if hasattr(self.robot, "parts_at") else [self.robot.body(Q)]
+        return np.logical_or.reduce([geo.polygons_intersect_polygons(P, self.obstacles) for P in parts])
 
     def self_hits(self, Q: np.ndarray) -> np.ndarray:
         """(m,) True where an arm with self-collision on touches itself (links that are not

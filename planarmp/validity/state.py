@@ -16,6 +16,7 @@ import numpy as np
 from ..compiled import direct
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
+from ..spaces.body import kernel_body
 from . import kernels
 from .kernels import MAX_EVALS
 
@@ -49,7 +50,7 @@ class StateChecker:
             self._arm = (self._base, self._L, self._sc)  # the arm kernels' robot arguments
             self._lever = np.ascontiguousarray(robot.lever_parts, float)
         elif isinstance(robot, (Car, Needle)):
-            self._local = np.ascontiguousarray(robot.local_polygon, float)
+            self._local = kernel_body(robot)
             self._P = np.empty_like(self._local)
             self._walls = bool(robot.walls_in_clearance)
             self._rho = float(robot.rho)

@@ -33,7 +33,19 @@ def bodies(robot, Q) -> list:
         return []
     if robot.kind == "arm":
         return _r(robot.joints(Q))
-    return _r(robot.body(Q))
+    if body_kind(robot) == "polygons":  # several outlines: a list of polygons at each state
+        parts = [_r(B) for B in robot.outlines_at(Q)]
+        return [[p[i] for p in parts] for i in range(len(Q))]
+    from ..viz import outlines
+    return _r(outlines(robot, Q)[0])
+
+
+def body_kind(robot) -> str:
+    """How the page draws the robot: "polyline" (the arm), "polygon" or "polygons" (a rigid
+    body of several outlines)."""
+    if robot.kind == "arm":
+        return "polyline"
+    return "polygons" if len(getattr(getattr(robot, "rigid_body", None), "outlines", ())) > 1 else "polygon"
 
 
 def fronts(robot, Q) -> list | None:
@@ -42,7 +54,7 @@ def fronts(robot, Q) -> list | None:
     if robot.kind == "arm":
         return None
     Q = np.atleast_2d(np.asarray(Q, float))
-    x = float(np.max(robot.local_polygon[:, 0]))
+    x = float(np.max(robot.local_corners[:, 0] if hasattr(robot, "local_corners") else robot.local_polygon[:, 0]))
     return _r(np.stack([Q[:, 0] + x * np.cos(Q[:, 2]), Q[:, 1] + x * np.sin(Q[:, 2])], 1))
 
 
@@ -67,7 +79,7 @@ def scene_json(sc: Scenario) -> dict[str, Any]:
             goals.append({"index": i, "position": _r(g.position), "tolerance": float(g.tolerance)})
     return {
         "name": sc.name, "description": sc.description, "source": sc.source,
-        "robot": {"kind": robot.kind, "body": "polyline" if robot.kind == "arm" else "polygon",
+        "robot": {"kind": robot.kind, "body": body_kind(robot),
                   **{k: v for k, v in robot.describe().items() if k != "type"}},
         "bounds": [x0, x1, y0, y1],
         "obstacles": [{"name": n, "points": _r(P), "closed": c}

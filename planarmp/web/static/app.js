@@ -72,9 +72,16 @@ function drawBody(g, scene, body, cls, color) {
     if (color) e.style.stroke = color;  // inline: above the class's colour
     return e;
   }
-  const e = el("polygon", {points: pts(body), class: `body ${cls}`}, g);
+  const e = scene.robot.body === "polygons"
+    ? el("path", {d: pathOf(body), class: `body ${cls}`}, g)
+    : el("polygon", {points: pts(body), class: `body ${cls}`}, g);
   if (color) { e.style.stroke = color; e.style.fill = color; }
   return e;
+}
+
+// An SVG path through several closed outlines (a body of several polygons).
+function pathOf(polygons) {
+  return polygons.map((P) => "M" + P.map((p) => `${p[0]},${p[1]}`).join(" L") + " Z").join(" ");
 }
 
 // A dot at a rigid body's front: which way a car or a needle points.
@@ -96,7 +103,10 @@ function drawProblem(g, scene, goalIndex) {
   });
 }
 
-function setBody(e, scene, body) { e.setAttribute("points", pts(body)); }
+function setBody(e, scene, body) {
+  if (scene.robot.body === "polygons") e.setAttribute("d", pathOf(body));
+  else e.setAttribute("points", pts(body));
+}
 
 // ---- the scenes tab ---------------------------------------------------------------------------
 const state = {scenarios: [], planners: [], scenes: {}, pasted: null, results: [], nextId: 1, playing: false,
