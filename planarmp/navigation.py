@@ -120,17 +120,25 @@ class NavigationGrid:
             H = int(math.ceil((y1 - y0) / cell)) + 1
         self.h, self.ox, self.oy = float(cell), float(x0), float(y0)
         self.shape = (H, W)
-        X, Y = np.meshgrid(x0 + cell * np.arange(W), y0 + cell * np.arange(H))
-        P = np.stack([X.ravel(), Y.ravel()], 1)
-        clear = np.minimum.reduce([P[:, 0] - x0, x1 - P[:, 0], P[:, 1] - y0, y1 - P[:, 1]])
+        xs, ys = x0 + cell * np.arange(W), y0 + cell * np.arange(H)
+        X, Y = np.meshgrid(xs, ys)
+        clear = np.minimum.reduce([X - x0, x1 - X, Y - y0, y1 - Y])
         ob = ObstacleSet.from_polygons(scene.obstacles)
         for o in range(len(ob)):
+            # only the cells within `margin` of the part's box can change their cost
+            j0, j1 = np.searchsorted(xs, ob.lo[o, 0] - margin), np.searchsorted(xs, ob.hi[o, 0] + margin, "right")
+            i0, i1 = np.searchsorted(ys, ob.lo[o, 1] - margin), np.searchsorted(ys, ob.hi[o, 1] + margin, "right")
+            if j0 >= j1 or i0 >= i1:
+                continue
+            P = np.stack([X[i0:i1, j0:j1].ravel(), Y[i0:i1, j0:j1].ravel()], 1)
             k = int(ob.K[o])
             V = ob.V[o, :k]
             d = point_segment_distance(P[:, None, :], V[None], np.roll(V, -1, 0)[None]).min(1)
-            inside = np.all((P @ ob.N[o, :k].T) <= ob.c[o, :k], axis=1)
-            clear = np.minimum(clear, np.where(inside, 0.0, d))
-        self.clearance = clear.reshape(H, W)
+            inside = np.all((P @ ob.N[o].T) <= ob.c[o], axis=1)  # every row: the closing edge is the last
+            win = clear[i0:i1, j0:j1]
+            clear[i0:i1, j0:j1] = np.minimum(win, np.where(inside, 0.0, d).reshape(win.shape))
+        #: each cell centre's distance to the nearest obstacle or wall, exact up to `margin`
+        self.clearance = clear
         self.cost = np.where(self.clearance > margin, 1.0, penalty)
         self.blend = 3.0 * self.h
 

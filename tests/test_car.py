@@ -243,3 +243,24 @@ def test_scenario_sets_potential_parameters():
     typo = parse_scenario(resolve_scenario("seed-car")[1] + "\n[planner.potential]\netta = 0.08\n")
     with pytest.raises(PlanarmpError, match="unknown parameter 'etta'"):  # checked by the planner side
         run(Problem.from_scenario(typo), "potential", seed=1, scenario_params=typo.planner_params)
+
+
+def test_navigation_costs_mark_exactly_the_cells_near_obstacles_and_walls():
+    """The grid's slow cells are those within `margin` of an obstacle (inside included) or a
+    wall, against shapely, on obstacles of different vertex counts (padded packing)."""
+    import shapely
+
+    from planarmp.navigation import NavigationGrid
+    from planarmp.scene import Scene
+    scene = Scene.build(((0, 10), (0, 8)), [[(1, 1), (3, 1), (2, 3)], [(5, 1), (7, 1), (8, 2), (7, 4), (5, 4), (4, 2)],
+                                            [(2, 5), (4, 5), (4, 6), (2, 6)]])
+    margin = 0.35
+    nav = NavigationGrid(scene, 0.1, margin)
+    H, W = nav.shape
+    X, Y = np.meshgrid(nav.ox + nav.h * np.arange(W), nav.oy + nav.h * np.arange(H))
+    union = shapely.union_all([shapely.Polygon(P) for P in scene.obstacles])
+    d = shapely.distance(shapely.points(X.ravel(), Y.ravel()), union).reshape(H, W)
+    wall = np.minimum.reduce([X, 10 - X, Y, 8 - Y])
+    near = np.minimum(d, wall) <= margin
+    ambiguous = np.abs(np.minimum(d, wall) - margin) < 1e-9
+    np.testing.assert_array_equal((nav.cost > 1)[~ambiguous], near[~ambiguous])
