@@ -177,10 +177,14 @@ class _Fitter:
             base += L
         S, P, K = np.concatenate(S), np.concatenate(P), np.concatenate(K)
         P[-1] = w1.pose
-        path = np.vstack([w0.pose[None], P])
-        if not (self.checker.valid_mask(path).all() and self.checker.motions_valid(path[:-1], path[1:]).all()):
+        if not self.certified(np.vstack([w0.pose[None], P])):
             return None
         return S, P, K
+
+    def certified(self, path: np.ndarray) -> bool:
+        """Every pose of `path` (k, 3) free and every straight motion between consecutive ones
+        certified (the poses are at most 1/50 of a turning radius apart)."""
+        return bool(self.checker.valid_mask(path).all() and self.checker.motions_valid(path[:-1], path[1:]).all())
 
     def stretch(self, st: _Stretch, spacing: float):
         """The driven curve of one stretch: arrays s, poses (k, 3), curvature."""
@@ -262,9 +266,34 @@ def trajectory(robot, scene, states, *, dt: float = 0.05, smooth: bool = True) -
             fitted = _timed(Q, lim, dt, [(st.d, *fitter.stretch(st, spacing=max(R, 4 * ds))) for st in st_list])
             if fitted.duration < best.duration:
                 best, smoothed, kept = fitted, fitter.smoothed, fitter.kept
+        optimised = _optimised(robot, own_st, ds, fitter)
+        if optimised is not None:
+            timed = _timed(Q, lim, dt, optimised)
+            if timed.duration < best.duration:
+                best, smoothed, kept = timed, len(optimised), 0
     best.stats.update(trajectory_s=time.perf_counter() - t0, stop_and_steer_s=own.duration,
                       stretches_smoothed=smoothed, stretches_kept=kept, max_steer=lim.max_steer(R))
     return best
+
+
+def _optimised(robot, stretches: list[_Stretch], ds: float, fitter: _Fitter):
+    """Every stretch reshaped for time (`optimize.optimise_stretch`), each certified along the
+    curve driven; a stretch that cannot be keeps its own curve.  None when none could."""
+    from .optimize import optimise_stretch
+    out, kappa0, gained = [], None, False
+    margin = 0.02 * robot.width
+    for st in stretches:
+        s, P, K = _own_curve(st, ds)
+        keep = np.r_[True, np.diff(s) > 1e-12]
+        r = optimise_stretch(s[keep], P[keep], K[keep], st.d, kappa0, robot, fitter.checker, margin)
+        if r is not None and fitter.certified(r[1]):
+            out.append((st.d, *r))
+            kappa0 = -r[2][-1]  # the steering kept through the cusp: the curvature's sign turns with the direction
+            gained = True
+        else:
+            out.append((st.d, s, P, K))
+            kappa0 = None
+    return out if gained else None
 
 
 def _own_curve(st: _Stretch, ds: float):
