@@ -1,11 +1,11 @@
 """Jump Point Search against A* (octile) and Dijkstra on 8-connected grids without corner
-cutting: the seed's kind of maze (2N random obstacles beside a random-walk path), density 0.1
+cutting: the kind seed of maze (2N random obstacles beside a random-walk path), density 0.1
 and 0.3, perfect and braided mazes, at 640^2 and 2560^2; start (n-1, 0), goal (0, n-1); median
 of 7 interleaved repeats (every algorithm once per round), after a warm-up search.  Every cost
 is checked equal across the three.
 
 Writes benchmarks/results/jps.md and docs/figures/jps.png.  Targets: JPS >= 5x faster than
-A*-octile on the seed's kind and on density 0.1 at 2560^2, faster on density 0.3, and never
+A*-octile on the kind seed and on density 0.1 at 2560^2, faster on density 0.3, and never
 more than 1.2x slower on perfect mazes.
 Usage: python benchmarks/jps.py [--sizes 640,2560] [--repeats 7]
 """

@@ -2,7 +2,7 @@
 
 Reports success, median time, median arc length and control switches per planner and goal,
 the forward Dubins lower bound into each goal disc (obstacles ignored) and whether that bound's
-path is itself collision-free, and how often the seed's 500-iteration budget suffices for the
+path is itself collision-free, and how often the course report's 500-iteration budget suffices for the
 hand RRT.  Usage: python benchmarks/needle.py [--seeds 20] [--out out/bench-needle]
 """
 import argparse

@@ -1,8 +1,8 @@
-"""Reproduce the seed's Task 1 results: PRM (N=1000, K=15) and RRT (N=5000, step 1 deg, tolerance 3 deg).
+"""Reproduce the course report's Task 1 results: PRM (N=1000, K=15) and RRT (N=5000, step 1 deg, tolerance 3 deg).
 
-The seed's literal RRT settings fail here: with a 1-degree step in the joint-space L1 metric,
+The course report's literal RRT settings fail here: with a 1-degree step in the joint-space L1 metric,
 5000 nodes never reach the goal.  The script measures that over 20 seeds and reports the
-failure rate, then plans with the scenario's own [planner.rrt] settings (the seed's tolerance,
+failure rate, then plans with the scenario's own [planner.rrt] settings (the course report's tolerance,
 the default step of 0.2 of the space's extent), which work.  Figures: workspace with the arm
 ghosted along the path, and the roadmap or tree projected on the first two joints; an
 animation of the PRM path.
@@ -24,7 +24,7 @@ for name in ("seed-arm", "seed-arm5"):
     sc = load_scenario(name)
     literal = [run(Problem.from_scenario(sc), "rrt", seed=s, params=SEED_RRT) for s in range(20)]
     fails = sum(not r.success for r in literal)
-    print(f"{name} rrt with the seed's literal settings {SEED_RRT}: {fails}/20 seeds fail "
+    print(f"{name} rrt with the course report's literal settings {SEED_RRT}: {fails}/20 seeds fail "
           f"({literal[0].reason or 'ok'})", flush=True)
     plot_result(sc, literal[0], os.path.join(out, f"{name}-rrt-seed-literal.png"))
     for planner in ("prm", "rrt", "rrt-connect", "ompl:RRTConnect"):

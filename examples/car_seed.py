@@ -1,4 +1,4 @@
-"""The seed's Task 2 and the two harder car scenes: the potential-field planner beside OMPL.
+"""The course report's Task 2 and the two harder car scenes: the potential-field planner beside OMPL.
 
 For seed-car, car-trap and car-slot: the potential over the workspace with the path, the car's
 footprint and control-point forces, an animation, and the same scene solved by OMPL's

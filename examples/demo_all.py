@@ -15,11 +15,11 @@ def sh(*args):
         failed.append(" ".join(args))
 
 
-# Task 1, the arm: the seed's PRM and RRT results, pictures and animations
+# Task 1, the arm: the course report's PRM and RRT results, pictures and animations
 sh(py, "examples/arm_seed.py", OUT)
 # Task 2, the car: potential field (seed scene, trap, slot) beside OMPL
 sh(py, "examples/car_seed.py", OUT)
-# Task 3, the needle: the 2x3 panel of the seed goals per planner, animations, smoothness study
+# Task 3, the needle: the 2x3 panel of the course report's goals per planner, animations, smoothness study
 sh(py, "examples/needle_seed.py", OUT)
 sh(py, "examples/needle_smoothness.py", OUT, "--seeds", "2")
 # OMPL's planners through the same contract
@@ -31,7 +31,7 @@ for sc in ("seed-arm", "seed-car"):
 for sc in ("parking-parallel", "parking-garage", "three-point-turn", "dubins-slalom"):
     sh(py, "-m", "planarmp.cli", "plan", sc, "--planner", "hybrid-astar", "--json", f"{OUT}/{sc}.json",
        "--plot", f"{OUT}/{sc}.png", "--animate", f"{OUT}/{sc}.mp4")
-# Task 4, grid mazes: the seed's four plots with medians over maze seeds
+# Task 4, grid mazes: the course report's four plots with medians over maze seeds
 sh(py, "-m", "planarmp.cli", "grid", "bench", "--sizes", "10,20,40,80,160,320,640", "--kind", "seed",
    "--seeds", "5", "--repeats", "3", "--out", f"{OUT}/grid-seed")
 print(f"figures in {OUT}/")

@@ -1,4 +1,4 @@
-"""The seed's Task 3: the six needle goals (2 test cases x 3 goals) as a 2x3 panel per planner,
+"""The course report's Task 3: the six needle goals (2 test cases x 3 goals) as a 2x3 panel per planner,
 with the needle's footprint along each path and the search tree faintly behind, plus one
 animation per path of the lattice planner.  Usage: python examples/needle_seed.py [OUT_DIR]"""
 import os
@@ -32,7 +32,7 @@ def main():
                 if planner == "needle-lattice" and res.success:
                     animate_result(sc, res, os.path.join(OUT, f"needle-{sc.name[-1]}-goal{col}-lattice.mp4"))
                 print(planner, sc.name, col, info, flush=True)
-        fig.suptitle(f"{planner}: the seed's six needle goals", fontsize=12)
+        fig.suptitle(f"{planner}: the course report's six needle goals", fontsize=12)
         save(fig, os.path.join(OUT, f"needle-panel-{planner.replace(':', '-')}.png"))
 
 

@@ -1,8 +1,8 @@
-"""The seed's section 3.4: zig-zag versus smooth needle paths.  Sweeps the speed u_phi up to 2
+"""The course report's section 3.4: zig-zag versus smooth needle paths.  Sweeps the speed u_phi up to 2
 and the largest turn rate down to 20 deg per unit time on test case 2, for every needle planner:
 success, path length, control switches, time (median over seeds).  Writes
-OUT/needle-smoothness.csv and OUT/needle-smoothness.png (the seed's side-by-side pair: u_phi=1,
-30 deg against u_phi=2, 20 deg, for the seed's RRT and for the lattice planner).
+OUT/needle-smoothness.csv and OUT/needle-smoothness.png (the course report's side-by-side pair: u_phi=1,
+30 deg against u_phi=2, 20 deg, for the course report's RRT and for the lattice planner).
 
 Usage: python examples/needle_smoothness.py [OUT_DIR] [--seeds N]"""
 import argparse

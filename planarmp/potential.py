@@ -2,8 +2,8 @@
 
 Per control point i (body frame l_i, world p_i(q), goal position g_i = p_i(q_goal)):
   attractive  U = zeta d^2 / 2 for d <= rho_goal, else rho_goal zeta d - zeta rho_goal^2 / 2
-              (the seed's quadratic/conic pair, continuous with its gradient at rho_goal), with
-              d = |p_i - g_i| (the seed's) or d = NF1_i(p_i), the workspace navigation function
+              (the course report's quadratic/conic pair, continuous with its gradient at rho_goal), with
+              d = |p_i - g_i| (the course report's) or d = NF1_i(p_i), the workspace navigation function
               of g_i (`navigation`: the geodesic distance around obstacles, no local minima);
   repulsive   U = eta (1/rho - 1/q_star)^2 / 2 for rho <= q_star, rho the distance from p_i to
               each obstacle and to each workspace wall, with gradient

@@ -70,7 +70,7 @@ def test_failed_plan_exits_nonzero(tmp_path):
 
 
 def test_outputs_get_the_users_umask_and_leave_no_temporary_files(tmp_path):
-    """Atomic writes through mkstemp used to leave every output at mode 0600."""
+    """Outputs are written atomically yet get the user's umask (a bare mkstemp file is mode 0600)."""
     import os
     import stat
     out, fig = tmp_path / "r.json", tmp_path / "r.png"
@@ -83,7 +83,7 @@ def test_outputs_get_the_users_umask_and_leave_no_temporary_files(tmp_path):
 
 
 def test_no_binding_noise_on_exit(tmp_path):
-    """nanobind used to print ~27 "leaked ..." lines after every OMPL run (BIT* most)."""
+    """No nanobind "leaked ..." report on stderr after an OMPL run (BIT* leaves the most objects)."""
     out = tmp_path / "b.json"
     p = cli_process("plan", "seed-arm", "--planner", "ompl:BITstar", "--param", "max_time=0.1", "--json", str(out))
     assert p.returncode == 0 and p.stderr == "" and p.stdout.count("\n") == 1

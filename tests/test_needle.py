@@ -222,7 +222,7 @@ def test_lattice_heuristic_is_a_lower_bound_for_asymmetric_turn_rates():
 
 
 def test_lattice_path_on_a_1e5_workspace_passes_verification():
-    """Tolerances scale with the workspace: the seed's needle scene blown up 2000x (bounds 1e5)
+    """Tolerances scale with the workspace: the course report's needle scene blown up 2000x (bounds 1e5)
     gives the same search, and its path is verified (an absolute 1e-12 goal slack rejected it)."""
     k = 2000.0
     sc0 = load_scenario("seed-needle-1")

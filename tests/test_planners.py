@@ -107,7 +107,7 @@ def test_unknown_planner_and_param(seed_arm):
 
 
 def test_the_seeds_literal_rrt_settings_fail_and_the_shipped_ones_work(seed_arm):
-    """The seed's RRT (5000 nodes, 1 deg step, 3 deg tolerance) exhausts its node budget on
+    """The course report's RRT (5000 nodes, 1 deg step, 3 deg tolerance) exhausts its node budget on
     seed-arm (README and examples/arm_seed.py report the rate); the scenario's own [planner.rrt]
     settings plan a valid path."""
     pb = Problem.from_scenario(seed_arm)
@@ -173,8 +173,8 @@ def test_compiled_arm_rrt_is_deterministic_and_the_numpy_loop_still_plans(seed_a
 
 @pytest.mark.parametrize("planner", ["ompl:BITstar", "ompl:RRTstar", "ompl:PRMstar"])
 def test_optimising_planners_solve_the_arm_first_then_optimise(seed_arm, planner):
-    """BIT* on SO(2)^n used to raise (informed sampling); the optimisers plan to a first exact
-    solution, then optimise for max_time, and report both times."""
+    """The optimisers, BIT* included, plan on the arm's SO(2)^n to a first exact solution, then
+    optimise for max_time, and report both times."""
     pb = Problem.from_scenario(seed_arm)
     res = run(pb, planner, seed=1, time_limit=30, params={"max_time": 0.3})
     assert_path_valid(pb, res)

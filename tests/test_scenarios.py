@@ -59,7 +59,7 @@ def test_seed_arm_choice(name, n):
     assert chk.is_valid(sc.start) and chk.is_valid(sc.goals[0].state)
     assert not chk.motion_valid(sc.start, sc.goals[0].state)
     assert sc.planner_params["prm"] == {"samples": 1000, "neighbors": 15}
-    # the seed's tolerance; not its 1-degree step (it fails: see the file's comment); its N on seed-arm
+    # the course report's tolerance; not its 1-degree step (it fails: see the file's comment); its N on seed-arm
     assert sc.planner_params["rrt"] == ({"max_nodes": 5000, "goal_tolerance_deg": 3.0} if n == 4 else
                                         {"goal_tolerance_deg": 3.0})
 

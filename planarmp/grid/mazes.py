@@ -2,7 +2,7 @@
 
 Start is the bottom-left cell (N-1, 0), goal the top-right cell (0, N-1) (rows count from the
 top).  Kinds:
-* "seed": the seed report's grids, 2N random obstacle cells;
+* "seed": the course report's grids, 2N random obstacle cells;
 * "density:P": a fraction P of all cells blocked (e.g. density:0.3);
 * "perfect": a depth-first-carved perfect maze (exactly one path between any two cells);
 * "braided": a perfect maze with a share of its dead ends opened (loops, several routes).

@@ -1,4 +1,4 @@
-"""needle-rrt: the seed's control RRT over the discrete turn rates, hand-written.
+"""needle-rrt: the course report's control RRT over the discrete turn rates, hand-written.
 
 Each iteration draws a tip position (the goal disc with probability `goal_bias`), takes the
 tree node whose tip is nearest to it, tries every allowed turn rate for one step of `step`

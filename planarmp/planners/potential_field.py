@@ -2,7 +2,7 @@
 
 Attraction: each corner is pulled along its workspace navigation function (NF1, the grid
 geodesic distance to its goal position: `navigation`), which has no local minima of its own and
-leads around obstacles and through openings; `navigation=false` gives the seed's straight-line
+leads around obstacles and through openings; `navigation=false` gives the course report's straight-line
 attraction.
 
 Descent: q <- q - alpha W grad U (W weights the heading 3x, so heading and position converge

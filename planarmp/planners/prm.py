@@ -230,7 +230,7 @@ def sample_free(robot, checker, bounds, n: int, rng: np.random.Generator,
 
 
 def default_neighbors(robot) -> int:
-    """K when the user gives none: max(15, 4 x dim).  15 is the seed's K for its 4-link arm; in
+    """K when the user gives none: max(15, 4 x dim).  15 is the course report's K for its 4-link arm; in
     higher dimensions a roadmap of fixed K falls apart into components (measured on an 8-link
     arm among pillars: 18/20 runs connect with K = 15, 20/20 with K = 30)."""
     return max(15, 4 * int(robot.dim))

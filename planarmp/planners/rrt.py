@@ -1,4 +1,4 @@
-"""Rapidly-exploring random trees, hand-written: RRT (the seed's) and RRT-Connect.
+"""Rapidly-exploring random trees, hand-written: RRT (the course report's) and RRT-Connect.
 
 Each tree node stores its clearance.  An extension whose sweep bound is below the clearance of
 either end is certified free without any further check (a body that moves less than its
@@ -10,7 +10,7 @@ algorithms, used when the problem's checker certifies motions by fixed resolutio
 The default extension step is 0.2 of the configuration space's extent in the robot's metric
 (the rule OMPL uses for its range): for an n-link arm 0.2 n pi rad of summed joint motion,
 for the car 0.2 (workspace diagonal + rho pi).  With certified motions a long step costs few
-checks where space is free, which is why the seed's 1-degree step fails within 5000 nodes.
+checks where space is free, which is why the course report's 1-degree step fails within 5000 nodes.
 """
 from __future__ import annotations
 

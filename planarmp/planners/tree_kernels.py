@@ -5,7 +5,7 @@ SE(2); told apart by the tuple's type, at compile time), the metric through (ang
 weights, p): weighted L1 (p = 1, the arm's) or L2 (p = 2, the car's), angles wrapped.  Trees
 live in caller-owned arrays so the loops run in chunks (the caller checks its time limit
 between chunks); random targets are drawn by the caller's numpy Generator, so results depend
-only on the seed.
+only on the course report's scenes.
 
 Nearest neighbours are exact: a k-d tree over each tree's older nodes (branch and bound on box
 distances under the same metric) plus a scan of the nodes added since its last rebuild.  Its
