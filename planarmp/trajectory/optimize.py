@@ -155,43 +155,51 @@ def optimise_stretch(s: np.ndarray, P: np.ndarray, K: np.ndarray, d: int, kappa0
         r, _ = _residuals(zz, L)
         return _cost(zz, L, wb, lim) + M * np.abs(r).sum(), np.abs(r).max()
 
+    fix = np.array(sorted(fixed), int)
+    DtD_n = (D.T @ D).tocsc()
+    DtD = sparse.block_diag([DtD_n, sparse.csc_matrix((3 * N, 3 * N))]).tocsc()
+    P_eps = sparse.diags(np.r_[np.full(L.n, 1e-6 / scale), np.full(3 * N, 1e-6 * M)]).tocsc()
     floor = None
     trust = 0.05 * scale
     cur, _ = merit(z)
     for _ in range(ITERATIONS):
         h = z[L.h]
         res, (rr, cc, vv) = _residuals(z, L)
-        Jeq = sparse.csc_matrix((vv, (rr, cc)), shape=(3 * N, L.n))
         clear, grad = _clearance_and_gradient(checker, sub_poses(z), rho)
         if floor is None:  # a point already nearer than the margin may not come nearer than half its clearance
             floor = np.minimum(margin, 0.5 * clear)
         w = 2 * lim.speed * (wb / lim.steer_rate) ** 2 / h
-        Pz = w * (D.T @ D) + sparse.identity(L.n) * (1e-6 / scale)
-        Pm = sparse.block_diag([Pz, sparse.identity(3 * N) * (1e-6 * M)]).tocsc()
-        q = np.r_[w * (D.T @ (D @ z)), np.full(3 * N, M)]  # slack: an L1 penalty via t >= |sigma|
+        Pm = (w * DtD + P_eps).tocsc()
+        q = np.r_[w * (DtD_n @ z), np.full(3 * N, M)]  # slack: an L1 penalty via t >= |sigma|
         q[L.h] += N / lim.speed - lim.speed * np.sum((wb * np.diff(z[ki]) / lim.steer_rate) ** 2) / h ** 2
-        # the slack t bounds the residual after the step: -t <= J dz + res <= t
-        I3 = sparse.identity(3 * N)
-        rows_pos = sparse.hstack([Jeq, -I3])
-        rows_neg = sparse.hstack([Jeq, I3])
-        # clearance at the sub points: c + g . ((1 - f) dq_seg + f dq_next) >= floor
-        cols, vals, rws = [], [], []
-        for k, idx in enumerate((xi, yi, pi_)):
-            for wgt, at in ((1 - frac, seg), (frac, nxt)):
-                rws.append(np.arange(m)); cols.append(idx[at]); vals.append(grad[:, k] * wgt)
-        C = sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rws), np.concatenate(cols))), shape=(m, L.n))
-        C = sparse.hstack([C, sparse.csc_matrix((m, 3 * N))])
         lo, hi = np.full(L.n, -trust), np.full(L.n, trust)
         lo[pi_], hi[pi_] = -trust / rho, trust / rho
         lo[ki] = np.maximum(-kmax * (1 - 1e-6) - z[ki], -4 * trust / scale ** 2)
         hi[ki] = np.minimum(kmax * (1 - 1e-6) - z[ki], 4 * trust / scale ** 2)
         lo[L.h], hi[L.h] = max(-0.1 * h, 0.6 * length / N - h), min(0.1 * h, 1.6 * length / N - h)
-        fix = np.array(sorted(fixed), int)
-        F = sparse.csc_matrix((np.ones(len(fix)), (np.arange(len(fix)), fix)), shape=(len(fix), n_all))
-        box = sparse.hstack([sparse.identity(L.n), sparse.csc_matrix((L.n, 3 * N))])
-        slack = sparse.hstack([sparse.csc_matrix((3 * N, L.n)), I3])
-        # clarabel: A x + s = b with s in the cones (zero: equalities, nonnegative: A x <= b)
-        Am = sparse.vstack([F, rows_pos, -rows_neg, -C, box, -box, -slack]).tocsc()
+        # clarabel: A x + s = b with s in the cones (zero: the fixed entries; nonnegative: A x <= b).
+        # Rows: fixed; J dz - t <= -res; -J dz - t <= res (t >= |J dz + res|); clearance at the sub
+        # points, -(g . dq) <= c - floor; the trust box both ways; t >= 0
+        R, Cc, V = [], [], []
+        row = 0
+
+        def block(r, c, v, rows):
+            nonlocal row
+            R.append(np.asarray(r) + row); Cc.append(np.asarray(c)); V.append(np.asarray(v, float))
+            row += rows
+        block(np.arange(len(fix)), fix, np.ones(len(fix)), len(fix))
+        slack_cols = L.n + np.arange(3 * N)
+        for sgn in (1.0, -1.0):
+            block(np.r_[rr, np.arange(3 * N)], np.r_[cc, slack_cols], np.r_[sgn * vv, -np.ones(3 * N)], 3 * N)
+        crow, ccol, cval = [], [], []
+        for k, idx in enumerate((xi, yi, pi_)):
+            for wgt, at in ((1 - frac, seg), (frac, nxt)):
+                crow.append(np.arange(m)); ccol.append(idx[at]); cval.append(-grad[:, k] * wgt)
+        block(np.concatenate(crow), np.concatenate(ccol), np.concatenate(cval), m)
+        block(np.arange(L.n), np.arange(L.n), np.ones(L.n), L.n)
+        block(np.arange(L.n), np.arange(L.n), -np.ones(L.n), L.n)
+        block(np.arange(3 * N), slack_cols, -np.ones(3 * N), 3 * N)
+        Am = sparse.csc_matrix((np.concatenate(V), (np.concatenate(R), np.concatenate(Cc))), shape=(row, n_all))
         b = np.r_[np.zeros(len(fix)), -res, res, clear - floor, hi, -lo, np.zeros(3 * N)]
         cones = [clarabel.ZeroConeT(len(fix)), clarabel.NonnegativeConeT(len(b) - len(fix))]
         settings = clarabel.DefaultSettings()
