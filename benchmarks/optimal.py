@@ -20,7 +20,7 @@ from _bench import sweep
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 SCENARIOS = ["seed-arm", "seed-arm5", "seed-car", "car-slot", "kinematic-chain-10", "parking-parallel"]
-PLANNERS = ["anytime-rrt-connect", "ompl:RRTstar", "ompl:InformedRRTstar", "ompl:BITstar", "ompl:PRMstar",
+PLANNERS = ["aorrtc", "ompl:RRTstar", "ompl:InformedRRTstar", "ompl:BITstar", "ompl:PRMstar",
             "ompl:SORRTstar"]
 
 

@@ -47,7 +47,7 @@ _installed = False
 #: measured compile seconds of each unit on a 2-core machine (the compile notice's estimate)
 ESTIMATE_S: dict[str, float] = {
     "batch-checker": 9.0, "state-checker": 8.0, "curves": 12.0, "trees.rrt": 8.0, "trees.connect": 9.0,
-    "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0,
+    "trees.aox": 6.0, "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0,
 }
 
 
@@ -339,7 +339,8 @@ def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
 _UNIT_MODULES = {
     "batch-checker": "planarmp.warm", "state-checker": "planarmp.warm",
     "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners.tree_planning",
-    "trees.connect": "planarmp.planners.tree_planning", "trees.kpiece": "planarmp.planners.kpiece",
+    "trees.connect": "planarmp.planners.tree_planning", "trees.aox": "planarmp.planners.tree_planning",
+    "trees.kpiece": "planarmp.planners.kpiece",
     "metric": "planarmp.spaces.metric_kernels",
     "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
     "grid": "planarmp.grid.search",

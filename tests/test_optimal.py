@@ -1,4 +1,4 @@
-"""Better paths for more time: the hand anytime planner and OMPL's optimisers record their best
+"""Better paths for more time: the hand AORRTC and OMPL's optimisers record their best
 cost over time, the costs never rise and end on the returned path's, the cost approaches a known
 optimum, and `planarmp bench --progress` writes it where Planner Arena reads it."""
 import math
@@ -35,9 +35,9 @@ def _check_progress(pb, res):
     assert_path_valid(pb, res)
 
 
-@pytest.mark.parametrize("name,planner", [("seed-needle-1", "sst"), ("seed-arm", "anytime-rrt-connect"),
-                                          ("seed-car", "anytime-rrt-connect"),
-                                          ("car-slot", "anytime-rrt-connect"), ("seed-car", "ompl:RRTstar"),
+@pytest.mark.parametrize("name,planner", [("seed-needle-1", "sst"), ("seed-arm", "aorrtc"),
+                                          ("seed-car", "aorrtc"),
+                                          ("car-slot", "aorrtc"), ("seed-car", "ompl:RRTstar"),
                                           ("seed-arm", "ompl:BITstar"), ("three-point-turn", "ompl:RRTstar")])
 def test_the_best_cost_never_rises_and_ends_on_the_returned_path(name, planner):
     sc = load_scenario(name)
@@ -47,7 +47,7 @@ def test_the_best_cost_never_rises_and_ends_on_the_returned_path(name, planner):
     res = run(pb, planner, seed=seed, time_limit=60 if planner == "sst" else 10, params=params,
               scenario_params=sc.planner_params)
     _check_progress(pb, res)
-    if planner == "anytime-rrt-connect":
+    if planner == "aorrtc":
         first = res.stats["progress"][0][1]
         assert res.path_length <= first and res.stats["searches"] >= 2
     if planner == "sst":  # sparse: far fewer nodes kept than iterations made, and it improves on its first path
@@ -58,14 +58,71 @@ def test_in_an_empty_workspace_the_cost_reaches_the_straight_line():
     sc = parse_scenario(EMPTY_CAR, "empty")
     pb = Problem.from_scenario(sc)
     optimum = float(sc.robot.distance(sc.start, sc.goals[0].state))
-    res = run(pb, "anytime-rrt-connect", seed=0, time_limit=5, params={"max_time": 0.3})
+    res = run(pb, "aorrtc", seed=0, time_limit=5, params={"max_time": 0.3})
     _check_progress(pb, res)
     assert optimum <= res.path_length <= 1.001 * optimum
 
 
+SQUARE_CAR = EMPTY_CAR.replace('[start]', '''[[obstacle]]
+vertices = [[4, 4], [6, 4], [6, 6], [4, 6]]
+[start]''').replace("pose = [1, 1, 0]", "pose = [2, 5, 0]").replace("pose = [9, 8, 60]", "pose = [8, 5, 0]")
+
+
+def test_around_a_square_the_cost_approaches_the_shortest_way_round():
+    """A 1 x 0.5 car from (2, 5) to (8, 5), heading 0 at both ends, past a 2 x 2 square centred on
+    the line.  Its centre keeps 0.25 (half its width) from the square whatever its heading, so
+    over the square's 2 m it runs 1.25 beside the line: no path is shorter than
+    2 + 2 hypot(2, 1.25).  Keeping its heading, it clears the square grown by the rectangle, a
+    path of 3 + 2 hypot(1.5, 1.25): the optimum lies between, and AORRTC gets within 3% of the
+    upper one."""
+    sc = parse_scenario(SQUARE_CAR, "square")
+    pb = Problem.from_scenario(sc)
+    res = run(pb, "aorrtc", seed=2, time_limit=30, params={"max_time": 2.0})
+    _check_progress(pb, res)
+    lower, upper = 2 + 2 * math.hypot(2.0, 1.25), 3 + 2 * math.hypot(1.5, 1.25)
+    assert lower <= res.path_length <= 1.03 * upper, (res.path_length, lower, upper, res.stats["progress"])
+
+
+def test_every_search_after_the_first_only_finds_cheaper_paths():
+    """The cost-augmented searches succeed only below the best cost, so the number of
+    improvements is the number of successful searches after the first (shortcutting a cheaper
+    path never makes it dearer)."""
+    sc = load_scenario("seed-arm")
+    res = run(Problem.from_scenario(sc), "aorrtc", seed=7, time_limit=60, params={"searches": 6, "max_time": 60})
+    c = [cost for _, cost in res.stats["progress"]]
+    assert len(c) >= 3 and all(b < a for a, b in zip(c, c[1:])), c
+
+
+def test_the_informed_box_holds_the_informed_set():
+    """Every state of the informed set (found by rejection over the whole space) lies in the box
+    the sampler draws from, for the arm's wrapped joints and the car's heading."""
+    from planarmp.planners.informed import informed_box, informed_sampler
+    rng = np.random.default_rng(0)
+    for name in ("seed-arm", "seed-car"):
+        sc = load_scenario(name)
+        r, a, b = sc.robot, sc.start, sc.goals[0].state
+        d = float(r.distance(a[None], b[None])[0])
+        for cost in (1.05 * d, 1.5 * d, 3 * d):
+            lo, hi = informed_box(r, a, b, cost, sc.scene.bounds)
+            X = r.sample(rng, 200000, sc.scene.bounds)
+            X = X[r.distance(X, a[None]) + r.distance(X, b[None]) < cost]
+            assert len(X) > 0
+            for j in range(r.dim):
+                x = X[:, j]
+                if r.angular[j]:  # x within the box modulo a turn
+                    inside = np.zeros(len(x), bool)
+                    for k in (-1, 0, 1):
+                        inside |= (x + 2 * np.pi * k >= lo[j] - 1e-9) & (x + 2 * np.pi * k <= hi[j] + 1e-9)
+                else:
+                    inside = (x >= lo[j] - 1e-9) & (x <= hi[j] + 1e-9)
+                assert inside.all(), (name, cost, j)
+            S = informed_sampler(r, a, b, cost, sc.scene.bounds)(rng, 500)
+            assert (r.distance(S, a[None]) + r.distance(S, b[None]) < cost).all()
+
+
 def test_a_fixed_number_of_searches_is_deterministic():
     sc = load_scenario("seed-car")
-    a, b = (run(Problem.from_scenario(sc), "anytime-rrt-connect", seed=5, time_limit=60,
+    a, b = (run(Problem.from_scenario(sc), "aorrtc", seed=5, time_limit=60,
                 params={"searches": 4, "max_time": 60}) for _ in range(2))
     assert a.stats["searches"] == b.stats["searches"] == 4
     np.testing.assert_array_equal(a.states, b.states)
@@ -73,8 +130,8 @@ def test_a_fixed_number_of_searches_is_deterministic():
 
 def test_bench_progress_reaches_the_log_the_database_and_the_summary(tmp_path):
     out = tmp_path / "b"
-    r = cli("bench", "seed-car", "--planners", "anytime-rrt-connect,rrt-connect", "--runs", "2", "--time-limit", "1",
-            "--param", "anytime-rrt-connect.max_time=0.3", "--progress", "--quiet", "--out", out)
+    r = cli("bench", "seed-car", "--planners", "aorrtc,rrt-connect", "--runs", "2", "--time-limit", "1",
+            "--param", "aorrtc.max_time=0.3", "--progress", "--quiet", "--out", out)
     assert r.returncode == 0, r.stderr
     con = sqlite3.connect(out / "results.db")
     rows = con.execute("select p.name, r.seed, g.time, g.best_cost from progress g join runs r on g.runid = r.id "

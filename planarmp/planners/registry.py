@@ -15,7 +15,7 @@ from .base import PlannerSpec
 
 _REGISTRY: dict[str, PlannerSpec] = {}
 _MODULES = ("prm", "rrt", "kpiece", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
-            "hybrid_astar", "anytime_rrt_connect", "sst")
+            "hybrid_astar", "aorrtc", "sst")
 _loaded = False
 _discovered = False
 

@@ -158,6 +158,62 @@ class TreeKernel:
         return TreeRun(ia >= 0, path, V, E, it, timed_out, int(d[0]), int(d[1]))
 
 
+    def _aox_tree(self, root: np.ndarray, capacity: int):
+        from .aox_kernels import AOXTree
+        dim = self.robot.dim
+        T = AOXTree(np.empty((capacity, dim)), np.empty((dim, capacity)), np.zeros(capacity),
+                    np.full(capacity, -1, np.int64), np.empty((capacity, self.clear_width)), np.empty(capacity))
+        root = np.ascontiguousarray(root, float)
+        T.Q[0], T.S[:, 0] = root, root
+        c = _t.clearance(self.rb, root, self.G, self.K, self.lo, self.hi, self.W, self.cnt, np.inf)
+        _t.store_clearance(self.rb, c, self.W, T.clear[0])
+        return T
+
+    @staticmethod
+    def _aox_grow(T, n: int, limit: int):
+        """T with twice the capacity (at most `limit`) once it is full."""
+        cap = len(T.g)
+        if n < cap or cap >= limit:
+            return T
+        new = min(2 * cap, limit)
+        out = type(T)(np.empty((new, T.Q.shape[1])), np.empty((T.Q.shape[1], new)), np.zeros(new),
+                      np.full(new, -1, np.int64), np.empty((new, T.clear.shape[1])), np.empty(new))
+        out.Q[:n], out.S[:, :n], out.g[:n], out.parent[:n], out.clear[:n] = T.Q[:n], T.S[:, :n], T.g[:n], \
+            T.parent[:n], T.clear[:n]
+        return out
+
+    def aox(self, start, goal, rng: np.random.Generator, *, c_max: float, sample, step: float, max_nodes: int,
+            deadline: float) -> TreeRun:
+        """One AORRTC search (`aox_kernels`): RRT-Connect in the cost-augmented space, succeeding
+        only with a path cheaper than c_max; `sample(rng, n)` draws targets from the informed set."""
+        from .aox_kernels import RESAMPLES, Geometry, Metric, aox_chunk
+        n0 = self.cnt.copy()
+        cap = min(INITIAL, max_nodes + 1)
+        A, B = self._aox_tree(start, cap), self._aox_tree(goal, cap)
+        geo = Geometry(self.rb, self.G, self.K, self.lo, self.hi, self.eps, self.W, self.cnt)
+        m = Metric(self.ang, self.w, self.p)
+        nA, nB, it, ia, ib, timed_out = 1, 1, 0, -1, -1, False
+        ccap = self.clearance_cap(step)
+        while nA + nB < max_nodes and ia < 0:
+            if time.perf_counter() > deadline:
+                timed_out = True
+                break
+            A, B = self._aox_grow(A, nA, max_nodes + 1), self._aox_grow(B, nB, max_nodes + 1)
+            targets = sample(rng, CHUNK)
+            u, ures = rng.random(CHUNK), rng.random((CHUNK, RESAMPLES))
+            nA, nB, ia, ib, k = aox_chunk(A, nA, B, nB, targets, u, ures, it, float(c_max), step, ccap, max_nodes,
+                                          geo, m)
+            it += k
+        path = None
+        if ia >= 0:
+            path = np.vstack([A.Q[_chain(A.parent, ia)[::-1]], B.Q[_chain(B.parent, ib)][1:]])
+        V = np.vstack([A.Q[:nA], B.Q[:nB]])
+        E = np.vstack([np.stack([A.parent[1:nA], np.arange(1, nA)], 1),
+                       np.stack([B.parent[1:nB], np.arange(1, nB)], 1) + nA])
+        d = self.cnt - n0
+        return TreeRun(ia >= 0, path, V, E, it, timed_out, int(d[0]), int(d[1]))
+
+
 def _chain(parent: np.ndarray, i: int) -> list[int]:
     """Node i's chain of parents: i, its parent, ..., the root."""
     out = [int(i)]
@@ -179,7 +235,11 @@ def warm_case(kind: str):
 
 def _warm_tree(kind: str, op: str) -> None:
     tk, a, b = warm_case(kind)
-    if op == "rrt":
+    if op == "aox":
+        def uniform(rng, n):
+            return tk.robot.sample(rng, n, tk.scene.bounds)
+        tk.aox(a, b, np.random.default_rng(0), c_max=10.0, sample=uniform, step=0.5, max_nodes=8, deadline=np.inf)
+    elif op == "rrt":
         tk.rrt(a, b, np.random.default_rng(0), step=0.5, tol=0.1, max_nodes=8, goal_bias=0.5,
                deadline=np.inf)
     else:
@@ -194,3 +254,8 @@ def _warm_rrt(kind: str) -> None:
 @on_warm_up("trees.connect", ("arm", "car"))
 def _warm_connect(kind: str) -> None:
     _warm_tree(kind, "connect")
+
+
+@on_warm_up("trees.aox", ("arm", "car"))
+def _warm_aox(kind: str) -> None:
+    _warm_tree(kind, "aox")
