@@ -147,3 +147,75 @@ def test_bench_progress_reaches_the_log_the_database_and_the_summary(tmp_path):
     assert "Best cost over time" in summary and "cost at 0.1 s" in summary and "time to 1.05x best" in summary
     assert (out / "plots" / "progress-seed-car-goal0.png").exists()
     assert math.isfinite(rows[-1][3])
+
+
+def _shapely_clearance(robot, scene, Q):
+    """The car's clearance at states Q from shapely alone: the body polygon's distance to every
+    obstacle outline and to the walls (a body inside the box is nearest the walls at a vertex)."""
+    import shapely
+    closed = scene.closed or (True,) * len(scene.outlines)
+    obstacles = [shapely.Polygon(P) if c else shapely.LineString(P) for P, c in zip(scene.outlines, closed)]
+    (x0, x1), (y0, y1) = scene.bounds
+    out = []
+    for P in robot.body(np.atleast_2d(Q)):
+        body = shapely.Polygon(P)
+        walls = np.min([P[:, 0] - x0, x1 - P[:, 0], P[:, 1] - y0, y1 - P[:, 1]])
+        out.append(min([walls] + [body.distance(o) for o in obstacles]))
+    return np.array(out)
+
+
+def _objective_by_shapely(sc, name, Q, pieces=40):
+    """J of path Q recomputed with shapely's clearance, each motion cut into `pieces`."""
+    from planarmp.planners.objectives import Objective
+    obj = Objective.of(Problem.from_scenario(sc), name)
+    total = 0.0
+    for a, b in zip(Q[:-1], Q[1:]):
+        S = sc.robot.interpolate(a, b, np.linspace(0, 1, pieces + 1))
+        r = obj.w_len + obj.w_clear / (np.maximum(_shapely_clearance(sc.robot, sc.scene, S), 0) + obj.offset)
+        total += float(sc.robot.distance(a[None], b[None])[0]) * 0.5 * (r[:-1] + r[1:]).mean()
+    return total
+
+
+@pytest.mark.parametrize("planner", ["aorrtc", "ompl:RRTstar"])
+def test_a_clearance_objective_buys_clearance_with_length(planner):
+    """On seed-car, the path optimised for clearance costs less under the clearance objective than
+    the path optimised for length, and is longer; each result's `cost` is its path's objective,
+    as shapely's clearance recomputes it (within 2%), and its progress ends on it."""
+    sc = load_scenario("seed-car")
+    runs = {}
+    for name in ("length", "clearance"):
+        pb = Problem.from_scenario(sc)
+        params = {"objective": name, "max_time": 0.8}
+        if planner == "aorrtc":
+            params.update(searches=12, max_time=60)
+        res = run(pb, planner, seed=1, time_limit=60, params=params, scenario_params=sc.planner_params)
+        assert_path_valid(pb, res)
+        assert res.stats["objective"] == name and res.stats["progress"][-1][1] == pytest.approx(res.stats["cost"])
+        runs[name] = res
+    length, clear = runs["length"], runs["clearance"]
+    assert clear.path_length > length.path_length
+    assert _objective_by_shapely(sc, "clearance", clear.states) < _objective_by_shapely(sc, "clearance", length.states)
+    assert clear.stats["cost"] == pytest.approx(_objective_by_shapely(sc, "clearance", clear.states), rel=0.02)
+    assert length.stats["cost"] == pytest.approx(length.path_length, rel=1e-9)
+
+
+def test_length_plus_clearance_lies_between_and_weighs_as_told():
+    """length+clearance: a heavier clearance weight gives a path no shorter and no closer to the
+    obstacles (by the clearance objective) than a light one, with the same searches."""
+    sc = load_scenario("seed-car")
+    out = []
+    for w in (0.05, 2.0):
+        res = run(Problem.from_scenario(sc), "aorrtc", seed=3, time_limit=60,
+                  params={"objective": "length+clearance", "clearance_weight": w, "searches": 10, "max_time": 60})
+        out.append(res)
+    light, heavy = out
+    assert heavy.path_length >= light.path_length
+    assert _objective_by_shapely(sc, "clearance", heavy.states) <= _objective_by_shapely(sc, "clearance", light.states)
+
+
+def test_an_objective_the_robot_cannot_have_is_one_clear_error():
+    r = cli("plan", "three-point-turn", "--planner", "ompl:RRTstar", "--param", "objective=clearance")
+    assert r.returncode != 0 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "objective 'clearance'" in r.stderr and "Traceback" not in r.stderr
+    r = cli("plan", "seed-car", "--planner", "aorrtc", "--param", "objective=shortest")
+    assert r.returncode != 0 and len(r.stderr.strip().splitlines()) == 1 and "objective" in r.stderr, r.stderr

@@ -10,8 +10,9 @@ search starts.  Each search is probabilistically complete in the augmented space
 sequence almost-surely asymptotically optimal (the AO-x argument); the searches stop at the time
 limit, or `max_time` after the first solution, or at `stop_cost`.
 
+Costs are those of `objective` (`objectives`: length, clearance or length+clearance).
 `progress` in the stats: (seconds since the solve began, best cost) at each improvement; the
-costs never rise and the last is the returned path's.
+costs never rise and the last is the returned path's (`cost`, with `objective`, in the stats).
 """
 from __future__ import annotations
 
@@ -21,6 +22,8 @@ import numpy as np
 
 from .base import Param, Problem, Result
 from .informed import Converged, informed_sampler
+from .objectives import PARAMS as OBJECTIVE_PARAMS
+from .objectives import Objective
 from .registry import register
 from .rrt import _STEP, _kernel, metric_step
 
@@ -30,31 +33,38 @@ from .rrt import _STEP, _kernel, metric_step
     *_STEP,
     Param("max_time", float, 1.0, "seconds of optimisation after the first solution (within the time limit), "
                                   "as planarmp's OMPL optimisers have", lo=0, hi=1e9),
-    Param("stop_cost", float, 0.0, "stop once a path at most this long is found (0: never)", lo=0, hi=1e12),
+    Param("stop_cost", float, 0.0, "stop once a path at most this cost is found (0: never)", lo=0, hi=1e12),
     Param("searches", int, 0, "stop after this many searches (0: only time ends them); with a count, the same "
-                              "seed gives the same path wherever the time limit does not cut in", lo=0, hi=10_000_000)),
+                              "seed gives the same path wherever the time limit does not cut in", lo=0, hi=10_000_000),
+    *OBJECTIVE_PARAMS),
     "hand-written AORRTC (Wilson et al. 2025): RRT-Connect's first solution, then cost-bounded searches in the "
     "cost-augmented space over the informed set, each path shortcut; asymptotically optimal, records cost over time",
     kernels=("trees.connect", "trees.aox", "metric"), deterministic=False)
 def solve(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float, step: float,
-          max_time: float, stop_cost: float, searches: int) -> Result:
+          max_time: float, stop_cost: float, searches: int, objective: str, clearance_weight: float) -> Result:
+    from .aox_kernels import Cost
     from .shortcut import shortcut
     robot, start, goal = problem.robot, problem.start, problem.goal.state
     rng = np.random.default_rng(seed)
+    obj = Objective.of(problem, objective, clearance_weight)
+    cost_tuple = Cost(obj.w_len, obj.w_clear, obj.offset, obj.min_rate)
+
+    def motion_cost(A, B):
+        return obj.motion_costs(problem, A, B)
     h = metric_step(problem, step, step_deg)
     kernel = _kernel(problem)
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     best, best_cost, progress, done, nodes, first = None, np.inf, [], 0, 0, None
-    straight = float(robot.distance(start[None], goal[None])[0])
+    lowest = obj.min_rate * float(robot.distance(start[None], goal[None])[0])
     while time.perf_counter() < deadline and not (searches and done >= searches):
         if best is None:
             run = kernel.connect(start, goal, rng, step=h, max_nodes=max_nodes, deadline=deadline)
         else:
             try:
-                sample = informed_sampler(robot, start, goal, best_cost, problem.scene.bounds)
+                sample = informed_sampler(robot, start, goal, best_cost / obj.min_rate, problem.scene.bounds)
                 run = kernel.aox(start, goal, rng, c_max=best_cost, sample=sample, step=h, max_nodes=max_nodes,
-                                 deadline=deadline)
+                                 deadline=deadline, cost=cost_tuple)
             except Converged:
                 break
         done += 1
@@ -66,17 +76,18 @@ def solve(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, ste
                 return Result.failure("aorrtc", f"node budget exhausted: {max_nodes} nodes without reaching the "
                                       f"goal", stats={"nodes": nodes, "searches": done})
             continue
-        Q = shortcut(problem, run.path, rng)
-        cost = float(robot.path_length(Q))
+        Q = shortcut(problem, run.path, rng, cost=None if objective == "length" else motion_cost)
+        cost = obj.path_cost(problem, Q)
         if cost < best_cost:
             best, best_cost = Q, cost
             progress.append((time.perf_counter() - t0, cost))
         if first is None:
             first = time.perf_counter() - t0
             deadline = min(deadline, t0 + first + max_time)
-        if (stop_cost > 0 and best_cost <= stop_cost) or best_cost <= straight * (1 + 1e-9):
+        if (stop_cost > 0 and best_cost <= stop_cost) or best_cost <= lowest * (1 + 1e-9):
             break
-    stats = {"nodes": nodes, "searches": done, "progress": progress, "first_solution_s": first}
+    stats = {"nodes": nodes, "searches": done, "progress": progress, "first_solution_s": first,
+             "objective": objective, "cost": best_cost}
     if best is None:
         return Result.failure("aorrtc", "time limit reached without a path", stats=stats)
     return Result(planner="aorrtc", success=True, states=best, stats=stats)

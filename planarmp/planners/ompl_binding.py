@@ -157,7 +157,7 @@ def _per_thread(space, dim: int, make, nstates: int):
         b, f = others[key]
         for buf, st in zip(b, states):
             buf.load(st)
-        return bool(f())
+        return f()
 
     if nstates == 1:
         load = bufs[0].load
@@ -496,6 +496,41 @@ def path_length_objective(si, robot: Robot):
         multi.addObjective(obj, 1.0)
         return multi
     return obj
+
+
+class RateObjective(ob.OptimizationObjective):
+    """An objective integrating a rate per metric unit along the path (`objectives.Objective`):
+    a motion costs its length times the mean of its ends' rates; its heuristic, the length times
+    the least rate anywhere (admissible, so BIT*'s and the informed samplers' bounds hold)."""
+
+    def __init__(self, si, rate, min_rate: float):
+        super().__init__(si)
+        self._si, self._rate, self._min_rate = si, rate, float(min_rate)
+
+    def stateCost(self, s):
+        return ob.Cost(self._rate(s))
+
+    def motionCost(self, s1, s2):
+        return ob.Cost(0.5 * self._si.distance(s1, s2) * (self._rate(s1) + self._rate(s2)))
+
+    def motionCostHeuristic(self, s1, s2):
+        return ob.Cost(self._min_rate * self._si.distance(s1, s2))
+
+
+def objective(si, problem, obj):
+    """OMPL's objective for planarmp's `obj`: path length as OMPL has it; a clearance objective as
+    a `RateObjective` on planarmp's compiled clearance (a checker of its own: the objective's
+    clearance evaluations are not collision checks, and are not counted as such)."""
+    if not obj.uses_clearance:
+        return path_length_objective(si, problem.robot)
+    from ..validity.state import StateChecker
+    chk = StateChecker(problem.robot, problem.scene)
+    clearance = _per_thread(si.getStateSpace(), problem.robot.dim, lambda b: chk.bind("clearance", b[0].array), 1)
+    w_len, w_clear, offset = obj.w_len, obj.w_clear, obj.offset
+
+    def rate(s) -> float:
+        return w_len + w_clear / (max(clearance(s), 0.0) + offset)
+    return RateObjective(si, rate, obj.min_rate)
 
 
 def solve_then_optimise(ss, planner, time_limit: float, max_time: float, progress: list | None = None):

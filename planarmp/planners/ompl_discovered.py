@@ -12,6 +12,7 @@ import re
 
 from .._lazy import lazy_module
 from .base import CHECKER_PARAM, Param
+from .objectives import PARAMS as OBJECTIVE_PARAMS
 from .registry import _REGISTRY, register
 
 O = lazy_module("planarmp.planners.ompl_binding")
@@ -67,7 +68,7 @@ def discover() -> None:
             continue
         optimising = bool(OPTIMISING.match(cls_name))
         projected = hasattr(classes[cls_name], "setProjectionEvaluator")
-        params = (CHECKER_PARAM, *_params(settings)) + ((MAX_TIME,) if optimising else ())
+        params = (CHECKER_PARAM, *_params(settings)) + ((MAX_TIME, *OBJECTIVE_PARAMS) if optimising else ())
         refuses = {"dubins": "it grows a tree from the goal backwards, which a forward-only car cannot drive (Dubins "
                              "curves are not symmetric)"} if cls_name in BACKWARD else {}
         robots = ("arm", "car", "carlike")

@@ -16,6 +16,8 @@ import numpy as np
 from .._lazy import lazy_module
 from ..errors import PlannerError
 from .base import CHECKER_PARAM, Param, Problem, Result
+from .objectives import PARAMS as OBJECTIVE_PARAMS
+from .objectives import Objective
 from .ompl_errors import failures_as_results
 from .prm import MAX_CANDIDATE_EDGES, default_neighbors, directed, shortest_path
 from .registry import register as _register
@@ -59,8 +61,11 @@ def _finish(problem, name, ss, si, status, chk, planner, reproducible, extra=Non
             Q = np.vstack([Q, problem.goal.state])
         else:
             Q[-1] = problem.goal.state
+    if "objective" in stats:
+        obj = stats.pop("objective")
+        stats["objective"], stats["cost"] = obj.name, obj.path_cost(problem, Q)
     if "progress" in stats:
-        stats["progress"] = _closing(stats["progress"], float(problem.robot.path_length(Q)))
+        stats["progress"] = _closing(stats["progress"], stats.get("cost", float(problem.robot.path_length(Q))))
     return Result(planner=name, success=True, states=Q, stats=stats, graph=graph)
 
 
@@ -98,7 +103,9 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, pr
             planner.setGoalBias(p["goal_bias"])
         extra = {}
         if objective:
-            ss.setOptimizationObjective(O.path_length_objective(si, problem.robot))
+            obj = Objective.of(problem, p.get("objective", "length"), p.get("clearance_weight", 0.0))
+            ss.setOptimizationObjective(O.objective(si, problem, obj))
+            extra["objective"] = obj
         ss.setPlanner(planner)
         if objective:
             progress = []
@@ -132,17 +139,17 @@ register("ompl:RRT", GEOMETRIC, _RANGE + (
     "OMPL RRT", families=("rrt",))(_simple("ompl:RRT", lambda si: O.og.RRT(si), tolerance=True))
 register("ompl:RRTstar", GEOMETRIC, _RANGE + (
     Param("max_time", float, 1.0, "seconds of optimisation after the first solution (found within the time limit)",
-          lo=0, hi=1e6),),
+          lo=0, hi=1e6), *OBJECTIVE_PARAMS),
     "OMPL RRT* (asymptotically optimal; path length objective)")(
     _simple("ompl:RRTstar", lambda si: O.og.RRTstar(si), objective=True))
 register("ompl:BITstar", GEOMETRIC, (CHECKER_PARAM, Param("max_time", float, 1.0,
                                                          "seconds of optimisation after the first solution",
-                                                             lo=0, hi=1e6),),
+                                                         lo=0, hi=1e6), *OBJECTIVE_PARAMS),
          "OMPL BIT* (batch informed trees; path length objective)")(
     _simple("ompl:BITstar", lambda si: O.og.BITstar(si), objective=True, uses_range=False))
 register("ompl:PRMstar", GEOMETRIC,
          (CHECKER_PARAM, Param("max_time", float, 1.0, "seconds of roadmap growth after the first solution",
-                               lo=0, hi=1e6)),
+                               lo=0, hi=1e6), *OBJECTIVE_PARAMS),
          "OMPL PRM* (k grows with the roadmap; multi-threaded query, not reproducible)",
          refuses={"dubins": "its roadmap is undirected, and a forward-only car cannot drive a Dubins curve "
                             "backwards; use ompl:PRM (whose query planarmp makes directed), prm or hybrid-astar"})(

@@ -7,24 +7,27 @@ from .base import Problem
 
 
 def shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rounds: int = 60,
-             batch: int = 32) -> np.ndarray:
+             batch: int = 32, cost=None) -> np.ndarray:
     """Shorten path Q (k, dim) by replacing sub-paths i..j with the straight motion i -> j.
 
     Each round proposes `batch` random pairs at once, checks them in one batched call, and
     applies the valid non-overlapping ones that save the most length.  A final greedy pass
-    tries to jump from each state to the farthest state it sees directly.
+    tries to jump from each state to the farthest state it sees directly.  `cost(A, B)`: the
+    cost of straight motions A[i] -> B[i] to lower instead of their length (an objective's);
+    then a shortcut is taken only where it is cheaper, and the greedy pass is left out.
     """
     robot, chk = problem.robot, problem.checker
     Q = np.asarray(Q, float)
+    motion_cost = robot.distance if cost is None else cost
     for _ in range(rounds):
         k = len(Q)
         if k < 3:
             break
         i = rng.integers(0, k - 2, batch)
         j = rng.integers(i + 2, k)
-        seg = robot.distance(Q[:-1], Q[1:])
+        seg = motion_cost(Q[:-1], Q[1:])
         cum = np.concatenate([[0.0], np.cumsum(seg)])
-        gain = cum[j] - cum[i] - robot.distance(Q[i], Q[j])
+        gain = cum[j] - cum[i] - motion_cost(Q[i], Q[j])
         good = gain > 1e-9
         i, j, gain = i[good], j[good], gain[good]
         if not len(i):
@@ -41,6 +44,8 @@ def shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rounds: 
             used[i[a]:j[a] + 1] = True
             drop[i[a] + 1:j[a]] = True
         Q = Q[~drop]
+    if cost is not None:
+        return Q
     # greedy pass from the start
     out = [0]
     k = len(Q)

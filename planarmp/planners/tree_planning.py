@@ -158,15 +158,17 @@ class TreeKernel:
         return TreeRun(ia >= 0, path, V, E, it, timed_out, int(d[0]), int(d[1]))
 
 
-    def _aox_tree(self, root: np.ndarray, capacity: int):
-        from .aox_kernels import AOXTree
+    def _aox_tree(self, root: np.ndarray, capacity: int, cost):
+        from .aox_kernels import AOXTree, rate_at
         dim = self.robot.dim
         T = AOXTree(np.empty((capacity, dim)), np.empty((dim, capacity)), np.zeros(capacity),
-                    np.full(capacity, -1, np.int64), np.empty((capacity, self.clear_width)), np.empty(capacity))
+                    np.full(capacity, -1, np.int64), np.empty((capacity, self.clear_width)), np.empty(capacity),
+                    np.empty(capacity))
         root = np.ascontiguousarray(root, float)
         T.Q[0], T.S[:, 0] = root, root
         c = _t.clearance(self.rb, root, self.G, self.K, self.lo, self.hi, self.W, self.cnt, np.inf)
         _t.store_clearance(self.rb, c, self.W, T.clear[0])
+        T.rate[0] = rate_at(cost, c)
         return T
 
     @staticmethod
@@ -177,19 +179,21 @@ class TreeKernel:
             return T
         new = min(2 * cap, limit)
         out = type(T)(np.empty((new, T.Q.shape[1])), np.empty((T.Q.shape[1], new)), np.zeros(new),
-                      np.full(new, -1, np.int64), np.empty((new, T.clear.shape[1])), np.empty(new))
-        out.Q[:n], out.S[:, :n], out.g[:n], out.parent[:n], out.clear[:n] = T.Q[:n], T.S[:, :n], T.g[:n], \
-            T.parent[:n], T.clear[:n]
+                      np.full(new, -1, np.int64), np.empty((new, T.clear.shape[1])), np.empty(new), np.empty(new))
+        out.Q[:n], out.S[:, :n], out.g[:n], out.parent[:n] = T.Q[:n], T.S[:, :n], T.g[:n], T.parent[:n]
+        out.clear[:n], out.rate[:n] = T.clear[:n], T.rate[:n]
         return out
 
     def aox(self, start, goal, rng: np.random.Generator, *, c_max: float, sample, step: float, max_nodes: int,
-            deadline: float) -> TreeRun:
+            deadline: float, cost=None) -> TreeRun:
         """One AORRTC search (`aox_kernels`): RRT-Connect in the cost-augmented space, succeeding
-        only with a path cheaper than c_max; `sample(rng, n)` draws targets from the informed set."""
-        from .aox_kernels import RESAMPLES, Geometry, Metric, aox_chunk
+        only with a path cheaper than c_max; `sample(rng, n)` draws targets from the informed set;
+        `cost`: the objective's `aox_kernels.Cost` (default: path length)."""
+        from .aox_kernels import RESAMPLES, Cost, Geometry, Metric, aox_chunk
+        cost = Cost(1.0, 0.0, 1.0, 1.0) if cost is None else cost
         n0 = self.cnt.copy()
         cap = min(INITIAL, max_nodes + 1)
-        A, B = self._aox_tree(start, cap), self._aox_tree(goal, cap)
+        A, B = self._aox_tree(start, cap, cost), self._aox_tree(goal, cap, cost)
         geo = Geometry(self.rb, self.G, self.K, self.lo, self.hi, self.eps, self.W, self.cnt)
         m = Metric(self.ang, self.w, self.p)
         nA, nB, it, ia, ib, timed_out = 1, 1, 0, -1, -1, False
@@ -202,7 +206,7 @@ class TreeKernel:
             targets = sample(rng, CHUNK)
             u, ures = rng.random(CHUNK), rng.random((CHUNK, RESAMPLES))
             nA, nB, ia, ib, k = aox_chunk(A, nA, B, nB, targets, u, ures, it, float(c_max), step, ccap, max_nodes,
-                                          geo, m)
+                                          geo, m, cost)
             it += k
         path = None
         if ia >= 0:
