@@ -47,7 +47,7 @@ _installed = False
 #: measured compile seconds of each unit on a 2-core machine (the compile notice's estimate)
 ESTIMATE_S: dict[str, float] = {
     "batch-checker": 9.0, "state-checker": 8.0, "curves": 12.0, "trees.rrt": 8.0, "trees.connect": 9.0,
-    "trees.aox": 6.0, "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0,
+    "trees.aox": 6.0, "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0, "sst": 5.0,
 }
 
 
@@ -343,6 +343,7 @@ _UNIT_MODULES = {
     "trees.kpiece": "planarmp.planners.kpiece",
     "metric": "planarmp.spaces.metric_kernels",
     "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
+    "sst": "planarmp.planners.sst",
     "grid": "planarmp.grid.search",
 }
 #: units that compile nothing: a planner's other one-time work in a process (imports), done

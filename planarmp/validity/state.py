@@ -79,6 +79,14 @@ class StateChecker:
         return (self._rho, self._local, self._walls, self._bounds, self._V, self._K, self._lo, self._hi, self.eps,
                 self.max_evals, self._P, self._stack, self._cnt)
 
+    def needle_args(self) -> tuple:
+        """The needle's arc kernel arguments for a compiled planner loop that checks on this
+        checker's counters: (v, rho, local, bounds, V, K, lo, hi, eps, max_evals, P, stack, cnt)."""
+        if self.kind != "needle":
+            raise TypeError(f"needle kernel arguments are for the needle, not the {self.kind}")
+        return (float(self.robot.v), self._rho, self._local, self._bounds, self._V, self._K, self._lo, self._hi,
+                self.eps, self.max_evals, self._P, self._stack, self._cnt)
+
     # ---- states --------------------------------------------------------------------------------
     def is_valid(self, q) -> bool:
         """Inside the bounds and touching no obstacle."""
