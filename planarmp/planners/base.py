@@ -239,6 +239,9 @@ class PlannerSpec:
     #: its solve returns to Python when asked to stop; False for OMPL's C++ loops, whose time
     #: limit planarmp holds from outside (`planners.bounded`)
     interruptible: bool = True
+    #: check(values): raises PlannerError (one line) for a combination of values the planner
+    #: cannot run, before any work starts
+    check: Callable[[dict], None] | None = None
 
     @property
     def all_params(self) -> tuple[Param, ...]:

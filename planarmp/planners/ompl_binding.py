@@ -24,6 +24,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from ..compiled import on_warm_up
+from ..errors import PlannerError
 from ..spaces import Arm, Car, CarLike, Needle
 from ..spaces.base import Robot
 
@@ -276,8 +277,20 @@ def snake(name: str) -> str:
     return re.sub(r"(?<=[a-z0-9])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])", "_", name).lower()
 
 
+def check_settings(settings: dict, values: dict) -> None:
+    """Refuse (PlannerError) the settings OMPL 2.0.1 cannot run: its RRT* family
+    (InformedRRTstar, SORRTstar) dereferences a missing sampler, and the process dies (SIGSEGV),
+    when ordered sampling is on and informed sampling off."""
+    if "OrderedSampling" in settings and "InformedSampling" in settings:
+        ordered = values.get("ordered_sampling", settings["OrderedSampling"])
+        if ordered and not values.get("informed_sampling", settings["InformedSampling"]):
+            raise PlannerError("ordered_sampling needs informed_sampling (OMPL crashes on ordered sampling "
+                               "without an informed sampler): set informed_sampling=true or ordered_sampling=false")
+
+
 def apply_settings(planner, settings: dict, values: dict) -> None:
     """Set each setting whose (snake_case) parameter in `values` differs from its default."""
+    check_settings(settings, values)
     for name in settings:
         key = snake(name)
         if key in values and values[key] != settings[name]:

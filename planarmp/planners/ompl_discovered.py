@@ -8,6 +8,7 @@ PDST) get one to the plane: the arm's end effector, a car's or the needle's pose
 """
 from __future__ import annotations
 
+import functools
 import re
 
 from .._lazy import lazy_module
@@ -79,7 +80,8 @@ def discover() -> None:
         register(name, robots, params,
                  f"OMPL {cls_name} (discovered from the binding{'; optimises path length' if optimising else ''}"
                  f"{'; projection: end effector / pose point' if projected else ''})",
-                 refuses=refuses, kernels=("state-checker", "ompl"), deterministic=False)(
+                 refuses=refuses, kernels=("state-checker", "ompl"), deterministic=False,
+                 check=functools.partial(O.check_settings, settings))(
             _geometric(name, cls_name, settings, optimising, projected))
     for cls_name, settings in sorted(found["control"].items()):
         name = f"ompl-control:{cls_name}"

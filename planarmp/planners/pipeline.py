@@ -75,6 +75,11 @@ def prepare(scenario: Scenario | str, planner: str, *, params: dict[str, Any] | 
 def _check_values(spec: PlannerSpec, robot, vals: dict[str, Any]) -> None:
     if vals.get("simplify") and robot.kind == "needle":
         raise PlannerError("simplify is not available for the needle (its paths are control sequences)")
+    if spec.check is not None:
+        try:
+            spec.check(vals)
+        except PlannerError as exc:
+            raise PlannerError(f"{spec.name}: {exc}") from None
 
 
 def kernel_units(spec: PlannerSpec, robot) -> list:

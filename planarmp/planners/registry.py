@@ -21,16 +21,17 @@ _discovered = False
 
 
 def register(name: str, robots, params=(), description: str = "", families=(), refuses=None, kernels=(),
-             deterministic: bool = True, interruptible: bool | None = None):
+             deterministic: bool = True, interruptible: bool | None = None, check=None):
     """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`.
     `refuses`: {steering: reason} for car-like steerings the planner cannot serve; `kernels`:
     the compiled kernel units it calls (see `planarmp.compiled`), loaded before its timer;
     `interruptible`: whether its solve returns when its time is up (default: unless it runs in
-    OMPL, kernel unit "ompl"), else planarmp stops it from outside."""
+    OMPL, kernel unit "ompl"), else planarmp stops it from outside; `check(values)`: raises
+    PlannerError for a combination of parameter values it cannot run."""
     def deco(fn):
         stops = ("ompl" not in kernels) if interruptible is None else bool(interruptible)
         _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families),
-                                      dict(refuses or {}), tuple(kernels), bool(deterministic), stops)
+                                      dict(refuses or {}), tuple(kernels), bool(deterministic), stops, check)
         return fn
     return deco
 

@@ -2,10 +2,12 @@
 stopped `grace(limit)` after it started, in `planarmp.plan` and `planarmp plan` (a forked child),
 and the caller gets a failed result saying so; the bench and the web app are tested in their
 own modules (test_bench, test_web_hostile)."""
+import importlib
+import sys
 import time
 
 import pytest
-from conftest import PLUGIN, cli
+from conftest import PLUGINS, cli
 
 import planarmp
 from planarmp.planners import bounded, registry
@@ -16,7 +18,10 @@ def spin():
     """The test plugins, registered in this process for one test."""
     registry.get("ompl:RRTConnect")  # the registry loaded first (its built-in planners)
     before = set(registry._REGISTRY)
-    exec(compile(PLUGIN, "test_plugins", "exec"), {})
+    sys.path.insert(0, str(PLUGINS))
+    sys.modules.pop("crashy_planners", None)
+    importlib.import_module("crashy_planners")
+    sys.path.remove(str(PLUGINS))
     yield "test:spin"
     for k in set(registry._REGISTRY) - before:
         registry._REGISTRY.pop(k)

@@ -7,7 +7,8 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid, dense_states, shapely_state_valid, shipped_by_robot
+from conftest import shipped_by_robot
+from oracle import assert_path_valid, dense_states, shapely_state_valid
 from test_geometry import ROBOTS
 
 from planarmp.planners import Problem, run

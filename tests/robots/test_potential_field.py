@@ -5,7 +5,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid
+from conftest import REPO
+from oracle import assert_path_valid
 
 from planarmp.planners import Problem, run
 from planarmp.potential import CarPotential, FieldParams
@@ -96,9 +97,8 @@ def test_plain_descent_stalls_in_the_trap_and_the_escape_is_needed():
 def test_potential_defaults_pass_the_slots(scenario):
     """NF1 attraction plus walks from the first minimum: the slot scenes that the straight-line
     field failed on about half the time (11/20 on car-slot2)."""
-    import pathlib
     if scenario.endswith(".toml"):
-        scenario = str(pathlib.Path(__file__).parent.parent / scenario)
+        scenario = str(REPO / scenario)
     pb = Problem.from_scenario(load_scenario(scenario))
     for seed in (0, 1):
         assert_path_valid(pb, run(pb, "potential", seed=seed, time_limit=30))

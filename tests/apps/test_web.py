@@ -15,7 +15,8 @@ import pytest
 pytest.importorskip("starlette", reason="skipped, because the web extra is not installed (pip install "
                                         "'planarmp[web]')")
 pytest.importorskip("httpx2", reason="skipped, because httpx2 (Starlette's test client) is not installed")
-from conftest import PLUGIN, assert_path_valid, cli, playwright_and_chromium  # noqa: E402
+from conftest import REPO, cli, playwright_and_chromium, plugin_env  # noqa: E402
+from oracle import assert_path_valid  # noqa: E402
 from starlette.testclient import TestClient  # noqa: E402
 
 from planarmp.planners import Problem  # noqa: E402
@@ -68,7 +69,7 @@ def test_every_shipped_scenario_is_listed_and_drawn_from_the_robot_model(client)
 
 
 def test_a_pasted_scenario_is_parsed_and_its_error_is_one_line(client):
-    text = (Path(__file__).parents[1] / "planarmp" / "scenarios" / "seed-car.toml").read_text()
+    text = (REPO / "planarmp" / "scenarios" / "seed-car.toml").read_text()
     ok = client.post("/api/parse", json={"text": text})
     assert ok.status_code == 200 and ok.json()["robot"]["kind"] == "car"
     bad = client.post("/api/parse", json={"text": text.replace("length = 1.0", 'length = "long"', 1)})
@@ -224,12 +225,9 @@ def test_bench_records_paths_for_small_sweeps_only(tmp_path, bench_root):
 
 # ---- the command and the page in a real browser --------------------------------------------------
 @pytest.fixture(scope="module")
-def server(tmp_path_factory, bench_root):
+def server(bench_root):
     """`planarmp serve` as a user starts it, with a crashing planner plugged in."""
-    tmp = tmp_path_factory.mktemp("serve")
-    (tmp / "web_test_planners.py").write_text(PLUGIN)
-    env = dict(os.environ, PYTHONPATH=f"{tmp}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
-               PLANARMP_PLUGINS="web_test_planners")
+    env = plugin_env("crashy_planners")
     p = subprocess.Popen([sys.executable, "-m", "planarmp.cli", "serve", "--port", "0", "--bench", str(bench_root)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     line = p.stdout.readline()
@@ -338,7 +336,7 @@ def test_browser_scenes_page_draws_every_scene_and_shows_parse_errors(page):
     msg = page.inner_text("#parse-error")
     assert "<pasted scenario>" in msg and "\n" not in msg.strip()
     # an uploaded file is parsed the same way and drawn
-    text = (Path(__file__).parents[1] / "planarmp" / "scenarios" / "car-trap.toml").read_text()
+    text = (REPO / "planarmp" / "scenarios" / "car-trap.toml").read_text()
     page.set_input_files("#parse-file", files=[{"name": "mine.toml", "mimeType": "text/plain",
                                                 "buffer": text.replace('name = "car-trap"', 'name = "mine"').encode()}])
     page.wait_for_function("document.getElementById('scene-title').textContent === 'mine'")
@@ -504,7 +502,7 @@ def test_browser_plays_a_trajectory_in_real_time_with_its_clock(page):
     """A car that states its drive limits: the plan's animation is its trajectory, evenly in
     time, and the clock under the player shows time, speed and steering at the slider's time."""
     import re
-    text = (Path(__file__).parents[1] / "planarmp" / "scenarios" / "parking-parallel.toml").read_text()
+    text = (REPO / "planarmp" / "scenarios" / "parking-parallel.toml").read_text()
     text = re.sub(r"(turning_radius = [0-9.]+\n)", r"\1wheelbase = 2.8\n[robot.limits]\nspeed = 2.5\naccel = 1.0\n"
                   r"steer_rate = 0.5\n", text, count=1).replace('name = "parking-parallel"', 'name = "timed"')
     page.goto(page.url.split("#")[0] + "#scenes")

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import shapely_state_valid
+from oracle import shapely_state_valid
 
 from planarmp.errors import PlannerError, ScenarioError
 from planarmp.planners import Problem, run
@@ -260,7 +260,7 @@ def test_polishing_moves_poses_to_shorten_a_path_and_keeps_it_valid(scene, short
     """hybrid-astar's smoothing (shortcut, then poses moved where that shortens the curves meeting
     there) never lengthens a path, keeps it valid under the independent dense check, and on a
     lattice path with room to improve does better than shortcutting alone."""
-    from conftest import assert_path_valid
+    from oracle import assert_path_valid
 
     from planarmp.planners.shortcut import perturb, polish, shortcut
     from planarmp.scene import load_scenario

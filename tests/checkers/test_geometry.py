@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 import shapely
-from conftest import shapely_state_valid
+from oracle import shapely_state_valid
 
 from planarmp import geometry as geo
 from planarmp.scene import Scene

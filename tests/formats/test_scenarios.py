@@ -158,7 +158,7 @@ def test_missing_file_and_unknown_name():
 
 def test_unseen_scenario_plans(tmp_path):
     """A scenario written to the format, never seen before, plans like the shipped ones."""
-    from conftest import assert_path_valid
+    from oracle import assert_path_valid
 
     from planarmp.planners import Problem, run
     f = tmp_path / "mine.toml"

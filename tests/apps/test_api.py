@@ -5,7 +5,7 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from conftest import assert_path_valid  # noqa: E402
+from oracle import assert_path_valid  # noqa: E402
 
 import planarmp  # noqa: E402
 from planarmp.errors import PlannerError  # noqa: E402

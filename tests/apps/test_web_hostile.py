@@ -22,13 +22,13 @@ import pytest
 pytest.importorskip("starlette", reason="skipped, because the web extra is not installed (pip install "
                                         "'planarmp[web]')")
 pytest.importorskip("httpx2", reason="skipped, because httpx2 (Starlette's test client) is not installed")
-from conftest import PLUGIN, cli, playwright_and_chromium  # noqa: E402
+from conftest import REPO, cli, playwright_and_chromium, plugin_env  # noqa: E402
 from starlette.testclient import TestClient  # noqa: E402
 
 from planarmp.web.app import create_app  # noqa: E402
 
 pytestmark = pytest.mark.xdist_group("web-hostile")
-STATIC = Path(__file__).parents[1] / "planarmp" / "web" / "static"
+STATIC = REPO / "planarmp" / "web" / "static"
 #: what each payload does if it ever runs: it marks the page and tries to start a plan
 RUN = "window.__pwned=(window.__pwned||0)+1;fetch('/api/plan',{method:'POST',headers:{'Content-Type':" \
       "'application/json'},body:JSON.stringify({scenario:'seed-arm',planner:'prm'})})"
@@ -43,7 +43,7 @@ INJECTED = "img[src=x], img[src=y], iframe, svg[onload], [onerror], [onload], a[
 
 
 def _scene_text(name: str, description: str) -> str:
-    text = (Path(__file__).parents[1] / "planarmp" / "scenarios" / "seed-car.toml").read_text()
+    text = (REPO / "planarmp" / "scenarios" / "seed-car.toml").read_text()
     text = re.sub(r'(?m)^name = .*$', f"name = {json.dumps(name)}", text, count=1)
     text = re.sub(r'(?m)^description = .*$', f"description = {json.dumps(description)}", text, count=1)
     return text.replace('name = "O1 square"', f"name = {json.dumps(OBSTACLE)}", 1)
@@ -113,9 +113,7 @@ def _children(pid: int) -> set[int]:
 
 
 def _serve(tmp: Path, *args):
-    (tmp / "hostile_test_planners.py").write_text(PLUGIN)
-    env = dict(os.environ, PYTHONPATH=f"{tmp}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
-               PLANARMP_PLUGINS="hostile_test_planners")
+    env = plugin_env("crashy_planners")
     p = subprocess.Popen([sys.executable, "-m", "planarmp.cli", "serve", "--port", "0", *map(str, args)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     line = p.stdout.readline()

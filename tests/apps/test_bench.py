@@ -11,7 +11,7 @@ import sys
 import time
 
 import pytest
-from conftest import PLUGIN, cli
+from conftest import cli, plugin_env
 
 
 def bench(args, env=None, check=True, **kw):
@@ -68,9 +68,7 @@ def test_sweep_writes_db_csv_plots_and_summary(tmp_path):
 
 
 def test_crashing_killed_and_hanging_trials_are_recorded_and_the_sweep_completes(tmp_path):
-    (tmp_path / "crashy_planners.py").write_text(PLUGIN)
-    env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
-               PLANARMP_PLUGINS="crashy_planners")
+    env = plugin_env("crashy_planners")
     out = tmp_path / "b"
     bench(["seed-arm", "--planners", "test:sigkill,test:hang,test:spin,test:raise,test:exit,prm", "--runs", "1", "--jobs", "2",
            "--time-limit", "1", "--hard-timeout", "8", "--quiet", "--out", str(out)], env=env)
@@ -143,9 +141,8 @@ def test_bad_bench_input_gives_one_line(tmp_path):
 
 def test_the_subprocess_isolation_used_on_dask_workers_records_crashes(tmp_path, monkeypatch):
     from planarmp.bench.trial import Trial, run_isolated
-    (tmp_path / "crashy_planners.py").write_text(PLUGIN)
-    monkeypatch.setenv("PYTHONPATH", f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    monkeypatch.setenv("PLANARMP_PLUGINS", "crashy_planners")
+    for k, v in plugin_env("crashy_planners").items():
+        monkeypatch.setenv(k, v)
     rec = {p: run_isolated(Trial("seed-arm", 0, p, 0, 0, 1.0, {}, kill_after=8.0))
            for p in ("test:sigkill", "test:hang", "test:spin", "test:exit", "test:raise")}
     assert rec["test:sigkill"]["status"] == "crash" and "SIGKILL" in rec["test:sigkill"]["reason"]
@@ -197,9 +194,7 @@ def test_a_scenario_file_travels_as_text(tmp_path):
 
 
 def _plugin_env(tmp_path):
-    (tmp_path / "crashy_planners.py").write_text(PLUGIN)
-    return dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
-                PLANARMP_PLUGINS="crashy_planners")
+    return plugin_env("crashy_planners")
 
 
 def test_ctrl_c_stops_the_sweep_keeps_finished_trials_and_writes_reports(tmp_path):
@@ -321,24 +316,9 @@ def test_damaged_records_are_reported_and_rerun(tmp_path):
     assert "damaged" not in bench(base + ["--resume"]).stderr
 
 
-SEED_LOG_PLANNER = '''
-import os
-from planarmp.planners.registry import register
-from planarmp.planners.rrt import solve_rrt_connect
-
-@register("test:logged", ("arm",), description="rrt-connect that logs its seeds")
-def _logged(problem, *, time_limit, seed):
-    with open(os.environ["SEED_LOG"], "a") as f:
-        f.write(f"{os.getpid()} {seed}\\n")
-    return solve_rrt_connect(problem, time_limit=time_limit, seed=seed, max_nodes=200000, step_deg=0.0, step=0.0)
-'''
-
-
 def _seed_log_env(tmp_path):
     """A plugin planner that logs (pid, seed) of every call to the returned env's SEED_LOG."""
-    (tmp_path / "seed_log_planner.py").write_text(SEED_LOG_PLANNER)
-    return dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
-                PLANARMP_PLUGINS="seed_log_planner", SEED_LOG=str(tmp_path / "seeds.txt"))
+    return plugin_env("seed_log_planner", SEED_LOG=str(tmp_path / "seeds.txt"))
 
 
 def _calls_by_pid(log) -> dict[str, list[int]]:

@@ -3,7 +3,7 @@ rectangle in every checker, random shapes against shapely, motions never accepte
 obstacle, planners on a hexagon, an L and a body of three bars, one-line errors."""
 import numpy as np
 import pytest
-from conftest import assert_path_valid, shapely_state_valid
+from oracle import assert_path_valid, shapely_state_valid
 
 import planarmp
 from planarmp import Scenario

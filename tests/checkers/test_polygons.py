@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 import shapely
-from conftest import assert_path_valid, shapely_state_valid
+from oracle import assert_path_valid, shapely_state_valid
 
 from planarmp.errors import ScenarioError
 from planarmp.planners import Problem, run

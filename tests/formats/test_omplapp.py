@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 import shapely
-from conftest import shapely_state_valid
+from oracle import shapely_state_valid
 
 from planarmp.omplapp import import_problem
 from planarmp.scene import parse_scenario

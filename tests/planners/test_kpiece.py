@@ -2,7 +2,7 @@
 with shapely, densely) on the arm, the self-colliding chain and the car."""
 import numpy as np
 import pytest
-from conftest import assert_path_valid
+from oracle import assert_path_valid
 
 from planarmp.planners import Problem, run
 from planarmp.planners import kpiece_kernels as K

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid, shapely_state_valid
+from oracle import assert_path_valid, shapely_state_valid
 
 from planarmp.planners import pipeline
 from planarmp.planners.base import Problem

@@ -4,7 +4,8 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid, shipped_by_robot
+from conftest import cli, shipped_by_robot
+from oracle import assert_path_valid
 
 from planarmp.errors import PlannerError
 from planarmp.planners import Problem, run
@@ -229,7 +230,7 @@ def test_prm_grows_its_roadmap_incrementally_with_every_edge_of_a_fresh_one(scen
     """Roadmap.grow adds milestones and checks only the pairs with a new end: the result holds
     every edge a roadmap built at once over the same milestones has (and the old edges besides),
     and every added edge passes the dense shapely check."""
-    from conftest import dense_states, shapely_state_valid
+    from oracle import dense_states, shapely_state_valid
 
     from planarmp.planners.prm import Roadmap
     pb = Problem.from_scenario(load_scenario(scenario))
@@ -261,3 +262,16 @@ def test_hand_planners_at_their_defaults_solve_every_shipped_arm_and_car_scenari
     pb = Problem.from_scenario(sc, goal)
     res = run(pb, planner, seed=0, time_limit=30, scenario_params=sc.planner_params)
     assert_path_valid(pb, res)
+
+
+@pytest.mark.parametrize("planner", ["ompl:InformedRRTstar", "ompl:SORRTstar"])
+def test_settings_ompl_cannot_run_are_refused_before_any_work(planner):
+    """OMPL's RRT* family dies (SIGSEGV) on ordered sampling without informed sampling: planarmp
+    refuses the pair in one line, and runs either alone."""
+    r = cli("plan", "seed-car", "--planner", planner, "--param", "informed_sampling=0", "--param",
+            "ordered_sampling=1", "--time-limit", "0.2")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "ordered_sampling needs informed_sampling" in r.stderr and planner in r.stderr
+    ok = cli("plan", "seed-car", "--planner", planner, "--param", "informed_sampling=0", "--param",
+             "ordered_sampling=0", "--time-limit", "0.3")
+    assert ok.returncode in (0, 1) and "Traceback" not in ok.stderr, ok.stderr

@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 import shapely
-from conftest import assert_path_valid, cli, dense_states, shapely_state_valid
+from conftest import cli
+from oracle import assert_path_valid, dense_states, shapely_state_valid
 
 from planarmp.errors import ScenarioError
 from planarmp.kinematic_chain import horn, scenario_toml, start_goal

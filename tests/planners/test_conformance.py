@@ -12,7 +12,7 @@ from collections import defaultdict
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid
+from oracle import assert_path_valid
 
 from planarmp.compiled import warm_up
 from planarmp.errors import PlannerError

@@ -1,14 +1,14 @@
 """The example notebooks (examples/notebooks, one per task) run from top to bottom in a fresh
 kernel; each ends with checks of what it shows.  Their outputs are not kept in git."""
 import json
-from pathlib import Path
 
 import pytest
+from conftest import REPO
 
 nbclient = pytest.importorskip("nbclient", reason="skipped, because nbclient is not installed (the test extra)")
 nbformat = pytest.importorskip("nbformat")
 
-NOTEBOOKS = sorted((Path(__file__).parents[1] / "examples" / "notebooks").glob("*.ipynb"))
+NOTEBOOKS = sorted((REPO / "examples" / "notebooks").glob("*.ipynb"))
 pytestmark = pytest.mark.xdist_group("notebooks")
 
 

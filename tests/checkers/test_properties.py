@@ -11,9 +11,9 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import dense_states, shapely_state_valid
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from oracle import dense_states, shapely_state_valid
 
 from planarmp.cli import main
 from planarmp.planners import planners
@@ -49,7 +49,8 @@ def test_any_parameter_value_gives_a_result_or_one_clean_error():
     OMPL's solve (an RRT*-family planner; not reproduced in a fresh process)."""
     code = "import test_properties as t; t.any_parameter_value_property(); print('property holds')"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=os.path.dirname(__file__),
-                       env=dict(os.environ, MPLBACKEND="Agg"))
+                       env=dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=os.pathsep.join(
+                           [os.path.dirname(os.path.dirname(__file__)), os.environ.get("PYTHONPATH", "")])))
     assert p.returncode == 0 and "property holds" in p.stdout, p.stdout[-2000:] + p.stderr[-3000:]
 
 

@@ -4,7 +4,8 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid, cli, cli_process
+from conftest import cli, cli_process
+from oracle import assert_path_valid
 
 from planarmp.planners import Problem, Result
 from planarmp.scene import load_scenario

@@ -5,7 +5,8 @@ from importlib import resources
 
 import numpy as np
 import pytest
-from conftest import assert_trajectory_valid, cli
+from conftest import cli
+from oracle import assert_trajectory_valid
 
 import planarmp
 from planarmp.errors import PlannerError, ScenarioError

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid, cli, shapely_state_valid
+from conftest import cli
+from oracle import assert_path_valid, shapely_state_valid
 
 from planarmp.errors import ScenarioError
 from planarmp.planners import Problem, run

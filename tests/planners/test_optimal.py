@@ -6,7 +6,8 @@ import sqlite3
 
 import numpy as np
 import pytest
-from conftest import assert_path_valid, cli
+from conftest import cli
+from oracle import assert_path_valid
 
 from planarmp.planners import Problem, run
 from planarmp.scene import load_scenario, parse_scenario

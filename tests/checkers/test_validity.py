@@ -1,5 +1,5 @@
 import numpy as np
-from conftest import dense_states, shapely_state_valid
+from oracle import dense_states, shapely_state_valid
 
 from planarmp.planners.needle_common import arcs_valid
 from planarmp.scene import Scene
