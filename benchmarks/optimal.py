@@ -20,8 +20,22 @@ from _bench import sweep
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 SCENARIOS = ["seed-arm", "seed-arm5", "seed-car", "car-slot", "kinematic-chain-10", "parking-parallel"]
-PLANNERS = ["aorrtc", "ompl:RRTstar", "ompl:InformedRRTstar", "ompl:BITstar", "ompl:PRMstar",
-            "ompl:SORRTstar"]
+PLANNERS = ["aorrtc", "ompl:AORRTC", "ompl:RRTstar", "ompl:InformedRRTstar", "ompl:BITstar"]
+
+
+def accepting(scenario: str, planners: list[str]) -> list[str]:
+    """The planners that plan this scenario's robot (the others refuse it, e.g. aorrtc a car-like car)."""
+    from planarmp.planners.registry import check_robot, get
+    from planarmp.scene import load_scenario
+    robot = load_scenario(scenario).robot
+    out = []
+    for p in planners:
+        try:
+            check_robot(get(p), robot)
+        except Exception:
+            continue
+        out.append(p)
+    return out
 
 
 def main() -> int:
@@ -45,11 +59,22 @@ def main() -> int:
                 f.write(toml)
             scenarios.append(path)
     planners = args.planners.split(",")
-    params = [f"{p}.max_time={args.time_limit:g}" for p in planners]
-    sweep(scenarios, planners, args.runs, args.jobs, args.out, args.time_limit, params=params, extra=["--progress"])
-    with open(os.path.join(args.out, "summary.md")) as f:
-        text = f.read()
-    table = text[text.index("Best cost over time"):]
+    tables, plots = [], []
+    for sc in scenarios:
+        these = accepting(sc, planners)
+        out = os.path.join(args.out, os.path.splitext(os.path.basename(sc))[0])
+        params = [f"{p}.max_time={args.time_limit:g}" for p in these]
+        sweep([sc], these, args.runs, args.jobs, out, args.time_limit, params=params, extra=["--progress"])
+        with open(os.path.join(out, "summary.md")) as f:
+            text = f.read()
+        lines = text[text.index("Best cost over time"):].splitlines()
+        rows = [ln for ln in lines if ln.startswith("| ") and not ln.startswith("| scenario")]
+        if not tables:
+            tables = [ln for ln in lines if not ln.startswith("| ") or ln.startswith("| scenario")][:4]
+        tables += rows
+        plots += [os.path.join(out, "plots", n) for n in os.listdir(os.path.join(out, "plots"))
+                  if n.startswith("progress-")]
+    table = "\n".join(tables) + "\n"
     md = os.path.join(HERE, "results", "optimal.md")
     with open(md, "w") as f:
         f.write("# Optimising planners: best cost over time\n\n")
@@ -62,9 +87,9 @@ def main() -> int:
                 f"length).\n\n")
         f.write(table)
     figs = os.path.join(ROOT, "docs", "figures")
-    for name in os.listdir(os.path.join(args.out, "plots")):
-        if name.startswith("progress-"):
-            shutil.copy(os.path.join(args.out, "plots", name), os.path.join(figs, "optimal-" + name[len("progress-"):]))
+    for path in plots:
+        name = os.path.basename(path)
+        shutil.copy(path, os.path.join(figs, "optimal-" + name[len("progress-"):]))
     print(f"wrote {md}")
     return 0
 

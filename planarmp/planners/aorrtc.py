@@ -76,14 +76,16 @@ def solve(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, ste
                 return Result.failure("aorrtc", f"node budget exhausted: {max_nodes} nodes without reaching the "
                                       f"goal", stats={"nodes": nodes, "searches": done})
             continue
+        if first is None:  # the first path counts from when it is found; shortcutting it comes after
+            first = time.perf_counter() - t0
+            deadline = min(deadline, t0 + first + max_time)
+            best, best_cost = run.path, obj.path_cost(problem, run.path)
+            progress.append((first, best_cost))
         Q = shortcut(problem, run.path, rng, cost=None if objective == "length" else motion_cost)
         cost = obj.path_cost(problem, Q)
         if cost < best_cost:
             best, best_cost = Q, cost
             progress.append((time.perf_counter() - t0, cost))
-        if first is None:
-            first = time.perf_counter() - t0
-            deadline = min(deadline, t0 + first + max_time)
         if (stop_cost > 0 and best_cost <= stop_cost) or best_cost <= lowest * (1 + 1e-9):
             break
     stats = {"nodes": nodes, "searches": done, "progress": progress, "first_solution_s": first,
