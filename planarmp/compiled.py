@@ -343,7 +343,7 @@ _UNIT_MODULES = {
     "trees.kpiece": "planarmp.planners.kpiece",
     "metric": "planarmp.spaces.metric_kernels",
     "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
-    "sst": "planarmp.planners.sst",
+    "sst": "planarmp.planners.sst", "curve-aox": "planarmp.planners.curve_aorrtc",
     "grid": "planarmp.grid.search",
 }
 #: units that compile nothing: a planner's other one-time work in a process (imports), done

@@ -28,7 +28,7 @@ from .registry import register
 from .rrt import _STEP, _kernel, metric_step
 
 
-@register("aorrtc", ("arm", "car"), (
+@register("aorrtc", ("arm", "car", "carlike"), (
     Param("max_nodes", int, 200000, "node budget over both trees of each search", lo=2, hi=5_000_000),
     *_STEP,
     Param("max_time", float, 1.0, "seconds of optimisation after the first solution (within the time limit), "
@@ -38,20 +38,26 @@ from .rrt import _STEP, _kernel, metric_step
                               "seed gives the same path wherever the time limit does not cut in", lo=0, hi=10_000_000),
     *OBJECTIVE_PARAMS),
     "hand-written AORRTC (Wilson et al. 2025): RRT-Connect's first solution, then cost-bounded searches in the "
-    "cost-augmented space over the informed set, each path shortcut; asymptotically optimal, records cost over time",
-    kernels=("trees.connect", "trees.aox", "metric"), deterministic=False)
+    "cost-augmented space over the informed set, each path shortcut; asymptotically optimal, records cost over time "
+    "(car-like cars: hybrid-astar's first path, then the searches along curves)",
+    kernels=("trees.connect", "trees.aox", "metric", "state-checker@carlike", "navigation@carlike",
+             "curve-aox@carlike"), deterministic=False)
 def solve(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, step_deg: float, step: float,
           max_time: float, stop_cost: float, searches: int, objective: str, clearance_weight: float) -> Result:
     from .aox_kernels import Cost
     from .shortcut import shortcut
     robot, start, goal = problem.robot, problem.start, problem.goal.state
-    rng = np.random.default_rng(seed)
     obj = Objective.of(problem, objective, clearance_weight)
+    h = metric_step(problem, step, step_deg)
+    if robot.kind == "carlike":
+        from .curve_aorrtc import curve_aorrtc  # loaded by its warm-up unit ("curve-aox")
+        return curve_aorrtc(problem, time_limit=time_limit, seed=seed, max_nodes=max_nodes, step=h, max_time=max_time,
+                            stop_cost=stop_cost, searches=searches)
+    rng = np.random.default_rng(seed)
     cost_tuple = Cost(obj.w_len, obj.w_clear, obj.offset, obj.min_rate)
 
     def motion_cost(A, B):
         return obj.motion_costs(problem, A, B)
-    h = metric_step(problem, step, step_deg)
     kernel = _kernel(problem)
     t0 = time.perf_counter()
     deadline = t0 + time_limit

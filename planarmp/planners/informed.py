@@ -23,11 +23,13 @@ class Converged(Exception):
     """The informed set is too thin to sample: the best path is within rounding of d(a, b)."""
 
 
-def informed_box(robot: Robot, a: np.ndarray, b: np.ndarray, cost: float, bounds) -> tuple[np.ndarray, np.ndarray]:
+def informed_box(robot: Robot, a: np.ndarray, b: np.ndarray, cost: float, bounds,
+                 weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) per coordinate of a box holding the informed set of (a, b, cost); an angle's
-    interval may extend past +-pi (its draws are wrapped)."""
+    interval may extend past +-pi (its draws are wrapped).  `weights`: w_j with
+    d(x, y) >= w_j gap(x_j, y_j) for every coordinate (default: the metric's own weights)."""
     ang = np.asarray(robot.angular, bool)
-    w = np.asarray(robot.metric_weights, float)
+    w = np.asarray(robot.metric_weights if weights is None else weights, float)
     a, b = np.asarray(a, float), np.asarray(b, float)
     step = robot.difference(a, b)  # b - a, angles the shorter way round
     gap, mid = np.abs(step), a + step / 2
@@ -42,10 +44,13 @@ def informed_box(robot: Robot, a: np.ndarray, b: np.ndarray, cost: float, bounds
     return lo, hi
 
 
-def informed_sampler(robot: Robot, a: np.ndarray, b: np.ndarray, cost: float, bounds):
-    """sample(rng, n): n states of the informed set of (a, b, cost), uniformly; raises
-    `Converged` when the set is too thin to hit."""
-    lo, hi = informed_box(robot, a, b, cost, bounds)
+def informed_sampler(robot: Robot, a: np.ndarray, b: np.ndarray, cost: float, bounds,
+                     weights: np.ndarray | None = None, lower=None):
+    """sample(rng, n): n states of the informed set of (a, b, cost), d(a, x) + d(x, b) < cost
+    (the way the robot moves: a car-like car's curves run a -> x -> b), uniformly; raises
+    `Converged` when the set is too thin to hit.  `weights`: as `informed_box` takes them;
+    `lower(A, B)`: a cheap lower bound of d, tested before d (a car-like car's curves)."""
+    lo, hi = informed_box(robot, a, b, cost, bounds, weights)
     ang = np.asarray(robot.angular, bool)
     a, b = np.asarray(a, float)[None], np.asarray(b, float)[None]
 
@@ -55,7 +60,12 @@ def informed_sampler(robot: Robot, a: np.ndarray, b: np.ndarray, cost: float, bo
             X = rng.uniform(lo, hi, (4 * n, len(lo)))
             X[:, ang] = (X[:, ang] + np.pi) % TWO_PI - np.pi
             tries += len(X)
-            keep = X[robot.distance(X, a) + robot.distance(X, b) < cost]
+            if lower is not None:
+                X = X[lower(a, X) + lower(X, b) < cost]
+            da = robot.distance(a, X)
+            near = da + (0.0 if lower is None else lower(X, b)) < cost
+            X, da = X[near], da[near]
+            keep = X[da + robot.distance(X, b) < cost]
             out.append(keep)
             got += len(keep)
             if got < n and tries > n / MIN_ACCEPTANCE:

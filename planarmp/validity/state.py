@@ -87,6 +87,15 @@ class StateChecker:
         return (float(self.robot.v), self._rho, self._local, self._bounds, self._V, self._K, self._lo, self._hi,
                 self.eps, self.max_evals, self._P, self._stack, self._cnt)
 
+    def curve_args(self) -> tuple:
+        """The curve motion kernel's arguments for a compiled planner loop that checks on this
+        checker's counters: (ckind, R, rho, local, bounds, V, K, lo, hi, eps, max_evals, P,
+        stack, cnt)."""
+        if self._curve < 0:
+            raise TypeError(f"curve kernel arguments are for a car-like car, not the {self.kind}")
+        return (self._curve, self._R, self._rho, self._local, self._bounds, self._V, self._K, self._lo, self._hi,
+                self.eps, self.max_evals, self._P, self._stack, self._cnt)
+
     # ---- states --------------------------------------------------------------------------------
     def is_valid(self, q) -> bool:
         """Inside the bounds and touching no obstacle."""

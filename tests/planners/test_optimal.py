@@ -39,7 +39,8 @@ def _check_progress(pb, res):
 @pytest.mark.parametrize("name,planner", [("seed-needle-1", "sst"), ("seed-arm", "aorrtc"),
                                           ("seed-car", "aorrtc"),
                                           ("car-slot", "aorrtc"), ("seed-car", "ompl:RRTstar"),
-                                          ("seed-arm", "ompl:BITstar"), ("three-point-turn", "ompl:RRTstar")])
+                                          ("seed-arm", "ompl:BITstar"), ("three-point-turn", "ompl:RRTstar"),
+                                          ("parking-parallel", "aorrtc"), ("dubins-slalom", "aorrtc")])
 def test_the_best_cost_never_rises_and_ends_on_the_returned_path(name, planner):
     sc = load_scenario(name)
     pb = Problem.from_scenario(sc)
@@ -96,17 +97,25 @@ def test_every_search_after_the_first_only_finds_cheaper_paths():
 
 def test_the_informed_box_holds_the_informed_set():
     """Every state of the informed set (found by rejection over the whole space) lies in the box
-    the sampler draws from, for the arm's wrapped joints and the car's heading."""
+    the sampler draws from, for the arm's wrapped joints, the car's heading and a car-like car's
+    curves (Reeds-Shepp and forward-only Dubins, start -> state -> goal), whose box is set by
+    the curve length's lower bounds (straight distance, R times the heading change)."""
+    from planarmp.planners.curve_aorrtc import _lower_bounds
     from planarmp.planners.informed import informed_box, informed_sampler
     rng = np.random.default_rng(0)
-    for name in ("seed-arm", "seed-car"):
+    for name in ("seed-arm", "seed-car", "parking-parallel", "dubins-slalom"):
         sc = load_scenario(name)
         r, a, b = sc.robot, sc.start, sc.goals[0].state
+        curves = r.kind == "carlike"
+        w = np.array([1.0, 1.0, r.turning_radius]) if curves else None
+        lower = (lambda A, B: _lower_bounds(A, B, r.turning_radius)) if curves else None
         d = float(r.distance(a[None], b[None])[0])
         for cost in (1.05 * d, 1.5 * d, 3 * d):
-            lo, hi = informed_box(r, a, b, cost, sc.scene.bounds)
+            lo, hi = informed_box(r, a, b, cost, sc.scene.bounds, w)
             X = r.sample(rng, 200000, sc.scene.bounds)
-            X = X[r.distance(X, a[None]) + r.distance(X, b[None]) < cost]
+            X = X[r.distance(a[None], X) + r.distance(X, b[None]) < cost]
+            if len(X) == 0 and curves:  # the set may be thinner than 200,000 uniform draws hit
+                continue
             assert len(X) > 0
             for j in range(r.dim):
                 x = X[:, j]
@@ -117,16 +126,29 @@ def test_the_informed_box_holds_the_informed_set():
                 else:
                     inside = (x >= lo[j] - 1e-9) & (x <= hi[j] + 1e-9)
                 assert inside.all(), (name, cost, j)
-            S = informed_sampler(r, a, b, cost, sc.scene.bounds)(rng, 500)
-            assert (r.distance(S, a[None]) + r.distance(S, b[None]) < cost).all()
+            S = informed_sampler(r, a, b, cost, sc.scene.bounds, w, lower)(rng, 500)
+            assert (r.distance(a[None], S) + r.distance(S, b[None]) < cost).all()
 
 
-def test_a_fixed_number_of_searches_is_deterministic():
-    sc = load_scenario("seed-car")
+@pytest.mark.parametrize("name", ["seed-car", "parking-parallel"])
+def test_a_fixed_number_of_searches_is_deterministic(name):
+    sc = load_scenario(name)
     a, b = (run(Problem.from_scenario(sc), "aorrtc", seed=5, time_limit=60,
                 params={"searches": 4, "max_time": 60}) for _ in range(2))
     assert a.stats["searches"] == b.stats["searches"] == 4
     np.testing.assert_array_equal(a.states, b.states)
+
+
+def test_a_car_like_car_gets_a_shorter_path_than_hybrid_astar_gives_it():
+    """The car-like AORRTC starts from hybrid-astar's path; its searches, below that path's
+    length, find a shorter one, every curve certified (checked densely along the curves)."""
+    sc = load_scenario("parking-parallel")
+    pb = Problem.from_scenario(sc)
+    first = run(pb, "hybrid-astar", seed=1, time_limit=30, scenario_params=sc.planner_params)
+    res = run(pb, "aorrtc", seed=1, time_limit=60, params={"searches": 8, "max_time": 60})
+    _check_progress(pb, res)
+    assert res.stats["progress"][0][1] == pytest.approx(first.path_length, rel=1e-9)
+    assert res.path_length < 0.97 * first.path_length, res.stats["progress"]
 
 
 def test_bench_progress_reaches_the_log_the_database_and_the_summary(tmp_path):
