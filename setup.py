@@ -1,5 +1,5 @@
 """Build hook: a wheel carries planarmp's compiled kernels for the portable CPU target, so that
-its first plan loads machine code instead of compiling it (see planarmp/compiled.py).
+its first plan loads machine code instead of compiling it (see planarmp/jit/compiled.py).
 
 An editable install builds nothing here (kernels compile on first use, into the user's cache);
 `PLANARMP_SHIP_KERNELS=0` builds a wheel without them.
@@ -23,7 +23,7 @@ class BuildPyWithKernels(build_py):
             return
         # prepended: pip's isolated build environment lives on PYTHONPATH too
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(lib), os.environ.get("PYTHONPATH")])))
-        subprocess.run([sys.executable, "-m", "planarmp._ship", str(lib / "planarmp")], env=env, check=True)
+        subprocess.run([sys.executable, "-m", "planarmp.jit.ship", str(lib / "planarmp")], env=env, check=True)
 
 
 setup(cmdclass={"build_py": BuildPyWithKernels})

@@ -15,7 +15,7 @@ import numpy as np
 from tqdm import tqdm
 
 from planarmp.planners import Problem, run
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 
 PLANNERS = [("potential", {}), ("potential", {"escape_walks": 0}), ("prm", {}), ("rrt", {}), ("rrt-connect", {}),
             ("ompl:RRTConnect", {}), ("ompl:RRTstar", {"max_time": 1.0}), ("ompl:PRM", {})]

@@ -59,7 +59,7 @@ def _animate(scenario: str, path: dict, out: str) -> None:
     import matplotlib.pyplot as plt
     from matplotlib.animation import PillowWriter
 
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     from planarmp.viz import draw_robot, draw_scene
     sc = load_scenario(scenario)
     Q = np.asarray(path["states"], float)
@@ -106,8 +106,8 @@ def main() -> int:
     import matplotlib
     matplotlib.use("Agg")
 
-    from planarmp.kinematic_chain import scenario_toml
     from planarmp.planners import planners as registry
+    from planarmp.scenario.kinematic_chain import scenario_toml
     if args.planners == "all":
         planners = [n for n, s in registry().items() if "arm" in s.robots and not n.startswith("test:")]
     else:

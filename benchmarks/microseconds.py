@@ -34,8 +34,8 @@ def _cpu() -> str:
 
 
 def _scenario(name: str):
-    from planarmp.kinematic_chain import scenario_toml
-    from planarmp.scene import load_scenario, parse_scenario
+    from planarmp.scenario.kinematic_chain import scenario_toml
+    from planarmp.scenario.scene import load_scenario, parse_scenario
     if name.startswith("kinematic-chain-") and name != "kinematic-chain-10":
         return parse_scenario(scenario_toml(int(name.rsplit("-", 1)[1])), name)
     return load_scenario(name)

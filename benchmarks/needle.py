@@ -17,7 +17,7 @@ from tqdm import tqdm
 from planarmp.planners import registry
 from planarmp.planners.base import Problem
 from planarmp.planners.needle_common import ArcChecker
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 from planarmp.spaces.disc_bounds import shortest_to_disc
 
 PLANNERS = [("needle-lattice", {}), ("needle-rrt", {}), ("needle-rrt", {"max_iters": 500}),

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from planarmp.compiled import warm_up
+from planarmp.jit.compiled import warm_up
 from planarmp.planners import ompl_binding as O
 from planarmp.planners.base import Problem
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 
 
 def per_call(fn, n: int, repeats: int = 5) -> float:

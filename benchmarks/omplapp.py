@@ -45,8 +45,8 @@ def main():
     ap.add_argument("--results", default=os.path.join(HERE, "results", "omplapp.md"))
     args = ap.parse_args()
     sys.path.insert(0, os.path.dirname(HERE))
-    from planarmp.omplapp import import_problem, read_cfg, read_path
-    from planarmp.scene import parse_scenario
+    from planarmp.scenario.omplapp import import_problem, read_cfg, read_path
+    from planarmp.scenario.scene import parse_scenario
     from planarmp.validity.batch import BatchChecker
     os.makedirs(os.path.join(args.out, "scenes"), exist_ok=True)
     rows, notes, ratios = [], [], []

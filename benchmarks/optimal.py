@@ -26,7 +26,7 @@ PLANNERS = ["aorrtc", "ompl:AORRTC", "ompl:RRTstar", "ompl:InformedRRTstar", "om
 def accepting(scenario: str, planners: list[str]) -> list[str]:
     """The planners that plan this scenario's robot (the others refuse it, e.g. aorrtc a car-like car)."""
     from planarmp.planners.registry import check_robot, get
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     robot = load_scenario(scenario).robot
     out = []
     for p in planners:
@@ -48,7 +48,7 @@ def main() -> int:
     ap.add_argument("--tpcap", metavar="DIR", help="a directory of TPCAP CaseN.csv: cases 1, 7 and 19 join")
     ap.add_argument("--out", default="out/bench-optimal")
     args = ap.parse_args()
-    from planarmp.tpcap import import_case
+    from planarmp.scenario.tpcap import import_case
     scenarios = args.scenarios.split(",")
     if args.tpcap:
         os.makedirs(args.out + "-scenarios", exist_ok=True)

@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 

@@ -33,7 +33,7 @@ WARM = [["plan", "seed-arm", "--planner", "rrt-connect"],
         ["--help"], ["planners"], ["scenarios"]]
 #: reference points: importing numpy, importing numba, and one trivial kernel loaded through numba's
 #: own cache, which first prepares numba's whole compile context (its typing and lowering registries,
-#: which import scipy.linalg to find a BLAS); planarmp's loader skips that preparation (compiled.py)
+#: which import scipy.linalg to find a BLAS); planarmp's loader skips that preparation (jit/compiled.py)
 FLOOR_KERNEL = """from numba import njit
 
 @njit(cache=True)

@@ -93,8 +93,8 @@ def main() -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from planarmp.scene import load_scenario
-    from planarmp.tpcap import import_case
+    from planarmp.scenario.scene import load_scenario
+    from planarmp.scenario.tpcap import import_case
     files = sorted((f for f in os.listdir(args.cases) if re.fullmatch(r"Case\d+\.csv", f)),
                    key=lambda f: int(re.findall(r"\d+", f)[0]))
     if not files:
@@ -104,7 +104,7 @@ def main() -> int:
     if args.trajectory:
         import tpcap_trajectory
 
-        from planarmp.scene import parse_scenario
+        from planarmp.scenario.scene import parse_scenario
         scenarios = {}
         for f in files:
             name = f[:-4]

@@ -13,7 +13,7 @@ import os
 import sys
 
 from planarmp.planners import Problem, run
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 from planarmp.viz import animate_result, plot_result
 
 SEED_RRT = {"max_nodes": 5000, "step_deg": 1, "goal_tolerance_deg": 3}

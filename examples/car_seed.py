@@ -6,9 +6,9 @@ RRTConnect.  Usage: python examples/car_seed.py [OUT_DIR]"""
 import os
 import sys
 
+from planarmp.fields.potential import CarPotential
 from planarmp.planners import Problem, run
-from planarmp.potential import CarPotential
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 from planarmp.viz import animate_result, plot_potential, plot_result
 
 OUT = sys.argv[1] if len(sys.argv) > 1 else "out"

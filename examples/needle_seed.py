@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 
 from planarmp.planners import run
 from planarmp.planners.base import Problem
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 from planarmp.viz import animate_result, draw_needle_path, save
 
 OUT = sys.argv[1] if len(sys.argv) > 1 else "out"

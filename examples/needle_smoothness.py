@@ -15,7 +15,7 @@ from tqdm import tqdm
 
 from planarmp.planners import run
 from planarmp.planners.base import Problem
-from planarmp.scene import Scenario, load_scenario
+from planarmp.scenario.scene import Scenario, load_scenario
 from planarmp.spaces import Needle
 from planarmp.viz import draw_needle_path, save
 

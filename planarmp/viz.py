@@ -18,7 +18,7 @@ from . import outputs  # noqa: E402
 from .errors import PlanarmpError  # noqa: E402
 
 if TYPE_CHECKING:
-    from .scene import Scenario, Scene
+    from .scenario.scene import Scenario, Scene
 
 OBST_COLORS = ["#4c72b0", "#55a868", "#c44e52", "#8172b2", "#ccb974", "#64b5cd"]
 

@@ -12,7 +12,7 @@ import pytest
 # of pre-faulting turns it back on
 os.environ.setdefault("PLANARMP_BENCH_PREFAULT", "0")
 
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 
 #: real plugin modules of test planners (PLANARMP_PLUGINS), beside the tests
 PLUGINS = Path(__file__).resolve().parent / "plugins"
@@ -29,7 +29,7 @@ def plugin_env(*modules: str, **extra: str) -> dict:
 
 def shipped_by_robot() -> list[tuple[str, str, int]]:
     """(scenario, robot kind, goal index) for every goal of every shipped scenario."""
-    from planarmp.scene import shipped_scenarios
+    from planarmp.scenario.scene import shipped_scenarios
     out = []
     for name in shipped_scenarios():
         sc = load_scenario(name)
@@ -101,7 +101,8 @@ def pytest_configure(config):
     import sys
     if os.environ.get("PYTEST_XDIST_WORKER"):
         return
-    from planarmp import _ship, compiled
+    from planarmp.jit import compiled
+    from planarmp.jit import ship as _ship
     if not compiled.all_built():
         sys.stderr.write(f"compiling planarmp's kernels into {compiled.cache_dir()} (once, about 60 s on 2 cores) ...\n")
         if not _ship.build_all():

@@ -68,11 +68,27 @@ def test_command_packages_depend_on_the_core_not_on_each_other():
     graph = _imports()
     for m, deps in graph.items():
         if m.startswith("planarmp.web"):
-            assert not deps & {"planarmp.bench.cli", "planarmp.grid.cli", "planarmp.cli"}, (m, deps)
+            assert not any(d in ("planarmp.bench.cli", "planarmp.grid.cli") or d.startswith("planarmp.cli")
+                           for d in deps), (m, deps)
         if m.startswith("planarmp.grid"):
             assert not any(d.startswith(("planarmp.planners", "planarmp.bench", "planarmp.web")) for d in deps), m
         if m.startswith("planarmp.bench"):
             assert not any(d.startswith(("planarmp.web", "planarmp.grid")) for d in deps), m
-        if m.startswith(("planarmp.validity", "planarmp.spaces", "planarmp.geometry", "planarmp.polygons")):
-            assert not any(d.startswith(("planarmp.planners", "planarmp.bench", "planarmp.web", "planarmp.cli"))
-                           for d in deps), m
+        if m.startswith(("planarmp.validity", "planarmp.spaces", "planarmp.geometry", "planarmp.scenario.polygons",
+                         "planarmp.fields", "planarmp.jit")):
+            assert not any(d.startswith(("planarmp.planners", "planarmp.bench", "planarmp.web", "planarmp.cli",
+                                         "planarmp.trajectory")) for d in deps), m
+        if m.startswith(("planarmp.jit.target", "planarmp.jit.compiled", "planarmp.geometry")):
+            # the bottom of the house: numba's target and cache, the numpy geometry
+            assert not any(d.startswith(("planarmp.spaces", "planarmp.validity", "planarmp.scenario", "planarmp.fields"))
+                           for d in deps), (m, deps)
+        if m.startswith(("planarmp.spaces", "planarmp.validity")):
+            assert not any(d.startswith("planarmp.scenario") and d != "planarmp.scenario.polygons" for d in deps), \
+                (m, deps)
+
+
+def test_the_top_level_holds_few_modules_and_every_other_in_a_package_named_for_its_job():
+    top = sorted(p.stem for p in ROOT.glob("*.py") if p.stem not in ("__init__", "__main__"))
+    assert len(top) <= 8, top
+    packages = sorted(p.name for p in ROOT.iterdir() if (p / "__init__.py").exists())
+    assert {"jit", "scenario", "fields", "cli", "spaces", "validity", "planners"} <= set(packages), packages

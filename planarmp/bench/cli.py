@@ -84,7 +84,7 @@ def parse_configs(text: str) -> list[tuple[str, dict[str, str]]]:
 def make_trials(args) -> list[Trial]:
     from ..planners.pipeline import prepare
     from ..planners.registry import check_run_settings, get, resolve_params
-    from ..scene import load_scenario, resolve_scenario
+    from ..scenario.scene import load_scenario, resolve_scenario
     if args.runs < 1:
         raise PlannerError("--runs must be at least 1")
     if args.jobs < 1:
@@ -138,7 +138,7 @@ def make_trials(args) -> list[Trial]:
 def scenario_texts(trials: list[Trial]) -> dict[str, str]:
     """Each trial's scenario (as records name it) -> its TOML text, so a viewer of the output
     directory can draw every run without reading files elsewhere."""
-    from ..scene import resolve_scenario
+    from ..scenario.scene import resolve_scenario
     out: dict[str, str] = {}
     for t in trials:
         if t.scenario not in out:
@@ -157,7 +157,7 @@ def _read_json_object(path: str) -> dict:
 
 
 def _shipped():
-    from ..scene import shipped_scenarios
+    from ..scenario.scene import shipped_scenarios
     return set(shipped_scenarios())
 
 
@@ -165,7 +165,7 @@ def _run_local(todo, jobs, on_done, fresh: bool = False):
     """Run the trials `jobs` at a time.  On Ctrl-C: queued trials are cancelled, running ones
     killed (they poll trial.STOP), and KeyboardInterrupt goes on to the caller."""
     if todo:
-        from .. import compiled
+        from ..jit import compiled
         units = trial.kernel_units(todo)
         est = compiled.estimate_s(units)
         if est > 0:

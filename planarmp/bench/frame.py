@@ -44,8 +44,8 @@ def bench(scenarios, planners: Iterable[str] | str, *, runs: int = 20, time_limi
     directory there (else a temporary one).  Raises PlannerError (one line) for a bad request;
     on Ctrl-C the finished runs stay in `out` and KeyboardInterrupt is raised."""
     _pandas()
-    from ..cli import build_parser
-    from ..scene import Scenario
+    from ..cli.main import build_parser
+    from ..scenario.scene import Scenario
     if isinstance(scenarios, (str, Scenario)):
         scenarios = [scenarios]
     planners = [planners] if isinstance(planners, str) else list(planners)

@@ -4,9 +4,9 @@ that each forked trial starts warm.  No planner runs here: OMPL's process-global
 touched, so every trial still seeds it itself."""
 import os
 
-from ..compiled import warm_up
+from ..jit.compiled import warm_up
 from ..planners.registry import planners
-from ..scene import load_scenario  # noqa: F401  (loaded once, before the fork)
+from ..scenario.scene import load_scenario  # noqa: F401  (loaded once, before the fork)
 
 planners()
 _units = [tuple(u.split(":", 1)) for u in os.environ.get("PLANARMP_WARM_UNITS", "").split(",") if ":" in u]

@@ -120,7 +120,7 @@ def _record(t: Trial, **kw) -> dict:
 def execute(t: Trial) -> dict:
     """Run the trial in this process (the worker side) and return its record."""
     from ..planners import Problem, run
-    from ..scene import load_scenario, parse_scenario
+    from ..scenario.scene import load_scenario, parse_scenario
     sc = parse_scenario(t.scenario_text, t.scenario) if t.scenario_text else load_scenario(t.scenario)
     if t.warm_run:  # untimed and discarded: the process's one-time costs are paid here, not below
         try:
@@ -211,7 +211,7 @@ def kernel_units(trials: list[Trial]) -> list[tuple[str, str]]:
     """The compiled kernel units the trials' planners use on their robots."""
     from ..planners.pipeline import kernel_units as units_of
     from ..planners.registry import get
-    from ..scene import load_scenario, parse_scenario
+    from ..scenario.scene import load_scenario, parse_scenario
     robots, out = {}, {}
     for t in trials:
         key = (t.scenario, t.scenario_text)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import njit
+from ..jit.compiled import njit
 
 SQRT2 = 1.4142135623730951
 

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from ._order import before as _before
 from ._order import octile
 

@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import njit
 from ..errors import GridError
+from ..jit.compiled import njit
 from .jps import DIRS, _free  # noqa: F401  (DIRS: the tables' column order)
 
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import njit
 from ..errors import GridError
+from ..jit.compiled import njit
 
 KINDS = ("seed", "density:P", "perfect", "braided")
 

@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..compiled import njit, on_warm_up
 from ..errors import GridError
+from ..jit.compiled import njit, on_warm_up
 from . import jps as _jps
 from . import jps_plus as _jps_plus
 from ._order import OPEN, cell_records, octile
@@ -46,6 +46,26 @@ def _h(kind, r, c, gr, gc):
     if kind == 3:
         return octile(dr, dc)
     return 0.0
+
+
+@njit(cache=True)
+def _neighbour(k, r, c):
+    """The k-th neighbour of cell (r, c): the four sides (k < 4), then the four corners."""
+    if k == 0:
+        return r - 1, c
+    if k == 1:
+        return r + 1, c
+    if k == 2:
+        return r, c - 1
+    if k == 3:
+        return r, c + 1
+    if k == 4:
+        return r - 1, c - 1
+    if k == 5:
+        return r - 1, c + 1
+    if k == 6:
+        return r + 1, c - 1
+    return r + 1, c + 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -103,22 +123,7 @@ def _astar(blocked, H, W, s, g, kind, conn8, S, cur, Hp, pos):
         ur, uc = u // W, u % W
         gu = S[u].g
         for k in range(nmoves):
-            if k == 0:
-                vr, vc = ur - 1, uc
-            elif k == 1:
-                vr, vc = ur + 1, uc
-            elif k == 2:
-                vr, vc = ur, uc - 1
-            elif k == 3:
-                vr, vc = ur, uc + 1
-            elif k == 4:
-                vr, vc = ur - 1, uc - 1
-            elif k == 5:
-                vr, vc = ur - 1, uc + 1
-            elif k == 6:
-                vr, vc = ur + 1, uc - 1
-            else:
-                vr, vc = ur + 1, uc + 1
+            vr, vc = _neighbour(k, ur, uc)
             if vr < 0 or vr >= H or vc < 0 or vc >= W:
                 continue
             v = vr * W + vc

@@ -35,7 +35,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from .tree_kernels import (
     _dist,
     _leaf_distances,

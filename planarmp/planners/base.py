@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import jsonable
 from ..errors import PlannerError
-from ..scene import Goal, Scenario, Scene
+from ..scenario.scene import Goal, Scenario, Scene
 from ..spaces.base import Robot
 
 if TYPE_CHECKING:

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ..compiled import on_warm_up
+from ..jit.compiled import on_warm_up
 from ..spaces.base import TWO_PI
 from .aox_kernels import RESAMPLES
 from .base import Problem, Result
@@ -136,7 +136,7 @@ def _cost(robot, Q: np.ndarray) -> float:
 def _warm_up(kind: str) -> None:
     """Compile the search on a shipped parking scene, a few iterations (one compiled loop serves
     both steerings)."""
-    from ..scene import load_scenario
+    from ..scenario.scene import load_scenario
     from .base import Problem as _Problem
     problem = _Problem.from_scenario(load_scenario("parking-parallel"))
     s, g, robot = problem.start, problem.goal.state, problem.robot

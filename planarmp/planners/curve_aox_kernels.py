@@ -14,7 +14,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from ..spaces.angle_kernels import wrap_angle
 from ..spaces.curves import pose_along, word
 from ..validity.kernels import curve_motion

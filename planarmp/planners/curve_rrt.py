@@ -17,7 +17,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..compiled import on_warm_up
+from ..jit.compiled import on_warm_up
 from ..spaces.curves import nearest_by_curve
 from .base import Problem, Result
 

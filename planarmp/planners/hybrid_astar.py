@@ -86,7 +86,7 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
     # the grid heuristic keeps the first resolution's cell at every level: its job is the way
     # around obstacles, which a finer lattice does not change (and a grid of the finest cells
     # took most of a tight slot's search to build)
-    from ..navigation import NavigationGrid
+    from ..fields.navigation import NavigationGrid
     nav = Heuristic(NavigationGrid(problem.scene, cell0, 0.45 * robot.width, penalty=1e6))
     stats: dict = {"expansions": 0, "nodes": 0, "attempts": 0}
     level, res, exhausted_levels = 0, None, 0
@@ -150,7 +150,7 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
 
 def _swapped(problem: Problem) -> Problem:
     """The same query from the goal to the start (for a car that drives both ways)."""
-    from ..scene import Goal
+    from ..scenario.scene import Goal
     return Problem(problem.scene, problem.robot, problem.goal.state, Goal(state=problem.start), problem.name,
                    problem.goal_index, checker=problem.checker)
 
@@ -209,7 +209,7 @@ def _search(problem: Problem, chk, heuristic: Heuristic, resolution: dict, deadl
     cell, step, heading_bins = resolution["cell"], resolution["step"], resolution["heading_bins"]
     goal = np.asarray(problem.goal.state, float)
 
-    from ..navigation import distance_and_gradient
+    from ..fields.navigation import distance_and_gradient
     nav = heuristic.grid
     F = heuristic.field(goal[:2])
     gx, gy = float(goal[0]), float(goal[1])

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from ..compiled import on_warm_up
+from ..jit.compiled import on_warm_up
 from .base import Param, Problem, Result
 from .registry import register
 

@@ -23,8 +23,8 @@ from ompl import control as oc
 from ompl import geometric as og
 from ompl import util as ou
 
-from ..compiled import on_warm_up
 from ..errors import PlannerError
+from ..jit.compiled import on_warm_up
 from ..spaces import Arm, Car, CarLike, Needle
 from ..spaces.base import Robot
 
@@ -306,7 +306,7 @@ def all_planner_settings() -> dict[str, dict]:
     import sys
     from importlib.metadata import PackageNotFoundError, version
 
-    from ..compiled import cache_dir
+    from ..jit.compiled import cache_dir
     try:
         ompl_version = version("ompl")
     except PackageNotFoundError:

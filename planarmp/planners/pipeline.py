@@ -12,13 +12,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..compiled import units_for, warm_up
 from ..errors import PlannerError
+from ..jit.compiled import units_for, warm_up
 from .base import PlannerSpec, Problem, Result
 from .registry import check_robot, check_run_settings, check_tables, get, resolve_params
 
 if TYPE_CHECKING:
-    from ..scene import Scenario
+    from ..scenario.scene import Scenario
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,7 @@ def prepare(scenario: Scenario | str, planner: str, *, params: dict[str, Any] | 
     """Resolve and check a request; `goal` None means every goal.  Raises a one-line
     PlannerError (or ScenarioError) naming what is wrong; `where` prefixes the settings' errors
     (e.g. the CLI's flag names)."""
-    from ..scene import as_scenario
+    from ..scenario.scene import as_scenario
     sc = as_scenario(scenario)
     check_tables(sc.planner_params, f"{sc.source}: ")
     spec = get(planner)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -76,9 +77,8 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
               walk_steps: int, max_minima: int, stall_window: int, stall_drop: float, accept_drop: float,
               goal_tolerance: float, goal_heading_tol_deg: float, smooth: bool, navigation: bool, nav_cell: float,
               nav_margin: float) -> Result:
-    from ..navigation import NavigationGrid
-    from ..potential import CarPotential, FieldParams
-    from . import walk_kernels
+    from ..fields.navigation import NavigationGrid
+    from ..fields.potential import CarPotential, FieldParams
     deadline = time.perf_counter() + time_limit  # building the fields is the planner's time too
     robot, goal = problem.robot, problem.goal.state
     if len(robot.rigid_body.outlines) > 1:
@@ -89,132 +89,173 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
         nav = NavigationGrid(problem.scene, nav_cell if nav_cell > 0 else robot.width / 4,
                              nav_margin if nav_margin > 0 else robot.width / 4)
     field = CarPotential(robot, problem.scene, goal, FieldParams(zeta, rho_goal, eta, q_star), navigation=nav)
-    chk = problem.single_checker()
-    rng = np.random.default_rng(seed)
-    htol = math.radians(goal_heading_tol_deg)
-    counts = {"descent_steps": 0, "walk_steps": 0, "minima": 0, "walks": 0, "escapes": 0, "backtracks": 0}
-    corners = robot.local_corners
+    settings = DescentSettings(alpha, max_step, max_iters, escape_walks, walk_steps, max_minima, stall_window,
+                               stall_drop, accept_drop, goal_tolerance, math.radians(goal_heading_tol_deg),
+                               time_limit)
+    run = _Descent(problem, field, settings, np.random.default_rng(seed), deadline)
+    try:
+        path = run.plan()
+    except _Stuck as exc:
+        return Result.failure("potential", f"goal not reached: {exc}", stats=dict(run.counts, raw_states=run.raw))
+    stats = dict(run.counts, raw_states=len(path))
+    Q = np.array(path)
+    if robot.distance(Q[-1], goal) > 1e-12:
+        if not run.chk.motion_valid(Q[-1], goal):
+            return Result.failure("potential", "within the goal tolerance but the join to the exact goal collides",
+                                  stats=stats)
+        Q = np.vstack([Q, goal])
+    stats["raw_length"] = float(robot.path_length(Q))
+    if smooth and len(Q) > 2:
+        Q = shortcut(problem, thin(problem, Q), run.rng)
+    return Result(planner="potential", success=True, states=Q, stats=stats)
 
-    def at_goal(q):
-        return math.hypot(q[0] - goal[0], q[1] - goal[1]) <= goal_tolerance and \
-            abs((q[2] - goal[2] + math.pi) % (2 * math.pi) - math.pi) <= htol
 
-    rho = robot.rho
+@dataclass(frozen=True)
+class DescentSettings:
+    """How the descent steps, stalls and escapes (the planner's parameters of those names;
+    `heading_tol` in radians, `time_limit` in seconds)."""
 
-    kernel_args = chk.polygon_kernel_args()
+    alpha: float
+    max_step: float
+    max_iters: int
+    escape_walks: int
+    walk_steps: int
+    max_minima: int
+    stall_window: int
+    stall_drop: float
+    accept_drop: float
+    goal_tolerance: float
+    heading_tol: float
+    time_limit: float
 
-    def step_ok(a, b) -> bool:
+
+class _Descent:
+    """One run of the planner: descents, escape walks and backtracking over the minima found,
+    every step certified on the planner's own checker (`walk_kernels`, compiled)."""
+
+    def __init__(self, problem: Problem, field, settings: DescentSettings, rng: np.random.Generator,
+                 deadline: float):
+        from ..fields import walk_kernels
+        self.problem, self.robot, self.goal = problem, problem.robot, problem.goal.state
+        self.field, self.s, self.rng, self.deadline = field, settings, rng, deadline
+        self.chk = problem.single_checker()
+        self._walk = walk_kernels
+        self._args = self.chk.polygon_kernel_args()
+        self.corners = self.robot.local_corners
+        self.counts = {"descent_steps": 0, "walk_steps": 0, "minima": 0, "walks": 0, "escapes": 0, "backtracks": 0}
+        self.dead: list[np.ndarray] = []  # minima from which no walk escaped (dead ends)
+        self.raw = 1
+
+    def at_goal(self, q) -> bool:
+        g, s = self.goal, self.s
+        return math.hypot(q[0] - g[0], q[1] - g[1]) <= s.goal_tolerance and \
+            abs((q[2] - g[2] + math.pi) % (2 * math.pi) - math.pi) <= s.heading_tol
+
+    def step_ok(self, a, b) -> bool:
         """Certified motion a -> b (compiled, on the planner's checker and its counters)."""
-        return walk_kernels.step_ok(np.asarray(a, float), np.asarray(b, float), *kernel_args)
+        return self._walk.step_ok(np.asarray(a, float), np.asarray(b, float), *self._args)
 
-    def budget():
-        if counts["descent_steps"] + counts["walk_steps"] >= max_iters:
-            raise _Stuck(f"max_iters={max_iters} steps used")
-        if time.perf_counter() > deadline:
-            raise _Stuck(f"time limit {time_limit:g} s")
+    def budget(self) -> None:
+        if self.counts["descent_steps"] + self.counts["walk_steps"] >= self.s.max_iters:
+            raise _Stuck(f"max_iters={self.s.max_iters} steps used")
+        if time.perf_counter() > self.deadline:
+            raise _Stuck(f"time limit {self.s.time_limit:g} s")
 
-    def descend(q):
+    def _step(self, q, d):
+        """The state q + d, heading wrapped."""
+        nq = q + d
+        nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
+        return nq
+
+    def descend(self, q):
         """Descend from q; returns (path states after q, final state, U, reached goal)."""
-        out, a = [], alpha
+        s, field = self.s, self.field
+        out, a = [], s.alpha
         U, g = field.value_and_gradient(q)
         hist = [U]
         while True:
-            if at_goal(q):
+            if self.at_goal(q):
                 return out, q, U, True
-            budget()
+            self.budget()
             d = -a * HEADING_WEIGHT * g
-            J = robot.point_jacobians(q, corners)
+            J = self.robot.point_jacobians(q, self.corners)
             move = np.abs(np.einsum("pij,j->pi", J, d)).max(initial=0.0) * math.sqrt(2)
-            if move > max_step:
-                d *= max_step / move
-            nq = q + d
-            nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
+            if move > s.max_step:
+                d *= s.max_step / move
+            nq = self._step(q, d)
             for _ in range(6):  # shrink a step that would touch something
-                if step_ok(q, nq):
+                if self.step_ok(q, nq):
                     break
                 d *= 0.5
-                nq = q + d
-                nq[2] = (nq[2] + math.pi) % (2 * math.pi) - math.pi
+                nq = self._step(q, d)
             else:
                 return out, q, U, False  # blocked: pressed against an obstacle
-            counts["descent_steps"] += 1
+            self.counts["descent_steps"] += 1
             nU, ng = field.value_and_gradient(nq)
             a = a * 1.1 if nU < U else max(a * 0.5, 1e-6)
             q, U, g = nq, nU, ng
             out.append(q)
             hist.append(U)
-            if len(hist) > stall_window:
-                old = hist[-stall_window - 1]
-                if old - U < stall_drop * min(1.0, max(old, 1e-12)) or np.linalg.norm(g) < 1e-3:
+            if len(hist) > s.stall_window:
+                old = hist[-s.stall_window - 1]
+                if old - U < s.stall_drop * min(1.0, max(old, 1e-12)) or np.linalg.norm(g) < 1e-3:
                     return out, q, U, False
 
-    def walk(q, n):
+    def walk(self, q, n: int):
         """n Gaussian steps from q (compiled, in chunks between budget checks); returns the kept
         states and the end."""
         out, done = [], 0
         while done < n:
-            budget()
-            m = min(n - done, WALK_CHUNK, max_iters - counts["descent_steps"] - counts["walk_steps"])
-            steps = rng.normal(0.0, WALK_SIGMA, (m, 3))
+            self.budget()
+            m = min(n - done, WALK_CHUNK, self.s.max_iters - self.counts["descent_steps"] - self.counts["walk_steps"])
+            steps = self.rng.normal(0.0, WALK_SIGMA, (m, 3))
             kept = np.empty((m, 3))
-            k = walk_kernels.walk(np.asarray(q, float), steps, kept, *kernel_args)
+            k = self._walk.walk(np.asarray(q, float), steps, kept, *self._args)
             if k:
                 out.extend(kept[:k])
                 q = kept[k - 1]
-            counts["walk_steps"] += m
+            self.counts["walk_steps"] += m
             done += m
         return out, q
 
-    path = [np.asarray(problem.start, float)]
-    reason = None
-    dead: list[np.ndarray] = []  # minima from which no walk escaped (dead ends)
+    def is_dead(self, q) -> bool:
+        return any(self.robot.distance(q, d) < self.robot.rho for d in self.dead)
 
-    def is_dead(q) -> bool:
-        return any(robot.distance(q, d) < rho for d in dead)
-
-    try:
-        seg, q, U, reached = descend(path[0])
+    def plan(self) -> list[np.ndarray]:
+        """The raw path from the start to within the goal's tolerance; raises _Stuck."""
+        s, counts = self.s, self.counts
+        path = [np.asarray(self.problem.start, float)]
+        seg, q, U, reached = self.descend(path[0])
         path += seg
+        self.raw = len(path)
         stack = [(len(path), q, U)]  # the minima along the current path: where to backtrack to
         while not reached:
             counts["minima"] += 1
-            if counts["minima"] > max_minima:
-                raise _Stuck(f"{max_minima} local minima visited without reaching the goal")
-            for k in range(escape_walks):
+            if counts["minima"] > s.max_minima:
+                raise _Stuck(f"{s.max_minima} local minima visited without reaching the goal")
+            for k in range(s.escape_walks):
                 counts["walks"] += 1
-                wseg, wq = walk(q, walk_steps * 2 ** k)
-                dseg, dq, dU, reached = descend(wq)
-                if reached or (dU < U - accept_drop and not is_dead(dq)):
+                wseg, wq = self.walk(q, s.walk_steps * 2 ** k)
+                dseg, dq, dU, reached = self.descend(wq)
+                if reached or (dU < U - s.accept_drop and not self.is_dead(dq)):
                     counts["escapes"] += 1
                     path += wseg + dseg
+                    self.raw = len(path)
                     q, U = dq, dU
                     stack.append((len(path), q, U))
                     break
             else:
                 # a dead end: never accept it again, and go back to the previous minimum on the
                 # path (Barraquand-Latombe backtracking over the graph of local minima)
-                if len(stack) == 1 and escape_walks > 0:  # nowhere to go back to: walk on from here
+                if len(stack) == 1 and s.escape_walks > 0:  # nowhere to go back to: walk on from here
                     continue
                 if len(stack) == 1:
                     raise _Stuck(f"stuck in the local minimum at ({q[0]:.2f}, {q[1]:.2f}, "
                                  f"{math.degrees(q[2]):.0f} deg), U={U:.3f}, with escape_walks=0")
-                dead.append(q)
+                self.dead.append(q)
                 stack.pop()
                 counts["backtracks"] += 1
                 n, q, U = stack[-1]
                 del path[n:]
-    except _Stuck as exc:
-        reason = str(exc)
-    stats = dict(counts, raw_states=len(path))
-    if reason is not None:
-        return Result.failure("potential", f"goal not reached: {reason}", stats=stats)
-    Q = np.array(path)
-    if robot.distance(Q[-1], goal) > 1e-12:
-        if not chk.motion_valid(Q[-1], goal):
-            return Result.failure("potential", "within the goal tolerance but the join to the exact goal collides",
-                                  stats=stats)
-        Q = np.vstack([Q, goal])
-    stats["raw_length"] = float(robot.path_length(Q))
-    if smooth and len(Q) > 2:
-        Q = shortcut(problem, thin(problem, Q), rng)
-    return Result(planner="potential", success=True, states=Q, stats=stats)
+                self.raw = len(path)
+        return path

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..compiled import on_warm_up
+from ..jit.compiled import on_warm_up
 from .base import Param, Problem, Result
 from .registry import register
 

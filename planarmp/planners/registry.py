@@ -24,7 +24,7 @@ def register(name: str, robots, params=(), description: str = "", families=(), r
              deterministic: bool = True, interruptible: bool | None = None, check=None):
     """Decorator: register `solve(problem, *, time_limit, seed, **params) -> Result` as `name`.
     `refuses`: {steering: reason} for car-like steerings the planner cannot serve; `kernels`:
-    the compiled kernel units it calls (see `planarmp.compiled`), loaded before its timer;
+    the compiled kernel units it calls (see `planarmp.jit.compiled`), loaded before its timer;
     `interruptible`: whether its solve returns when its time is up (default: unless it runs in
     OMPL, kernel unit "ompl"), else planarmp stops it from outside; `check(values)`: raises
     PlannerError for a combination of parameter values it cannot run."""

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ..compiled import on_warm_up
+from ..jit.compiled import on_warm_up
 from .base import Param, Problem, Result
 from .needle_common import control_result, goal_disc_blocked
 from .registry import register
@@ -145,7 +145,7 @@ def _grid(bounds, radius: float):
 
 def _warm_up(kind: str) -> None:
     """Compile the SST loop on a tiny needle problem."""
-    from ..scene import load_scenario
+    from ..scenario.scene import load_scenario
     from .base import Problem as _Problem
     sc = load_scenario("seed-needle-1")
     sst(_Problem.from_scenario(sc), time_limit=60, seed=0, step=1.0, best_near=0.0, witness=0.0, goal_bias=0.05,

@@ -12,7 +12,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from ..validity.kernels import needle_arc, needle_propagate
 
 #: nodes: pose Q (cap, 3), parent (-1 root, -2 removed), turn-rate index, duration, cost (arc

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba.extending import overload
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from ..spaces.angle_kernels import wrap_angle as _wrap
 from ..spaces.base import TWO_PI
 from ..validity.kernels import (

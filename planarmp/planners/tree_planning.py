@@ -8,8 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..compiled import on_warm_up
-from ..scene import Scene
+from ..jit.compiled import on_warm_up
+from ..scenario.scene import Scene
 from ..spaces.base import Robot
 from ..spaces.body import kernel_body
 from ..validity.kernels import PackedScene, pack_scene
@@ -229,7 +229,7 @@ def _chain(parent: np.ndarray, i: int) -> list[int]:
 def warm_case(kind: str):
     """A tiny scene with a robot of `kind` ("arm" or "car") packed for the tree kernels, and a
     start and goal in it: what the tree planners' warm-up units run on."""
-    from ..scene import Scene
+    from ..scenario.scene import Scene
     from ..spaces import Arm, Car
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     robot, a, b = ((Arm([3.0, 3.0], base=(1.0, 1.0)), [0.1, 0.2], [0.3, 0.1]) if kind == "arm" else

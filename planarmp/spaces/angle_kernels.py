@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from .base import TWO_PI
 
 

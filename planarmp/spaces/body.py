@@ -22,7 +22,7 @@ class RigidBody:
     def of(cls, outlines) -> RigidBody:
         """The body of simple polygons `outlines` (each a (k, 2) vertex list, either winding).
         Raises ValueError naming the polygon (by index, when there are several) and its defect."""
-        from ..polygons import convex_parts, drop_flat, simple_ccw
+        from ..scenario.polygons import convex_parts, drop_flat, simple_ccw
         outs, parts = [], []
         many = len(outlines) > 1
         for i, verts in enumerate(outlines):

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from ..compiled import njit, on_warm_up
+from ..jit.compiled import njit, on_warm_up
 from .angle_kernels import wrap_angle as _wrap
 from .base import TWO_PI
 
@@ -251,16 +251,9 @@ def _lprmslmrp(x, y, phi):  # 8.11
 
 
 @njit(cache=True)
-def rs_word(x, y, phi, kinds, lens):
-    """Shortest Reeds-Shepp word from (0, 0, 0) to (x, y, phi), in units of R: fills kinds (5,)
-    and signed lens (5,); returns the total length."""
-    for i in range(5):
-        kinds[i], lens[i] = N_, 0.0
-    best = INF
-    if math.hypot(x, y) < _EPS and abs(_wrap(phi)) < _EPS:
-        return 0.0
+def _rs_csc(x, y, phi, best, kinds, lens):
+    """CSC words (8.1, 8.2): turn, straight, turn."""
     N = N_
-    # CSC
     ok, t, u, v = _lpsplp(x, y, phi)
     if ok:
         best = _consider(best, kinds, lens, L_, S_, L_, N, N, t, u, v, 0.0, 0.0)
@@ -285,7 +278,13 @@ def rs_word(x, y, phi, kinds, lens):
     ok, t, u, v = _lpsprp(-x, -y, phi)
     if ok:
         best = _consider(best, kinds, lens, R_, S_, L_, N, N, -t, -u, -v, 0.0, 0.0)
-    # CCC
+    return best
+
+
+@njit(cache=True)
+def _rs_ccc(x, y, phi, xb, yb, best, kinds, lens):
+    """CCC words (8.3, and backwards from the goal): three turns."""
+    N = N_
     ok, t, u, v = _lprml(x, y, phi)
     if ok:
         best = _consider(best, kinds, lens, L_, R_, L_, N, N, t, u, v, 0.0, 0.0)
@@ -298,8 +297,6 @@ def rs_word(x, y, phi, kinds, lens):
     ok, t, u, v = _lprml(-x, -y, phi)
     if ok:
         best = _consider(best, kinds, lens, R_, L_, R_, N, N, -t, -u, -v, 0.0, 0.0)
-    xb = x * math.cos(phi) + y * math.sin(phi)
-    yb = x * math.sin(phi) - y * math.cos(phi)
     ok, t, u, v = _lprml(xb, yb, phi)
     if ok:
         best = _consider(best, kinds, lens, L_, R_, L_, N, N, v, u, t, 0.0, 0.0)
@@ -312,7 +309,13 @@ def rs_word(x, y, phi, kinds, lens):
     ok, t, u, v = _lprml(-xb, -yb, phi)
     if ok:
         best = _consider(best, kinds, lens, R_, L_, R_, N, N, -v, -u, -t, 0.0, 0.0)
-    # CCCC
+    return best
+
+
+@njit(cache=True)
+def _rs_cccc(x, y, phi, best, kinds, lens):
+    """CCCC words (8.7, 8.8): four turns, two of equal length."""
+    N = N_
     ok, t, u, v = _lprupluimrm(x, y, phi)
     if ok:
         best = _consider(best, kinds, lens, L_, R_, L_, R_, N, t, u, -u, v, 0.0)
@@ -337,7 +340,13 @@ def rs_word(x, y, phi, kinds, lens):
     ok, t, u, v = _lprumlumrp(-x, -y, phi)
     if ok:
         best = _consider(best, kinds, lens, R_, L_, R_, L_, N, -t, -u, -u, -v, 0.0)
-    # CCSC
+    return best
+
+
+@njit(cache=True)
+def _rs_ccsc(x, y, phi, xb, yb, best, kinds, lens):
+    """CCSC and CSCC words (8.9, 8.10, and backwards): a quarter turn beside the straight."""
+    N = N_
     hp = HALF_PI
     ok, t, u, v = _lprmsmlm(x, y, phi)
     if ok:
@@ -387,7 +396,13 @@ def rs_word(x, y, phi, kinds, lens):
     ok, t, u, v = _lprmsmrm(-xb, -yb, phi)
     if ok:
         best = _consider(best, kinds, lens, L_, S_, L_, R_, N, -v, -u, hp, -t, 0.0)
-    # CCSCC
+    return best
+
+
+@njit(cache=True)
+def _rs_ccscc(x, y, phi, best, kinds, lens):
+    """CCSCC words (8.11): quarter turns on both sides of the straight."""
+    hp = HALF_PI
     ok, t, u, v = _lprmslmrp(x, y, phi)
     if ok:
         best = _consider(best, kinds, lens, L_, R_, S_, L_, R_, t, -hp, u, -hp, v)
@@ -401,6 +416,25 @@ def rs_word(x, y, phi, kinds, lens):
     if ok:
         best = _consider(best, kinds, lens, R_, L_, S_, R_, L_, -t, hp, -u, hp, -v)
     return best
+
+@njit(cache=True)
+def rs_word(x, y, phi, kinds, lens):
+    """Shortest Reeds-Shepp word from (0, 0, 0) to (x, y, phi), in units of R: fills kinds (5,)
+    and signed lens (5,); returns the total length.  Each `_rs_*` family tries its formulas
+    under the symmetries (timeflip: -x, -phi; reflect: -y, -phi; both) and keeps the shorter
+    word by its total length."""
+    for i in range(5):
+        kinds[i], lens[i] = N_, 0.0
+    best = INF
+    if math.hypot(x, y) < _EPS and abs(_wrap(phi)) < _EPS:
+        return 0.0
+    xb = x * math.cos(phi) + y * math.sin(phi)  # the goal's frame, for the words read backwards
+    yb = x * math.sin(phi) - y * math.cos(phi)
+    best = _rs_csc(x, y, phi, best, kinds, lens)
+    best = _rs_ccc(x, y, phi, xb, yb, best, kinds, lens)
+    best = _rs_cccc(x, y, phi, best, kinds, lens)
+    best = _rs_ccsc(x, y, phi, xb, yb, best, kinds, lens)
+    return _rs_ccscc(x, y, phi, best, kinds, lens)
 
 
 # ---- words in the world ------------------------------------------------------------------------

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import njit, on_warm_up
+from ..jit.compiled import njit, on_warm_up
 
 
 @njit(cache=True)

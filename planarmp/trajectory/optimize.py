@@ -105,7 +105,6 @@ def optimise_stretch(s: np.ndarray, P: np.ndarray, K: np.ndarray, d: int, kappa0
     first curvature (None: free)."""
     import clarabel
     from scipy import sparse
-    from scipy.sparse import linalg as splinalg
     lim = robot.limits
     kmax = 1.0 / robot.turning_radius
     length = float(s[-1] - s[0])
@@ -125,31 +124,11 @@ def optimise_stretch(s: np.ndarray, P: np.ndarray, K: np.ndarray, d: int, kappa0
     for j, v in fixed.items():
         z[j] = v
     rho, scale, wb = float(robot.rho), robot.turning_radius, lim.wheelbase
-    nodes = np.arange(N + 1)
-    xi, yi, pi_, ki = (L.ix(j, nodes) for j in range(4))
-    # clearance is kept at the nodes and at SUB points between them (poses interpolated linearly)
-    fr = np.arange(SUB) / SUB
-    seg = np.r_[np.repeat(np.arange(N), len(fr)), N]
-    frac = np.r_[np.tile(fr, N), 0.0]
-    nxt = np.minimum(seg + 1, N)
-    m = len(seg)
+    ki = L.ix(3, np.arange(N + 1))
+    sub = _SubPoints(N)
     M = 1e5 / scale  # merit weight of the kinematic residual (per unit length)
     D = sparse.csc_matrix((np.r_[-np.ones(N), np.ones(N)], (np.r_[np.arange(N), np.arange(N)],
                                                             np.r_[ki[:-1], ki[1:]])), shape=(N, L.n))
-    n_all = L.n + 3 * N  # the step, then the residual slacks
-
-    def sub_poses(zz):
-        """The poses at the sub points along the clothoids (Simpson's rule from each piece's start)."""
-        hh = zz[L.h]
-        k0, k1, p0 = zz[ki[seg]], zz[ki[nxt]], zz[pi_[seg]]
-        dk = (k1 - k0) / hh
-        t = frac * hh
-
-        def th(u):
-            return p0 + k0 * u + 0.5 * dk * u * u
-        X = zz[xi[seg]] + t / 6 * (np.cos(th(0 * t)) + 4 * np.cos(th(t / 2)) + np.cos(th(t)))
-        Y = zz[yi[seg]] + t / 6 * (np.sin(th(0 * t)) + 4 * np.sin(th(t / 2)) + np.sin(th(t)))
-        return np.c_[X, Y, th(t) - flip]
 
     def merit(zz):
         r, _ = _residuals(zz, L)
@@ -165,41 +144,15 @@ def optimise_stretch(s: np.ndarray, P: np.ndarray, K: np.ndarray, d: int, kappa0
     for _ in range(ITERATIONS):
         h = z[L.h]
         res, (rr, cc, vv) = _residuals(z, L)
-        clear, grad = _clearance_and_gradient(checker, sub_poses(z), rho)
+        clear, grad = _clearance_and_gradient(checker, sub.poses(z, L, flip), rho)
         if floor is None:  # a point already nearer than the margin may not come nearer than half its clearance
             floor = np.minimum(margin, 0.5 * clear)
         w = 2 * lim.speed * (wb / lim.steer_rate) ** 2 / h
         Pm = (w * DtD + P_eps).tocsc()
         q = np.r_[w * (DtD_n @ z), np.full(3 * N, M)]  # slack: an L1 penalty via t >= |sigma|
         q[L.h] += N / lim.speed - lim.speed * np.sum((wb * np.diff(z[ki]) / lim.steer_rate) ** 2) / h ** 2
-        lo, hi = np.full(L.n, -trust), np.full(L.n, trust)
-        lo[pi_], hi[pi_] = -trust / rho, trust / rho
-        lo[ki] = np.maximum(-kmax * (1 - 1e-6) - z[ki], -4 * trust / scale ** 2)
-        hi[ki] = np.minimum(kmax * (1 - 1e-6) - z[ki], 4 * trust / scale ** 2)
-        lo[L.h], hi[L.h] = max(-0.1 * h, 0.6 * length / N - h), min(0.1 * h, 1.6 * length / N - h)
-        # clarabel: A x + s = b with s in the cones (zero: the fixed entries; nonnegative: A x <= b).
-        # Rows: fixed; J dz - t <= -res; -J dz - t <= res (t >= |J dz + res|); clearance at the sub
-        # points, -(g . dq) <= c - floor; the trust box both ways; t >= 0
-        R, Cc, V = [], [], []
-        row = 0
-
-        def block(r, c, v, rows):
-            nonlocal row
-            R.append(np.asarray(r) + row); Cc.append(np.asarray(c)); V.append(np.asarray(v, float))
-            row += rows
-        block(np.arange(len(fix)), fix, np.ones(len(fix)), len(fix))
-        slack_cols = L.n + np.arange(3 * N)
-        for sgn in (1.0, -1.0):
-            block(np.r_[rr, np.arange(3 * N)], np.r_[cc, slack_cols], np.r_[sgn * vv, -np.ones(3 * N)], 3 * N)
-        crow, ccol, cval = [], [], []
-        for k, idx in enumerate((xi, yi, pi_)):
-            for wgt, at in ((1 - frac, seg), (frac, nxt)):
-                crow.append(np.arange(m)); ccol.append(idx[at]); cval.append(-grad[:, k] * wgt)
-        block(np.concatenate(crow), np.concatenate(ccol), np.concatenate(cval), m)
-        block(np.arange(L.n), np.arange(L.n), np.ones(L.n), L.n)
-        block(np.arange(L.n), np.arange(L.n), -np.ones(L.n), L.n)
-        block(np.arange(3 * N), slack_cols, -np.ones(3 * N), 3 * N)
-        Am = sparse.csc_matrix((np.concatenate(V), (np.concatenate(R), np.concatenate(Cc))), shape=(row, n_all))
+        lo, hi = _trust_box(z, L, trust, rho, kmax, scale, length)
+        Am = _constraints(L, fix, (rr, cc, vv), grad, sub)
         b = np.r_[np.zeros(len(fix)), -res, res, clear - floor, hi, -lo, np.zeros(3 * N)]
         cones = [clarabel.ZeroConeT(len(fix)), clarabel.NonnegativeConeT(len(b) - len(fix))]
         settings = clarabel.DefaultSettings()
@@ -213,7 +166,7 @@ def optimise_stretch(s: np.ndarray, P: np.ndarray, K: np.ndarray, d: int, kappa0
         if step is not None:
             zn = z + step
             new, rmax = merit(zn)
-            cn = _clearance_and_gradient(checker, sub_poses(zn), rho, gradient=False)
+            cn = _clearance_and_gradient(checker, sub.poses(zn, L, flip), rho, gradient=False)
             if new < cur - 1e-9 and (cn >= 0.75 * floor).all():
                 gain = cur - new
                 z, cur = zn, new
@@ -224,15 +177,97 @@ def optimise_stretch(s: np.ndarray, P: np.ndarray, K: np.ndarray, d: int, kappa0
         trust *= 0.5
         if trust < 1e-4 * scale:
             break
-    # a last feasibility pass: the kinematic residual to rounding (cost free)
-    free = np.setdiff1d(np.arange(L.n), np.array(list(fixed), int))
+    _polish(z, L, fix, scale)
+    return _sample(z, L, d, P[0], P[-1], robot)
+
+
+class _SubPoints:
+    """Where clearance is kept: the nodes and SUB points between them (piece `seg`, fraction
+    `frac` of it, the next node `nxt`)."""
+
+    def __init__(self, N: int):
+        fr = np.arange(SUB) / SUB
+        self.seg = np.r_[np.repeat(np.arange(N), len(fr)), N]
+        self.frac = np.r_[np.tile(fr, N), 0.0]
+        self.nxt = np.minimum(self.seg + 1, N)
+        self.m = len(self.seg)
+
+    def poses(self, zz: np.ndarray, L: _Stretch, flip: float) -> np.ndarray:
+        """The poses at the sub points along the clothoids (Simpson's rule from each piece's start)."""
+        nodes = np.arange(L.N + 1)
+        xi, yi, pi_, ki = (L.ix(j, nodes) for j in range(4))
+        seg, nxt = self.seg, self.nxt
+        hh = zz[L.h]
+        k0, k1, p0 = zz[ki[seg]], zz[ki[nxt]], zz[pi_[seg]]
+        dk = (k1 - k0) / hh
+        t = self.frac * hh
+
+        def th(u):
+            return p0 + k0 * u + 0.5 * dk * u * u
+        X = zz[xi[seg]] + t / 6 * (np.cos(th(0 * t)) + 4 * np.cos(th(t / 2)) + np.cos(th(t)))
+        Y = zz[yi[seg]] + t / 6 * (np.sin(th(0 * t)) + 4 * np.sin(th(t / 2)) + np.sin(th(t)))
+        return np.c_[X, Y, th(t) - flip]
+
+
+def _trust_box(z: np.ndarray, L: _Stretch, trust: float, rho: float, kmax: float, scale: float, length: float):
+    """(lo, hi) of one step: the trust region (headings by the body's radius, curvatures within
+    the steering bound), the piece length within 0.6-1.6 of even and 10% a step."""
+    nodes = np.arange(L.N + 1)
+    pi_, ki = L.ix(2, nodes), L.ix(3, nodes)
+    h, N = z[L.h], L.N
+    lo, hi = np.full(L.n, -trust), np.full(L.n, trust)
+    lo[pi_], hi[pi_] = -trust / rho, trust / rho
+    lo[ki] = np.maximum(-kmax * (1 - 1e-6) - z[ki], -4 * trust / scale ** 2)
+    hi[ki] = np.minimum(kmax * (1 - 1e-6) - z[ki], 4 * trust / scale ** 2)
+    lo[L.h], hi[L.h] = max(-0.1 * h, 0.6 * length / N - h), min(0.1 * h, 1.6 * length / N - h)
+    return lo, hi
+
+
+def _constraints(L: _Stretch, fix: np.ndarray, jac, grad: np.ndarray, sub: _SubPoints):
+    """clarabel's A of one step, A x + s = b with s in the cones (zero: the fixed entries;
+    nonnegative: A x <= b).  Rows: fixed; J dz - t <= -res; -J dz - t <= res (t >= |J dz + res|,
+    `jac` J's rows, cols, values); clearance at the sub points, -(g . dq) <= c - floor; the trust
+    box both ways; t >= 0.  Columns: the variables, then the 3N residual slacks."""
+    from scipy import sparse
+    N = L.N
+    nodes = np.arange(N + 1)
+    rr, cc, vv = jac
+    R, Cc, V = [], [], []
+    row = 0
+
+    def block(r, c, v, rows):
+        nonlocal row
+        R.append(np.asarray(r) + row); Cc.append(np.asarray(c)); V.append(np.asarray(v, float))
+        row += rows
+    block(np.arange(len(fix)), fix, np.ones(len(fix)), len(fix))
+    slack_cols = L.n + np.arange(3 * N)
+    for sgn in (1.0, -1.0):
+        block(np.r_[rr, np.arange(3 * N)], np.r_[cc, slack_cols], np.r_[sgn * vv, -np.ones(3 * N)], 3 * N)
+    crow, ccol, cval = [], [], []
+    for k in range(3):  # x, y, phi
+        idx = L.ix(k, nodes)
+        for wgt, at in ((1 - sub.frac, sub.seg), (sub.frac, sub.nxt)):
+            crow.append(np.arange(sub.m)); ccol.append(idx[at]); cval.append(-grad[:, k] * wgt)
+    block(np.concatenate(crow), np.concatenate(ccol), np.concatenate(cval), sub.m)
+    block(np.arange(L.n), np.arange(L.n), np.ones(L.n), L.n)
+    block(np.arange(L.n), np.arange(L.n), -np.ones(L.n), L.n)
+    block(np.arange(3 * N), slack_cols, -np.ones(3 * N), 3 * N)
+    return sparse.csc_matrix((np.concatenate(V), (np.concatenate(R), np.concatenate(Cc))),
+                             shape=(row, L.n + 3 * N))
+
+
+def _polish(z: np.ndarray, L: _Stretch, fix: np.ndarray, scale: float) -> None:
+    """A last feasibility pass, in place: the kinematic residual to rounding (cost free), moving
+    only the entries not fixed."""
+    from scipy import sparse
+    from scipy.sparse import linalg as splinalg
+    free = np.setdiff1d(np.arange(L.n), fix)
     for _ in range(6):
         res, (rr, cc, vv) = _residuals(z, L)
         if np.abs(res).max() < 1e-11 * scale:
             break
-        Jf = sparse.csc_matrix((vv, (rr, cc)), shape=(3 * N, L.n))[:, free]
+        Jf = sparse.csc_matrix((vv, (rr, cc)), shape=(3 * L.N, L.n))[:, free]
         z[free] += splinalg.lsqr(Jf, -res, atol=1e-15, btol=1e-15)[0]
-    return _sample(z, L, d, P[0], P[-1], robot)
 
 
 def _clearance_and_gradient(checker, Q: np.ndarray, rho: float, gradient: bool = True):

@@ -22,7 +22,7 @@ from .kernels import MAX_EVALS, pack_scene
 from .reference import ReferenceChecker
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
-    from ..scene import Scene
+    from ..scenario.scene import Scene
 
 
 CHUNK = 4096

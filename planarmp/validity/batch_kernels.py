@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from .kernels import (
     arm_clearance,
     arm_motion,

@@ -20,7 +20,7 @@ from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
-    from ..scene import Scene
+    from ..scenario.scene import Scene
 
 
 def _prism(poly: np.ndarray, z0: float, z1: float) -> fcl.Convex:

@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..compiled import njit
+from ..jit.compiled import njit
 from ..spaces.angle_kernels import wrap_angle as _wrap
 from ..spaces.base import TWO_PI
 from ..spaces.curves import pose_along_segment, word

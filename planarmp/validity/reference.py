@@ -11,7 +11,7 @@ from .. import geometry as geo
 from ..spaces.base import Robot
 
 if TYPE_CHECKING:
-    from ..scene import Scene
+    from ..scenario.scene import Scene
 
 CHUNK = 4096
 

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..compiled import direct
+from ..jit.compiled import direct
 from ..spaces import Arm, Car, Needle
 from ..spaces.base import Robot
 from ..spaces.body import kernel_body
@@ -21,7 +21,7 @@ from . import kernels
 from .kernels import MAX_EVALS
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
-    from ..scene import Scene
+    from ..scenario.scene import Scene
 
 _STACK = 4096
 _s = direct(kernels)  # the OMPL callbacks' kernels, called as directly as Python can

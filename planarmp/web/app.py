@@ -97,7 +97,7 @@ def _integer(data: dict, key: str, default: int = 0) -> int:
 def _scenario_fields(data: dict) -> dict:
     """The scenario a request names ("scenario") or carries ("text": TOML), checked for shape;
     parsed in a worker."""
-    from ..scene import shipped_scenarios
+    from ..scenario.scene import shipped_scenarios
     text = data.get("text")
     if text:
         if not isinstance(text, str):
@@ -138,7 +138,7 @@ async def plotly_js(request: Request):
 # ---- scenes --------------------------------------------------------------------------------------
 @functools.lru_cache(maxsize=None)
 def _shipped_listing() -> list[dict]:
-    from ..scene import load_scenario, shipped_scenarios
+    from ..scenario.scene import load_scenario, shipped_scenarios
     out = []
     for name in shipped_scenarios():
         sc = load_scenario(name)
@@ -149,7 +149,7 @@ def _shipped_listing() -> list[dict]:
 
 @functools.lru_cache(maxsize=None)
 def _shipped_scene(name: str) -> dict:
-    from ..scene import load_scenario
+    from ..scenario.scene import load_scenario
     from .shapes import scene_json
     return scene_json(load_scenario(name))
 
@@ -159,7 +159,7 @@ async def scenarios(request: Request):
 
 
 async def scenario(request: Request):
-    from ..scene import shipped_scenarios
+    from ..scenario.scene import shipped_scenarios
     name = request.path_params["name"]
     if name not in shipped_scenarios():
         raise ApiError(f"unknown scenario {name!r} (shipped: {', '.join(shipped_scenarios())})", 404)

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..scene import Scenario
+from ..scenario.scene import Scenario
 
 #: most animation frames sent for one path (evenly subsampled beyond)
 MAX_FRAMES = 400

@@ -41,7 +41,7 @@ def do(job: dict) -> dict[str, Any]:
 def scenario_of(job: dict):
     """The scenario a job carries (TOML text, parsed under the vertex cap) or names (a shipped
     name, which the app checked)."""
-    from ..scene import load_scenario, parse_scenario
+    from ..scenario.scene import load_scenario, parse_scenario
     if job.get("text"):
         return parse_scenario(job["text"], job.get("source") or "<pasted scenario>", max_vertices=MAX_VERTICES)
     return load_scenario(job["scenario"])
@@ -90,7 +90,7 @@ def _bench_run(job: dict) -> dict:
     import numpy as np
 
     from ..planners.base import Result
-    from ..scene import load_scenario, parse_scenario, shipped_scenarios
+    from ..scenario.scene import load_scenario, parse_scenario, shipped_scenarios
     from .shapes import draw_json, scene_json
     rec, text = job["record"], job["scenario_text"]
     if text is not None:

@@ -10,7 +10,7 @@ from oracle import assert_path_valid  # noqa: E402
 import planarmp  # noqa: E402
 from planarmp.errors import PlannerError  # noqa: E402
 from planarmp.planners import Problem  # noqa: E402
-from planarmp.scene import load_scenario, resolve_scenario  # noqa: E402
+from planarmp.scenario.scene import load_scenario, resolve_scenario  # noqa: E402
 
 
 def test_plan_by_name_path_text_and_scenario(tmp_path):

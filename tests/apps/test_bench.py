@@ -181,7 +181,7 @@ def test_a_scenario_file_travels_as_text(tmp_path):
     from planarmp.bench.cli import make_trials
     from planarmp.bench.trial import execute
     from planarmp.cli import build_parser
-    from planarmp.scene import resolve_scenario
+    from planarmp.scenario.scene import resolve_scenario
     f = tmp_path / "mine.toml"
     f.write_text(resolve_scenario("seed-car")[1].replace('name = "seed-car"', 'name = "mine"'))
     args = build_parser().parse_args(["bench", str(f), "--planners", "rrt-connect", "--runs", "1", "--out",

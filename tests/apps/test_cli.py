@@ -8,7 +8,7 @@ from conftest import cli, cli_process
 from oracle import assert_path_valid
 
 from planarmp.planners import Problem, Result
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 
 
 @pytest.mark.parametrize("scenario", ["seed-arm", "seed-car"])

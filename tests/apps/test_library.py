@@ -6,7 +6,7 @@ import pytest
 import planarmp
 from planarmp import Scenario
 from planarmp.errors import ScenarioError
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -10,7 +10,7 @@ import pytest
 from conftest import cli
 
 import planarmp
-from planarmp import compiled
+from planarmp.jit import compiled
 
 PACKAGE = Path(planarmp.__file__).resolve().parent
 
@@ -70,10 +70,10 @@ def test_a_closed_pipe_ends_the_command_quietly():
 
 
 def test_the_two_compile_processes_share_no_kernel():
-    """`_ship.build_all` compiles `FIRST` and the other units in two processes at once: no kernel
+    """`jit.ship.build_all` compiles `FIRST` and the other units in two processes at once: no kernel
     (and so no cache index file) may be called by both, or one process's entries would be lost;
     neither needs OMPL, which the wheel's build environment lacks."""
-    code = ("import sys\nimport planarmp\nfrom numba.core import dispatcher\nfrom planarmp import _ship, compiled\n"
+    code = ("import sys\nimport planarmp\nfrom numba.core import dispatcher\nfrom planarmp.jit import compiled, ship as _ship\n"
             "seen = set()\norig = dispatcher.Dispatcher.compile\n"
             "def spy(self, sig):\n    seen.add(self.py_func.__module__ + '.' + self.py_func.__qualname__)\n"
             "    return orig(self, sig)\n"
@@ -96,7 +96,7 @@ def test_a_process_that_loaded_kernels_without_numbas_refresh_still_compiles_new
     """Cached kernels load without numba's compile-context refresh; a kernel missing from the
     cache in the same process still compiles (numba's compiler refreshes itself) and runs right."""
     env = {"PLANARMP_CACHE_DIR": str(tmp_path)}
-    code = ("import sys\nimport numpy as np\nfrom planarmp import compiled\n"
+    code = ("import sys\nimport numpy as np\nfrom planarmp.jit import compiled\n"
             "from planarmp.spaces.metric_kernels import nearest\n"
             "compiled.warm_up([(u, 'any') for u in sys.argv[1:]])\n"
             "T = np.array([[0.0, 0.0], [1.0, 1.0], [3.0, 0.5]])\n"
@@ -118,7 +118,7 @@ def test_a_process_that_loaded_kernels_without_numbas_refresh_still_compiles_new
 
 def test_a_command_warms_only_its_robots_and_planners_units():
     from planarmp.planners.pipeline import get, kernel_units
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     car = load_scenario("seed-car").robot
     units = kernel_units(get("rrt-connect"), car)
     assert ("trees.connect", "car") in units and ("batch-checker", "car") in units
@@ -160,7 +160,7 @@ def test_warmup_command_reports_what_it_built():
 
 
 def test_the_cache_lives_outside_the_package_and_falls_back_when_unwritable(tmp_path):
-    code = "from planarmp import compiled; print(compiled.cache_dir())"
+    code = "from planarmp.jit import compiled; print(compiled.cache_dir())"
     p = _python(code, {"PLANARMP_CACHE_DIR": "", "XDG_CACHE_HOME": str(tmp_path / "xdg")})
     d = Path(p.stdout.strip())
     assert d.parent == tmp_path / "xdg" / "planarmp" and d.name == f"kernels-{compiled.cache_key()}"
@@ -200,7 +200,7 @@ def test_a_new_key_prunes_all_but_the_most_recent_other_keys(tmp_path):
     (base / ".adopting-cut-short").mkdir()  # a copy of shipped kernels killed half-way, long ago
     os.utime(base / ".adopting-cut-short", (1_000_000, 1_000_000))
     (base / ".adopting-now").mkdir()  # another process's copy, under way
-    p = _python("from planarmp import compiled; print(compiled.cache_dir())", {"PLANARMP_CACHE_DIR": str(base)})
+    p = _python("from planarmp.jit import compiled; print(compiled.cache_dir())", {"PLANARMP_CACHE_DIR": str(base)})
     assert p.returncode == 0, p.stderr
     left = sorted(d.name for d in base.iterdir() if not d.name.startswith("."))
     assert len(left) == compiled.KEEP_OTHER_KEYS + 1 and Path(p.stdout.strip()).name in left
@@ -250,7 +250,7 @@ def test_kernels_shipped_in_the_package_load_in_a_fresh_cache_without_compiling(
 
 @pytest.mark.skipif(compiled.TARGET is None, reason="skipped, because this machine has no portable compile target")
 def test_kernels_compile_for_the_portable_target_unless_the_user_chose_one():
-    code = "import planarmp, numba; from planarmp import compiled; print(compiled.TARGET, numba.config.CPU_NAME, repr(numba.config.CPU_FEATURES))"
+    code = "import planarmp, numba; from planarmp.jit import compiled; print(compiled.TARGET, numba.config.CPU_NAME, repr(numba.config.CPU_FEATURES))"
     clean = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CPU")}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=clean)
     assert p.stdout.split() == ["x86-64-v2", "x86-64-v2", "''"], p.stderr
@@ -268,7 +268,7 @@ def test_a_cpu_without_the_portable_instructions_compiles_for_itself(monkeypatch
     import io
     import types
 
-    from planarmp import _target
+    from planarmp.jit import target as _target
     real_open = builtins.open
     flags = "fpu sse sse2 pni ssse3 cx16 lahf_lm sse4_1"  # no sse4_2, no popcnt
 

@@ -21,7 +21,7 @@ from starlette.testclient import TestClient  # noqa: E402
 
 from planarmp.planners import Problem  # noqa: E402
 from planarmp.planners.base import Result  # noqa: E402
-from planarmp.scene import load_scenario, shipped_scenarios  # noqa: E402
+from planarmp.scenario.scene import load_scenario, shipped_scenarios  # noqa: E402
 from planarmp.web.app import MAX_UPLOAD, create_app  # noqa: E402
 
 SHOTS = Path(os.environ.get("PLANARMP_SCREENSHOTS", "out/screenshots"))
@@ -207,7 +207,7 @@ def test_bench_directories_are_read_by_number_only(client, bench_root):
     for bad in ("/api/bench/1", "/api/bench/..%2F..", "/api/bench/0/run/99", "/api/bench/0/run/-1"):
         r = client.get(bad)
         assert r.status_code == 404 and "error" in r.json(), bad
-    assert client.get("/static/..%2F..%2Fscene.py").status_code == 404
+    assert client.get("/static/..%2F..%2Ferrors.py").status_code == 404
 
 
 def test_bench_records_paths_for_small_sweeps_only(tmp_path, bench_root):

@@ -4,7 +4,7 @@ import shapely
 from oracle import shapely_state_valid
 
 from planarmp import geometry as geo
-from planarmp.scene import Scene
+from planarmp.scenario.scene import Scene
 from planarmp.spaces import Arm, Car, Needle
 from planarmp.validity import BatchChecker
 from planarmp.validity.fcl_checker import FclChecker

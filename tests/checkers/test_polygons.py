@@ -6,8 +6,8 @@ from oracle import assert_path_valid, shapely_state_valid
 
 from planarmp.errors import ScenarioError
 from planarmp.planners import Problem, run
-from planarmp.polygons import convex_parts, is_convex_ccw, simple_ccw
-from planarmp.scene import Goal, Scene, parse_scenario
+from planarmp.scenario.polygons import convex_parts, is_convex_ccw, simple_ccw
+from planarmp.scenario.scene import Goal, Scene, parse_scenario
 from planarmp.spaces import Arm, Car
 
 U_SHAPE = [(4, 2), (8, 2), (8, 8), (7, 8), (7, 3), (5, 3), (5, 8), (4, 8)]
@@ -117,14 +117,14 @@ def _ring(n, seed, radial=0.5):
 
 @pytest.mark.parametrize("n", [129, 400, 5000])
 def test_large_polygons_take_geoss_path_and_split_exactly(n):
-    from planarmp import polygons
+    from planarmp.scenario import polygons
     assert n > polygons.ALL_PAIRS_MAX  # GEOS decides; the split is the same exact kind
     parts = _check_exact(_ring(n, n))
     assert len(parts) > 1
 
 
 def test_large_and_small_paths_give_the_same_verdict_and_name_a_real_crossing():
-    from planarmp import polygons
+    from planarmp.scenario import polygons
     rng = np.random.default_rng(7)
     crossings = 0
     for trial in range(60):

@@ -17,7 +17,7 @@ from oracle import dense_states, shapely_state_valid
 
 from planarmp.cli import main
 from planarmp.planners import planners
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 from planarmp.validity import BatchChecker
 
 SCENARIO = {"arm": "seed-arm", "car": "car-slot", "needle": "seed-needle-1", "carlike": "three-point-turn"}

@@ -14,7 +14,7 @@ from test_geometry import ROBOTS
 from planarmp.planners import Problem, run
 from planarmp.planners.needle_common import arcs_valid
 from planarmp.planners.registry import get
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 from planarmp.validity import BatchChecker, StateChecker
 from planarmp.validity.fcl_checker import FclChecker
 
@@ -155,7 +155,7 @@ def test_unknown_checker_is_a_clear_error(tmp_path):
 
 def test_warm_up_runs_before_the_timer(monkeypatch):
     """Kernel loading happens before the planner's clock starts and is reported as load_s."""
-    from planarmp import compiled
+    from planarmp.jit import compiled
     from planarmp.planners import registry
     events = []
     monkeypatch.setitem(compiled._UNITS, "test-unit", (lambda kind: events.append(f"warm {kind}"), ("arm", "car")))

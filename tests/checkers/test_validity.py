@@ -2,7 +2,7 @@ import numpy as np
 from oracle import dense_states, shapely_state_valid
 
 from planarmp.planners.needle_common import arcs_valid
-from planarmp.scene import Scene
+from planarmp.scenario.scene import Scene
 from planarmp.spaces import Arm, Car, Needle
 from planarmp.validity import BatchChecker, StateChecker
 from planarmp.validity.fcl_checker import FclChecker

@@ -12,8 +12,8 @@ import pytest
 import shapely
 from oracle import shapely_state_valid
 
-from planarmp.omplapp import import_problem
-from planarmp.scene import parse_scenario
+from planarmp.scenario.omplapp import import_problem
+from planarmp.scenario.scene import parse_scenario
 from planarmp.validity.batch import BatchChecker
 
 FACES = {  # a box's faces as corner indices (bits: x, y, z), outward
@@ -213,7 +213,7 @@ OMPLAPP = os.environ.get("PLANARMP_OMPLAPP_DIR")
 @pytest.mark.parametrize("name", ["Maze_planar", "BugTrap_planar", "RandomPolygons_planar", "Barriers",
                                   "UniqueSolutionMaze"])
 def test_omplapp_reference_waypoints_are_free(name):
-    from planarmp.omplapp import read_path
+    from planarmp.scenario.omplapp import read_path
     text, _ = import_problem(os.path.join(OMPLAPP, f"{name}.cfg"))
     sc = parse_scenario(text, name)
     Q = read_path(os.path.join(OMPLAPP, f"{name}.path"))

@@ -3,7 +3,7 @@ import pytest
 from conftest import cli
 
 from planarmp.errors import IKError, InvalidStartError, ScenarioError
-from planarmp.scene import load_scenario, parse_scenario, shipped_scenarios
+from planarmp.scenario.scene import load_scenario, parse_scenario, shipped_scenarios
 from planarmp.validity import BatchChecker
 
 CAR = """
@@ -130,7 +130,7 @@ def test_bad_planner_tables_are_refused_by_the_planner_side(tmp_path, table, mat
 def test_scene_imports_no_planner_code():
     import subprocess
     import sys
-    code = "import sys, planarmp.scene; print(any(m.startswith('planarmp.planners') for m in sys.modules))"
+    code = "import sys, planarmp.scenario.scene; print(any(m.startswith('planarmp.planners') for m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip()
     assert out == "False"
 
@@ -186,7 +186,7 @@ def test_validity_imports_no_scene_module():
     """Scenes use validity checkers; validity needs only the Scene type: one way."""
     import subprocess
     import sys
-    code = "import sys, planarmp.validity; print('planarmp.scene' in sys.modules)"
+    code = "import sys, planarmp.validity; print('planarmp.scenario.scene' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip() == "False"
 
 

@@ -8,8 +8,8 @@ from oracle import assert_path_valid, shapely_state_valid
 
 from planarmp.errors import ScenarioError
 from planarmp.planners import Problem, run
-from planarmp.scene import load_scenario, parse_scenario
-from planarmp.tpcap import read_case, to_toml
+from planarmp.scenario.scene import load_scenario, parse_scenario
+from planarmp.scenario.tpcap import read_case, to_toml
 
 # a small parallel-parking case written in TPCAP's format: two parked cars, a kerb with a bay
 # (non-convex, its first vertex repeated at the end and one vertex twice), rear-axle poses

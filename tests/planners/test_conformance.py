@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from oracle import assert_path_valid
 
-from planarmp.compiled import warm_up
 from planarmp.errors import PlannerError
+from planarmp.jit.compiled import warm_up
 from planarmp.planners import Problem, planners, run
 from planarmp.planners.pipeline import kernel_units
-from planarmp.scene import parse_scenario
+from planarmp.scenario.scene import parse_scenario
 
 HEAD = 'format = 1\nname = "conformance"\n'
 ROBOTS = {
@@ -191,7 +191,7 @@ def test_a_timed_solve_loads_no_kernel_and_imports_no_module(robot):
 def _shipped_for(planner: str) -> list[str]:
     """The shipped scenarios whose robot `planner` plans for (not refused)."""
     from planarmp.planners.registry import check_robot
-    from planarmp.scene import load_scenario, shipped_scenarios
+    from planarmp.scenario.scene import load_scenario, shipped_scenarios
     out = []
     for name in shipped_scenarios():
         try:
@@ -208,7 +208,7 @@ def test_returns_on_every_shipped_scenario_of_its_robot_within_its_limit(planner
     stopped from outside (`planners.bounded`: what caught OMPL's AORRTC looping forever on the
     Reeds-Shepp car), within the limit's grace plus time to verify and draw."""
     from planarmp.planners.bounded import grace
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     limit = 0.1
     names = _shipped_for(planner)
     assert names

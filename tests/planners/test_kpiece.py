@@ -6,7 +6,7 @@ from oracle import assert_path_valid
 
 from planarmp.planners import Problem, run
 from planarmp.planners import kpiece_kernels as K
-from planarmp.scene import load_scenario
+from planarmp.scenario.scene import load_scenario
 
 
 def _grid(gx=4, gy=4, capacity=16):

@@ -10,7 +10,7 @@ from conftest import cli
 from oracle import assert_path_valid
 
 from planarmp.planners import Problem, run
-from planarmp.scene import load_scenario, parse_scenario
+from planarmp.scenario.scene import load_scenario, parse_scenario
 
 EMPTY_CAR = """format = 1
 name = "empty"

@@ -9,7 +9,7 @@ from oracle import assert_path_valid
 
 from planarmp.errors import PlannerError
 from planarmp.planners import Problem, run
-from planarmp.scene import Goal, Scene, load_scenario
+from planarmp.scenario.scene import Goal, Scene, load_scenario
 from planarmp.spaces import Arm
 from planarmp.validity import BatchChecker
 

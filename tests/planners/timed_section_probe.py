@@ -16,7 +16,7 @@ import planarmp  # noqa: F401  (pins the compile target before numba is imported
 from numba.core import dispatcher
 
 from planarmp.planners import pipeline, registry
-from planarmp.scene import parse_scenario
+from planarmp.scenario.scene import parse_scenario
 
 registry._load()  # the declared planners, as a command's registry holds them before its request
 

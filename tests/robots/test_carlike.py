@@ -10,7 +10,7 @@ from oracle import shapely_state_valid
 
 from planarmp.errors import PlannerError, ScenarioError
 from planarmp.planners import Problem, run
-from planarmp.scene import Scene, parse_scenario
+from planarmp.scenario.scene import Scene, parse_scenario
 from planarmp.spaces import CarLike
 from planarmp.spaces import curves as C
 from planarmp.validity import BatchChecker
@@ -231,7 +231,7 @@ SCENES = ["parking-parallel", "parking-garage", "three-point-turn", "dubins-slal
 def test_hand_planners_solve_the_shipped_car_like_scenes_feasibly(scene, planner):
     """Every returned path, checked from its dense_states alone: kinematically feasible (no
     sideways motion, radius respected, no reversing for Dubins) and collision-free (shapely)."""
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     sc = load_scenario(scene)
     pb = Problem.from_scenario(sc)
     res = run(pb, planner, seed=0, time_limit=30)
@@ -247,7 +247,7 @@ def test_hand_planners_solve_the_shipped_car_like_scenes_feasibly(scene, planner
 
 
 def test_hybrid_astar_reverses_into_the_parking_spot():
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     pb = Problem.from_scenario(load_scenario("parking-parallel"))
     res = run(pb, "hybrid-astar", seed=0, time_limit=30)
     assert res.success and res.stats["cusps"] >= 1
@@ -263,7 +263,7 @@ def test_polishing_moves_poses_to_shorten_a_path_and_keeps_it_valid(scene, short
     from oracle import assert_path_valid
 
     from planarmp.planners.shortcut import perturb, polish, shortcut
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     pb = Problem.from_scenario(load_scenario(scene))
     raw = run(pb, "hybrid-astar", seed=0, time_limit=30, params={"smooth": False})
     assert raw.success, raw.reason
@@ -326,7 +326,7 @@ def test_ompl_planners_on_the_car_like_scenes_checked_from_the_json(tmp_path, sc
     import subprocess
     import sys
 
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     out = tmp_path / "r.json"
     p = subprocess.run([sys.executable, "-m", "planarmp.cli", "plan", scene, "--planner", planner, "--seed", "1",
                         "--time-limit", "30", "--json", str(out)], capture_output=True, text=True)
@@ -360,7 +360,7 @@ def test_nearest_by_curve_is_the_exact_argmin_of_curve_lengths(kind):
 def test_dubins_dense_states_never_step_backward_where_curves_meet(planner):
     """Every dense step of a Dubins path goes forward, the tiny ones where two curves meet too
     (each curve's samples end on its state exactly)."""
-    from planarmp.scene import load_scenario
+    from planarmp.scenario.scene import load_scenario
     sc = load_scenario("dubins-slalom")
     for seed in (0, 1):
         res = run(Problem.from_scenario(sc), planner, seed=seed, time_limit=30)

@@ -9,7 +9,7 @@ from oracle import assert_path_valid, shapely_state_valid
 
 from planarmp.planners import pipeline
 from planarmp.planners.base import Problem
-from planarmp.scene import Goal, load_scenario, parse_scenario
+from planarmp.scenario.scene import Goal, load_scenario, parse_scenario
 from planarmp.spaces.disc_bounds import cs_lengths, cs_to_point, shortest_to_disc
 
 PLANNERS = ["needle-rrt", "needle-lattice", "ompl-control:RRT", "ompl-control:KPIECE1", "ompl-control:EST"]

@@ -6,7 +6,7 @@ from oracle import assert_path_valid, shapely_state_valid
 
 from planarmp.errors import ScenarioError
 from planarmp.planners import Problem, run
-from planarmp.scene import Goal, Scene, parse_scenario
+from planarmp.scenario.scene import Goal, Scene, parse_scenario
 from planarmp.spaces import Car, CarLike
 from planarmp.validity.batch import BatchChecker
 from planarmp.validity.fcl_checker import FclChecker

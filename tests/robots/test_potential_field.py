@@ -8,9 +8,9 @@ import pytest
 from conftest import REPO
 from oracle import assert_path_valid
 
+from planarmp.fields.potential import CarPotential, FieldParams
 from planarmp.planners import Problem, run
-from planarmp.potential import CarPotential, FieldParams
-from planarmp.scene import load_scenario, parse_scenario
+from planarmp.scenario.scene import load_scenario, parse_scenario
 from planarmp.validity import BatchChecker
 
 
@@ -108,7 +108,7 @@ def test_compiled_walk_keeps_exactly_the_certified_steps():
     """The potential planner's compiled random walk against a step-by-step walk in Python on
     the same checker (one clearance when it exceeds the sweep, else the certified motion), and
     every kept step re-checked by the independent numpy checker."""
-    from planarmp.planners.walk_kernels import walk
+    from planarmp.fields.walk_kernels import walk
     from planarmp.validity.state import StateChecker
     sc = load_scenario("car-trap")
     chk = StateChecker(sc.robot, sc.scene)
@@ -136,7 +136,7 @@ def test_navigation_field_is_the_grid_geodesic_and_has_no_local_minima():
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    from planarmp.navigation import NavigationGrid
+    from planarmp.fields.navigation import NavigationGrid
     sc = load_scenario("car-slot")
     nav = NavigationGrid(sc.scene, 0.2, 0.1)
     goal = (sc.goals[0].state[0], sc.goals[0].state[1])
@@ -234,7 +234,7 @@ def test_attraction_is_continuous_at_rho_goal():
 
 
 def test_scenario_sets_potential_parameters():
-    from planarmp.scene import resolve_scenario
+    from planarmp.scenario.scene import resolve_scenario
     src = resolve_scenario("seed-car")[1] + "\n[planner.potential]\neta = 0.08\nescape_walks = 9\n"
     sc = parse_scenario(src)
     res = run(Problem.from_scenario(sc), "potential", seed=1, scenario_params=sc.planner_params)
@@ -250,8 +250,8 @@ def test_navigation_costs_mark_exactly_the_cells_near_obstacles_and_walls():
     wall, against shapely, on obstacles of different vertex counts (padded packing)."""
     import shapely
 
-    from planarmp.navigation import NavigationGrid
-    from planarmp.scene import Scene
+    from planarmp.fields.navigation import NavigationGrid
+    from planarmp.scenario.scene import Scene
     scene = Scene.build(((0, 10), (0, 8)), [[(1, 1), (3, 1), (2, 3)], [(5, 1), (7, 1), (8, 2), (7, 4), (5, 4), (4, 2)],
                                             [(2, 5), (4, 5), (4, 6), (2, 6)]])
     margin = 0.35

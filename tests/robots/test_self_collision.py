@@ -9,9 +9,9 @@ from conftest import cli
 from oracle import assert_path_valid, dense_states, shapely_state_valid
 
 from planarmp.errors import ScenarioError
-from planarmp.kinematic_chain import horn, scenario_toml, start_goal
 from planarmp.planners import Problem, run
-from planarmp.scene import Scene, load_scenario, parse_scenario
+from planarmp.scenario.kinematic_chain import horn, scenario_toml, start_goal
+from planarmp.scenario.scene import Scene, load_scenario, parse_scenario
 from planarmp.spaces import Arm, Car
 from planarmp.validity import BatchChecker, StateChecker
 from planarmp.validity.fcl_checker import FclChecker

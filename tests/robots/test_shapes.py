@@ -9,7 +9,7 @@ import planarmp
 from planarmp import Scenario
 from planarmp.errors import ScenarioError
 from planarmp.planners import Problem
-from planarmp.scene import parse_scenario
+from planarmp.scenario.scene import parse_scenario
 from planarmp.validity.batch import BatchChecker
 from planarmp.validity.fcl_checker import FclChecker
 from planarmp.validity.reference import ReferenceChecker

@@ -10,7 +10,7 @@ from oracle import assert_trajectory_valid
 
 import planarmp
 from planarmp.errors import PlannerError, ScenarioError
-from planarmp.scene import parse_scenario
+from planarmp.scenario.scene import parse_scenario
 from planarmp.trajectory import trajectory
 from planarmp.trajectory.profile import speeds
 
@@ -44,7 +44,7 @@ def test_drive_limits_are_read_and_bad_ones_are_one_line_errors():
 
 
 def test_tpcap_cases_carry_tpcaps_limits():
-    from planarmp import tpcap
+    from planarmp.scenario import tpcap
     case = {"start": (0.0, 0.0, 0.0), "goal": (10.0, 3.0, 0.0), "obstacles": [], "offset": None,
             "bounds": ((-8.0, 18.0), (-8.0, 11.0))}
     sc = parse_scenario(tpcap.to_toml(case, "c", "c.csv"), "c")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import njit, on_warm_up
+from ..jit.compiled import njit, on_warm_up
 from ..spaces.base import TWO_PI
 from ..validity.kernels import poly_clearance, poly_motion
 
@@ -45,7 +45,7 @@ def walk(q0, steps, out, rho, local, walls, bounds, V, K, lo, hi, eps, max_evals
 
 @on_warm_up("walk")
 def _warm_up(kind: str) -> None:
-    from ..scene import Scene
+    from ..scenario.scene import Scene
     from ..spaces import Car
     from ..validity.state import StateChecker
     chk = StateChecker(Car(1.0, 0.5), Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]]))

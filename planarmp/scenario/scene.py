@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from . import geometry as geo
-from .errors import IKError, InvalidStartError, ScenarioError
+from .. import geometry as geo
+from ..errors import IKError, InvalidStartError, ScenarioError
+from ..spaces import Arm, Car, CarLike, Needle, Robot, wrap
+from ..spaces.car import STEERING
 from .polygons import convex_parts, drop_flat, polyline, simple_ccw
-from .spaces import Arm, Car, CarLike, Needle, Robot, wrap
-from .spaces.car import STEERING
 
 FORMAT_VERSION = 1
 IK_SEED = 20240601  # IK is seeded independently of planners: every planner gets the same problem
@@ -143,12 +143,12 @@ class Scenario:
 
     def _repr_png_(self) -> bytes:
         """The scene with the robot at its start and goals, for notebooks."""
-        from .viz import png_of_problem
+        from ..viz import png_of_problem
         return png_of_problem(self)
 
 
 def _built(kind: str, *args, **kw) -> Scenario:
-    from . import scenario_code
+    from . import code as scenario_code
     text = getattr(scenario_code, kind)(*args, **kw)
     try:
         return parse_scenario(text, f"Scenario.{kind}")
@@ -372,7 +372,7 @@ def _goal_tables(rd, data):
 
 
 def _checker(robot, scene):
-    from .validity.reference import ReferenceChecker
+    from ..validity.reference import ReferenceChecker
     return ReferenceChecker(robot, scene)  # numpy only: loading a scenario compiles nothing
 
 
@@ -536,7 +536,7 @@ def _car_shape(rd, rob):
 
 def _drive_limits(rd, rob, length: float):
     """A car-like car's `wheelbase` and `[robot.limits]` table, or None when it gives neither."""
-    from .spaces.limits import DriveLimits
+    from ..spaces.limits import DriveLimits
     if "wheelbase" not in rob and "limits" not in rob:
         return None
     if "wheelbase" not in rob:

@@ -12,7 +12,7 @@ import math
 import re
 from typing import Any, Sequence
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 
 Bounds = tuple[tuple[float, float], tuple[float, float]]
 

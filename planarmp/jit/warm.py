@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..scenario.scene import Scene
+from ..spaces import Arm, Car, CarLike, Needle
+from ..validity.batch import BatchChecker
+from ..validity.state import StateChecker
 from .compiled import on_warm_up
-from .scene import Scene
-from .spaces import Arm, Car, CarLike, Needle
-from .validity.batch import BatchChecker
-from .validity.state import StateChecker
 
 
 def tiny_problem(kind: str):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geometry import point_array, polygon_area2, polygon_array
+from ..geometry import point_array, polygon_area2, polygon_array
 
 
 def _cross_rows(O: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:

@@ -21,10 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compiled import njit, on_warm_up
-from .geometry import ObstacleSet
+from ..geometry import ObstacleSet
+from ..jit.compiled import njit, on_warm_up
+from ..spaces.car import Car
 from .navigation import NavigationGrid, distance_and_gradient
-from .spaces.car import Car
 
 
 @dataclass(frozen=True)
@@ -187,7 +187,7 @@ class CarPotential:
 
 @on_warm_up("potential")
 def _warm_up(kind: str) -> None:
-    from .scene import Scene
+    from ..scenario.scene import Scene
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     CarPotential(Car(1.0, 0.5), scene, (8.0, 8.0, 0.0)).value_and_gradient((2.0, 2.0, 0.3))
     CarPotential(Car(1.0, 0.5), scene, (8.0, 8.0, 0.0),

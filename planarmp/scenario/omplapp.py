@@ -27,7 +27,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 
 #: largest mesh file read (bytes)
 MAX_BYTES = 50_000_000

@@ -7,8 +7,8 @@ import os
 import signal
 import sys
 
-from . import outputs
-from .errors import PlanarmpError, PlannerError
+from .. import outputs
+from ..errors import PlanarmpError, PlannerError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,7 +36,7 @@ def cmd_scenarios(args):
         return _make_scenario(args)
     if args.links is not None or args.out is not None:
         raise PlannerError("--links and -o go with --make")
-    from .scene import load_scenario, shipped_scenarios
+    from ..scenario.scene import load_scenario, shipped_scenarios
     for name in shipped_scenarios():
         sc = load_scenario(name)
         print(f"{name:18s} {sc.robot.kind:7s} {len(sc.scene.outlines)} obstacles, {len(sc.goals)} goal(s)")
@@ -45,8 +45,8 @@ def cmd_scenarios(args):
 def _make_scenario(args):
     """Write a generated problem's scenario (to -o, or stdout); it is parsed first, so that
     what is written always loads."""
-    from .kinematic_chain import scenario_toml
-    from .scene import parse_scenario
+    from ..scenario.kinematic_chain import scenario_toml
+    from ..scenario.scene import parse_scenario
     if args.links is None:
         raise PlannerError("--make kinematic-chain needs --links N")
     if args.out and (why := outputs.output_problem(args.out, "scenario")):
@@ -65,7 +65,7 @@ def _make_scenario(args):
 
 
 def cmd_planners(args):
-    from .planners import planners
+    from ..planners import planners
     for name, spec in planners().items():
         print(f"{name}  [{', '.join(spec.robots)}]  {spec.description}")
         for p in spec.all_params:
@@ -74,8 +74,8 @@ def cmd_planners(args):
 
 
 def cmd_show(args):
-    from .scene import load_scenario
-    from .viz import plot_problem
+    from ..scenario.scene import load_scenario
+    from ..viz import plot_problem
     sc = load_scenario(args.scenario)
     plot_problem(sc, args.out)
     print(f"wrote {args.out}")
@@ -84,7 +84,7 @@ def cmd_show(args):
 def load_kernels(units) -> None:
     """Load the compiled kernels of `units` before any timer starts; when they must be compiled
     (a fresh install, a changed source), say so first, and show a progress bar past 3 s."""
-    from . import compiled
+    from ..jit import compiled
     todo = compiled.pending(units)
     est = compiled.estimate_s(todo)
     if not todo:
@@ -103,13 +103,13 @@ def load_kernels(units) -> None:
 
 
 def cmd_plan(args):
-    from .planners.pipeline import prepare
-    from .scene import load_scenario
+    from ..planners.pipeline import prepare
+    from ..scenario.scene import load_scenario
     req = prepare(load_scenario(args.scenario), args.planner, params=parse_params(args.param), seed=args.seed,
                   time_limit=args.time_limit, goal=args.goal, where="--seed/--time-limit: ")
     written = check_outputs(args)
     if args.trajectory:
-        from .trajectory.build import check_drivable
+        from ..trajectory.build import check_drivable
         check_drivable(req.scenario.robot, args.dt, where="--trajectory: ")
     load_kernels(req.units)
     sc, results = req.scenario, []
@@ -135,11 +135,11 @@ def cmd_plan(args):
                     r.trajectory.to_csv(outs.tmp(target))
                     written.append(target)
         if args.plot:
-            from .viz import plot_result
+            from ..viz import plot_result
             for r in results:
                 plot_result(sc, r, outs.tmp(_per_goal(args.plot, r, len(results))))
         if args.animate:
-            from .viz import animate_result
+            from ..viz import animate_result
             for r in results:
                 if r.success:
                     tmp = outs.tmp(_per_goal(args.animate, r, len(results)))
@@ -150,11 +150,11 @@ def cmd_plan(args):
 
 
 def cmd_warmup(args):
-    from . import compiled
+    from ..jit import compiled
     if args.all:
         units = compiled.all_units()
     else:
-        from .planners import get
+        from ..planners import get
         kernels = ["state-checker", *(k for p in args.planner or () for k in get(p).kernels)]
         kinds = args.robot or ["arm", "car", "carlike", "needle"]
         units = list(dict.fromkeys(u for kind in kinds for u in compiled.units_for(kernels, kind)))
@@ -176,7 +176,7 @@ def cmd_warmup(args):
 
 
 def cmd_import_tpcap(args):
-    from .tpcap import import_case
+    from ..scenario.tpcap import import_case
     if args.out and (why := outputs.output_problem(args.out, "scenario")):
         raise PlannerError(f"-o {why}")
     toml, report = import_case(args.case)
@@ -190,7 +190,7 @@ def cmd_import_tpcap(args):
 
 
 def cmd_import_omplapp(args):
-    from .omplapp import import_problem
+    from ..scenario.omplapp import import_problem
     if args.out and (why := outputs.output_problem(args.out, "scenario")):
         raise PlannerError(f"-o {why}")
     toml, report = import_problem(args.problem)
@@ -207,10 +207,10 @@ def cmd_import_omplapp_path(args):
     """An OMPL.app solution file as a result file, its waypoints and motions checked."""
     import numpy as np
 
-    from .omplapp import read_path
-    from .planners.base import Result
-    from .scene import load_scenario
-    from .validity.batch import BatchChecker
+    from ..planners.base import Result
+    from ..scenario.omplapp import read_path
+    from ..scenario.scene import load_scenario
+    from ..validity.batch import BatchChecker
     if why := outputs.output_problem(args.out, "json"):
         raise PlannerError(f"-o {why}")
     sc = load_scenario(args.scenario)
@@ -304,11 +304,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="only this robot kind's checkers (repeatable; default: every robot)")
     s.add_argument("--planner", action="append", metavar="NAME", help="also this planner's kernels (repeatable)")
     s.set_defaults(fn=cmd_warmup)
-    from .grid.command import add_grid_commands
+    from ..grid.command import add_grid_commands
     add_grid_commands(sub)
-    from .bench import add_bench_command
+    from ..bench import add_bench_command
     add_bench_command(sub)
-    from .web.serve import add_serve_command
+    from ..web.serve import add_serve_command
     add_serve_command(sub)
     return p
 

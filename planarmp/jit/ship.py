@@ -1,7 +1,7 @@
 """Compile every kernel unit for the portable target and store the cache in a package tree
 (`planarmp/_kernels/kernels-<key>/`), for a wheel to carry.  Run by the build (setup.py):
 
-    python -m planarmp._ship BUILD_LIB/planarmp
+    python -m planarmp.jit.ship BUILD_LIB/planarmp
 
 Two processes compile disjoint sets of units (`FIRST` and the rest), whose kernels have disjoint cache files.
 Where no portable target applies (another CPU family) or numba is missing from the build
@@ -22,7 +22,7 @@ from pathlib import Path
 #: dispatcher (the tree units share `tree_kernels`; a unit's robot kinds share its kernels) must be
 #: in the same process: two processes writing one cache index would each keep only their own entries.
 FIRST = ("grid", "state-checker", "curves", "potential", "navigation", "walk", "metric")
-_COMPILE = ("import sys; from planarmp import _ship, compiled; "
+_COMPILE = ("import sys; from planarmp.jit import compiled, ship as _ship; "
             "compiled.warm_up([u for u in compiled.all_units() if (u[0] in _ship.FIRST) == (sys.argv[1] == 'first')])")
 
 
@@ -33,7 +33,7 @@ def build_all(cache_dir: str | None = None) -> bool:
     procs = [subprocess.Popen([sys.executable, "-c", _COMPILE, group], env=env) for group in ("first", "second")]
     ok = all([p.wait() == 0 for p in procs])
     if ok:
-        subprocess.run([sys.executable, "-c", "from planarmp import compiled; compiled.mark_all_built()"], env=env,
+        subprocess.run([sys.executable, "-c", "from planarmp.jit import compiled; compiled.mark_all_built()"], env=env,
                        check=True)
     return ok
 
@@ -45,7 +45,7 @@ def main(argv: list[str]) -> int:
     except ImportError:
         print("planarmp: numba is not in the build environment: the wheel ships no compiled kernels")
         return 0
-    from planarmp import compiled
+    from planarmp.jit import compiled
     if compiled.TARGET is None:
         print("planarmp: no portable CPU target on this machine: the wheel ships no compiled kernels")
         return 0

@@ -23,7 +23,7 @@ from decimal import Decimal, InvalidOperation
 
 import numpy as np
 
-from .errors import ScenarioError
+from ..errors import ScenarioError
 from .polygons import drop_flat
 
 WHEELBASE, FRONT_OVERHANG, REAR_OVERHANG, WIDTH, MAX_STEER = 2.8, 0.96, 0.929, 1.942, 0.75

@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-from .compiled import njit, on_warm_up
-from .geometry import ObstacleSet, point_segment_distance
+from ..geometry import ObstacleSet, point_segment_distance
+from ..jit.compiled import njit, on_warm_up
 
 SQRT2 = math.sqrt(2.0)
 #: most cells one field may have (a 1000 x 1000 grid)
@@ -160,7 +160,7 @@ class NavigationGrid:
 
 @on_warm_up("navigation")
 def _warm_up(kind: str) -> None:
-    from .scene import Scene
+    from ..scenario.scene import Scene
     scene = Scene.build(((0, 10), (0, 10)), [[(4, 4), (6, 4), (5, 6)]])
     nav = NavigationGrid(scene, 1.0, 0.2)
     nav.distance(nav.field((8.0, 8.0)), (8.0, 8.0), (2.0, 2.0))

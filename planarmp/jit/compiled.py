@@ -33,9 +33,10 @@ import time
 from pathlib import Path
 from typing import Callable, Iterable
 
-from . import __version__, _target
+from .. import __version__
+from . import target as _target
 
-_PACKAGE = Path(__file__).resolve().parent
+_PACKAGE = Path(__file__).resolve().parent.parent  # planarmp/
 #: kernels built into a wheel, one directory per cache key (see `_shipped`)
 SHIPPED = _PACKAGE / "_kernels"
 #: a unit name and the robot kind it is warmed for ("any" for kind-free units)
@@ -51,7 +52,7 @@ ESTIMATE_S: dict[str, float] = {
 }
 
 
-# ---- the compile target (pinned in `_target`, which the package imports first) ----------------
+# ---- the compile target (pinned in `jit.target`, which the package imports first) ----------------
 TARGET = _target.TARGET
 
 
@@ -337,12 +338,13 @@ def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
 
 #: the module that registers each unit (imported when the unit is first needed)
 _UNIT_MODULES = {
-    "batch-checker": "planarmp.warm", "state-checker": "planarmp.warm",
+    "batch-checker": "planarmp.jit.warm", "state-checker": "planarmp.jit.warm",
     "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners.tree_planning",
     "trees.connect": "planarmp.planners.tree_planning", "trees.aox": "planarmp.planners.tree_planning",
     "trees.kpiece": "planarmp.planners.kpiece",
     "metric": "planarmp.spaces.metric_kernels",
-    "potential": "planarmp.potential", "navigation": "planarmp.navigation", "walk": "planarmp.planners.walk_kernels",
+    "potential": "planarmp.fields.potential", "navigation": "planarmp.fields.navigation",
+    "walk": "planarmp.fields.walk_kernels",
     "sst": "planarmp.planners.sst", "curve-aox": "planarmp.planners.curve_aorrtc",
     "grid": "planarmp.grid.search",
 }

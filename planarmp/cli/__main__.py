@@ -1,0 +1,4 @@
+"""`python -m planarmp.cli ...`: the `planarmp` command."""
+from .main import entry
+
+entry()
