@@ -43,7 +43,7 @@ def _scenario(name: str):
 
 def per_check(sc, n: int = 100_000) -> dict:
     from planarmp.planners import Problem
-    from planarmp.planners.rrt import metric_step
+    from planarmp.planners.base import extension_step
     from planarmp.validity.batch import BatchChecker
     rng = np.random.default_rng(0)
     robot = sc.robot
@@ -60,7 +60,7 @@ def per_check(sc, n: int = 100_000) -> dict:
     for q in Q[:m]:
         single.is_valid(q)
     single_ns = (time.perf_counter() - t0) / m * 1e9
-    step = metric_step(Problem.from_scenario(sc), 0.0, 0.0)
+    step = extension_step(Problem.from_scenario(sc), 0.0)
     A = Q[:m]
     B = robot.interpolate(A, robot.sample(rng, m, sc.scene.bounds), np.minimum(1.0, step / np.maximum(
         robot.distance(A, robot.sample(rng, m, sc.scene.bounds)), 1e-12)))

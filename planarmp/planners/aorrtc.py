@@ -20,12 +20,12 @@ import time
 
 import numpy as np
 
-from .base import Param, Problem, Result
+from .base import Param, Problem, Result, extension_step
 from .informed import Converged, informed_sampler
 from .objectives import PARAMS as OBJECTIVE_PARAMS
 from .objectives import Objective
 from .registry import register
-from .rrt import _STEP, _kernel, metric_step
+from .rrt import _STEP, _kernel
 
 
 @register("aorrtc", ("arm", "car", "carlike"), (
@@ -48,7 +48,7 @@ def solve(problem: Problem, *, time_limit: float, seed: int, max_nodes: int, ste
     from .shortcut import shortcut
     robot, start, goal = problem.robot, problem.start, problem.goal.state
     obj = Objective.of(problem, objective, clearance_weight)
-    h = metric_step(problem, step, step_deg)
+    h = extension_step(problem, step, step_deg)
     if robot.kind == "carlike":
         from .curve_aorrtc import curve_aorrtc  # loaded by its warm-up unit ("curve-aox")
         return curve_aorrtc(problem, time_limit=time_limit, seed=seed, max_nodes=max_nodes, step=h, max_time=max_time,

@@ -220,6 +220,24 @@ COMMON_PARAMS = (
 )
 
 
+#: a tree planner's default extension step, as a fraction of the space's extent in the robot's
+#: metric: OMPL's rule for its planners' range (`ompl::tools::SelfConfig`), so both sides agree
+DEFAULT_RANGE = 0.2
+
+
+def extension_step(problem: Problem, step: float, step_deg: float = 0.0, unset: float | None = None) -> float:
+    """A tree planner's extension step in the robot's metric: `step` when given (> 0), else
+    radians(step_deg) for the arm, else `unset` when given (OMPL's planners: 0, which lets OMPL
+    apply the same rule itself), else DEFAULT_RANGE times the space's extent."""
+    if step > 0:
+        return step
+    if problem.robot.metric_in_radians and step_deg > 0:
+        return math.radians(step_deg)
+    if unset is not None:
+        return unset
+    return DEFAULT_RANGE * problem.robot.extent(problem.scene.bounds)
+
+
 @dataclass(frozen=True)
 class PlannerSpec:
     name: str

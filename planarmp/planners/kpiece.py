@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from ..jit.compiled import on_warm_up
-from .base import Param, Problem, Result
+from .base import Param, Problem, Result, extension_step
 from .registry import register
 
 CHUNK = 256
@@ -139,7 +139,7 @@ def solve_kpiece(problem: Problem, *, time_limit: float, seed: int, max_nodes: i
                  cell: float, lazy: bool, probes: int) -> Result:
     deadline = time.perf_counter() + time_limit
     rng = np.random.default_rng(seed)
-    h = range if range > 0 else 0.2 * problem.robot.extent(problem.scene.bounds)
+    h = extension_step(problem, range)
     from .tree_planning import TreeKernel
     tk = TreeKernel(problem.robot, problem.scene, problem.checker.eps, problem.checker.packed)
     run = KpieceRun(tk, problem.start, problem.goal.state, cell=cell if cell > 0 else problem.scene.size / 20.0,

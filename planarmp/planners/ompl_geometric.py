@@ -14,12 +14,11 @@ import time
 import numpy as np
 
 from .._lazy import lazy_module
-from ..errors import PlannerError
-from .base import CHECKER_PARAM, Param, Problem, Result
+from .base import CHECKER_PARAM, Param, Problem, Result, extension_step
 from .objectives import PARAMS as OBJECTIVE_PARAMS
 from .objectives import Objective
 from .ompl_errors import failures_as_results
-from .prm import MAX_CANDIDATE_EDGES, default_neighbors, directed, shortest_path
+from .prm import MAX_CANDIDATE_EDGES, NEIGHBORS, SAMPLES, directed, roadmap_neighbors, shortest_path
 from .registry import register as _register
 
 #: the OMPL adapters, imported when a plan first needs them
@@ -28,16 +27,6 @@ O = lazy_module("planarmp.planners.ompl_binding")
 register = functools.partial(_register, kernels=("state-checker", "ompl"), deterministic=False)
 
 GEOMETRIC = ("arm", "car", "carlike")
-
-
-def _step(problem: Problem, step: float, step_deg: float) -> float:
-    """Extension step in the robot's metric: `step` if given, else radians(step_deg) for the arm,
-    else 0 (OMPL's default range)."""
-    if step > 0:
-        return step
-    if problem.robot.metric_in_radians and step_deg > 0:
-        return math.radians(step_deg)
-    return 0.0
 
 
 def _finish(problem, name, ss, si, status, chk, planner, reproducible, extra=None) -> Result:
@@ -96,7 +85,7 @@ def _simple(name, make, *, objective=False, uses_range=True, tolerance=False, pr
         if configure is not None:
             configure(planner, p)
         if uses_range:
-            rng = _step(problem, p.get("step", 0.0), p.get("step_deg", 0.0))
+            rng = extension_step(problem, p.get("step", 0.0), p.get("step_deg", 0.0), unset=0.0)
             if rng > 0:
                 planner.setRange(rng)
         if "goal_bias" in p and configure is None:
@@ -158,11 +147,8 @@ register("ompl:PRMstar", GEOMETRIC,
 
 @register("ompl:PRM", GEOMETRIC, (
     CHECKER_PARAM,
-    Param("samples", int, 1000, "exact number of roadmap milestones; with grow, of the first roadmap",
-          lo=1, hi=1_000_000),
-    Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
-                               "configuration space dimension): the course report's 15 up to 3 joints, more for more",
-          lo=0, hi=1000),
+    SAMPLES,
+    NEIGHBORS,
     Param("grow", bool, True, "when the roadmap does not connect start and goal, grow it to twice the "
                               "milestones and query again, until it does or the time limit is reached")),
     "OMPL PRM: exactly `samples` milestones grown single-threaded (growRoadmap), then a "
@@ -171,10 +157,7 @@ register("ompl:PRMstar", GEOMETRIC,
 @failures_as_results("ompl:PRM")
 def _ompl_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int,
               checker: str, grow: bool) -> Result:
-    neighbors = neighbors or default_neighbors(problem.robot)
-    if samples * neighbors > MAX_CANDIDATE_EDGES:
-        raise PlannerError(f"ompl:PRM: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "
-                           f"{MAX_CANDIDATE_EDGES:g} (memory); use fewer samples or neighbors")
+    neighbors = roadmap_neighbors("ompl:PRM", problem.robot, samples, neighbors)
     reproducible = O.seed_ompl(seed)
     t0 = time.perf_counter()
     ss, si, chk = O.geometric_setup(problem, checker=checker)

@@ -239,24 +239,35 @@ def default_neighbors(robot) -> int:
 #: the most candidate edges (milestones x neighbours) one roadmap may hold: ~1 GB of edge arrays
 MAX_CANDIDATE_EDGES = 20_000_000
 
+#: the roadmap parameters both PRMs (`prm`, `ompl:PRM`) declare
+SAMPLES = Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's",
+                lo=1, hi=1_000_000)
+NEIGHBORS = Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
+                                       "configuration space dimension): the course report's 15 up to 3 joints, "
+                                       "more for more", lo=0, hi=1000)
+
+
+def roadmap_neighbors(planner: str, robot, samples: int, neighbors: int) -> int:
+    """K for a roadmap of `samples` milestones (0: `default_neighbors`); a one-line PlannerError
+    when N x K candidate edges exceed the memory budget MAX_CANDIDATE_EDGES."""
+    neighbors = neighbors or default_neighbors(robot)
+    if samples * neighbors > MAX_CANDIDATE_EDGES:
+        from ..errors import PlannerError
+        raise PlannerError(f"{planner}: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "
+                           f"{MAX_CANDIDATE_EDGES:g} (memory); use fewer samples or neighbors")
+    return neighbors
+
 
 @register("prm", ("arm", "car", "carlike"), (
-    Param("samples", int, 1000, "number of collision-free milestones (N); with grow, the first roadmap's",
-          lo=1, hi=1_000_000),
-    Param("neighbors", int, 0, "nearest neighbours linked per milestone (K; 0: max(15, 4 x the "
-                               "configuration space dimension): the course report's 15 up to 3 joints, more for more",
-          lo=0, hi=1000),
+    SAMPLES,
+    NEIGHBORS,
     Param("grow", bool, True, "when the roadmap does not connect start and goal, double N (new milestones "
                               "added to the roadmap, their edges checked) until it does or the time limit "
                               "is reached")),
     "hand-written batched PRM: N free milestones, K nearest neighbours under the robot's metric, "
     "certified batched edge checks, Dijkstra query", kernels=("roadmap",))
 def solve_prm(problem: Problem, *, time_limit: float, seed: int, samples: int, neighbors: int, grow: bool) -> Result:
-    neighbors = neighbors or default_neighbors(problem.robot)
-    if samples * neighbors > MAX_CANDIDATE_EDGES:
-        from ..errors import PlannerError
-        raise PlannerError(f"prm: samples x neighbors = {samples * neighbors:g} candidate edges exceeds "
-                           f"{MAX_CANDIDATE_EDGES:g} (memory); use fewer samples or neighbors")
+    neighbors = roadmap_neighbors("prm", problem.robot, samples, neighbors)
     deadline = time.perf_counter() + time_limit
     n, rounds, rm = samples, 0, None
     rng = np.random.default_rng(seed)

@@ -19,19 +19,8 @@ import time
 
 import numpy as np
 
-from .base import Param, Problem, Result
+from .base import Param, Problem, Result, extension_step
 from .registry import register
-
-
-def metric_step(problem: Problem, step: float, step_deg: float) -> float:
-    """Extension step in the robot's metric: `step`, else radians(step_deg) for the arm, else
-    0.2 of the space's extent."""
-    if step > 0:
-        return step
-    if problem.robot.metric_in_radians and step_deg > 0:
-        return math.radians(step_deg)
-    return 0.2 * problem.robot.extent(problem.scene.bounds)
-
 
 _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed joint motion (0: the default "
                                         "step, 0.2 of the space's extent)", lo=0, hi=1e6),
@@ -53,7 +42,7 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
               goal_bias: float, goal_tolerance_deg: float, goal_tolerance: float) -> Result:
     robot, chk = problem.robot, problem.checker
     rng = np.random.default_rng(seed)
-    h = metric_step(problem, step, step_deg)
+    h = extension_step(problem, step, step_deg)
     tol = goal_tolerance if goal_tolerance > 0 else (math.radians(goal_tolerance_deg) if robot.metric_in_radians
                                                      else h)
     goal = problem.goal.state
@@ -110,7 +99,7 @@ def solve_rrt_connect(problem: Problem, *, time_limit: float, seed: int, max_nod
                       step: float) -> Result:
     chk = problem.checker
     rng = np.random.default_rng(seed)
-    h = metric_step(problem, step, step_deg)
+    h = extension_step(problem, step, step_deg)
     if chk.method == "advance":
         run = _kernel(problem).connect(problem.start, problem.goal.state, rng, step=h, max_nodes=max_nodes,
                                        deadline=time.perf_counter() + time_limit)
