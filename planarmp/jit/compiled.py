@@ -49,6 +49,7 @@ _installed = False
 ESTIMATE_S: dict[str, float] = {
     "batch-checker": 9.0, "state-checker": 8.0, "curves": 12.0, "trees.rrt": 8.0, "trees.connect": 9.0,
     "trees.aox": 6.0, "metric": 0.6, "potential": 6.0, "navigation": 2.5, "walk": 3.0, "grid": 60.0, "sst": 5.0,
+    "curve-aox": 12.0,
 }
 
 
@@ -328,16 +329,10 @@ class _Direct:
 
 
 # ---- warm-up units --------------------------------------------------------------------------
-def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
-    """Decorator: `fn(kind)` calls the kernels of `unit` once for a robot kind of `kinds`."""
-    def deco(fn: Callable[[str], None]) -> Callable[[str], None]:
-        _UNITS[unit] = (fn, tuple(kinds))
-        return fn
-    return deco
-
-
-#: the module that registers each unit (imported when the unit is first needed)
-_UNIT_MODULES = {
+#: every built-in unit, declared once: name -> the module that registers it (imported when the
+#: unit is first needed).  A planner's `kernels` entry or an `on_warm_up` of another name or
+#: module is an error at import (plugins declare theirs with `on_warm_up` alone).
+UNIT_MODULES = {
     "batch-checker": "planarmp.jit.warm", "state-checker": "planarmp.jit.warm",
     "curves": "planarmp.spaces.curves", "trees.rrt": "planarmp.planners.tree_planning",
     "trees.connect": "planarmp.planners.tree_planning", "trees.aox": "planarmp.planners.tree_planning",
@@ -350,10 +345,40 @@ _UNIT_MODULES = {
 }
 #: units that compile nothing: a planner's other one-time work in a process (imports), done
 #: before its timer like the kernel units but cached nowhere, so never built ahead of time
-_IMPORT_UNITS = {
+IMPORT_UNITS = {
     "ompl": "planarmp.planners.ompl_binding", "roadmap": "planarmp.planners.prm",
     "curve-rrt": "planarmp.planners.curve_rrt",
 }
+#: the robot kinds a unit can be warmed for
+KINDS = ("arm", "car", "carlike", "needle")
+
+
+def on_warm_up(unit: str, kinds: Iterable[str] = ("any",)):
+    """Decorator: `fn(kind)` calls the kernels of `unit` once for a robot kind of `kinds`."""
+    kinds = tuple(kinds)
+    if not set(kinds) <= set(KINDS) | {"any"}:
+        raise ValueError(f"kernel unit {unit!r}: unknown robot kinds {kinds} (known: {', '.join(KINDS)}, any)")
+
+    def deco(fn: Callable[[str], None]) -> Callable[[str], None]:
+        home = UNIT_MODULES.get(unit) or IMPORT_UNITS.get(unit)
+        if home is not None and home != fn.__module__:
+            raise ValueError(f"kernel unit {unit!r} is declared in {home}, not {fn.__module__}")
+        _UNITS[unit] = (fn, kinds)
+        return fn
+    return deco
+
+
+def check_unit_entry(entry: str) -> None:
+    """ValueError unless `entry` ("unit" or "unit@kind,...") names a declared (or already
+    registered) unit and known robot kinds: a planner's typo fails when it registers."""
+    name, _, only = entry.partition("@")
+    if name not in UNIT_MODULES and name not in IMPORT_UNITS and name not in _UNITS:
+        raise ValueError(f"unknown kernel unit {name!r} (declared: "
+                         f"{', '.join(sorted({*UNIT_MODULES, *IMPORT_UNITS}))})")
+    bad = [k for k in only.split(",") if k] if only else []
+    bad = [k for k in bad if k not in KINDS]
+    if bad:
+        raise ValueError(f"kernel unit entry {entry!r}: unknown robot kinds {bad} (known: {', '.join(KINDS)})")
 
 
 def units_for(kernels: Iterable[str], kind: str) -> list[Unit]:
@@ -378,7 +403,7 @@ def units_for(kernels: Iterable[str], kind: str) -> list[Unit]:
 def unit_kinds(name: str) -> tuple[str, ...]:
     if name not in _UNITS:
         import importlib
-        module = _UNIT_MODULES.get(name) or _IMPORT_UNITS.get(name)
+        module = UNIT_MODULES.get(name) or IMPORT_UNITS.get(name)
         if module is None:
             raise KeyError(f"unknown kernel unit {name!r}")
         importlib.import_module(module)
@@ -388,7 +413,7 @@ def unit_kinds(name: str) -> tuple[str, ...]:
 def all_units() -> list[Unit]:
     """Every kernel unit (one that compiles) for every robot kind it serves."""
     out = []
-    for name in _UNIT_MODULES:
+    for name in UNIT_MODULES:
         out += [(name, k) for k in unit_kinds(name)]
     return out
 
@@ -400,7 +425,7 @@ def _marker(unit: Unit) -> Path:
 def is_built(unit: Unit) -> bool:
     """True when this unit's kernels were compiled into this tree's cache on this machine (a unit
     that compiles nothing always is)."""
-    return unit[0] in _IMPORT_UNITS or _marker(unit).exists()
+    return unit[0] in IMPORT_UNITS or _marker(unit).exists()
 
 
 def mark_all_built() -> None:

@@ -28,6 +28,10 @@ def register(name: str, robots, params=(), description: str = "", families=(), r
     `interruptible`: whether its solve returns when its time is up (default: unless it runs in
     OMPL, kernel unit "ompl"), else planarmp stops it from outside; `check(values)`: raises
     PlannerError for a combination of parameter values it cannot run."""
+    from ..jit.compiled import check_unit_entry
+    for entry in kernels:
+        check_unit_entry(entry)
+
     def deco(fn):
         stops = ("ompl" not in kernels) if interruptible is None else bool(interruptible)
         _REGISTRY[name] = PlannerSpec(name, tuple(robots), tuple(params), fn, description, tuple(families),

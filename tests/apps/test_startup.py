@@ -283,3 +283,22 @@ def test_a_cpu_without_the_portable_instructions_compiles_for_itself(monkeypatch
     assert _target.host_runs_portable() is True
     monkeypatch.setattr(os, "uname", lambda: types.SimpleNamespace(machine="aarch64"))
     assert _target.host_runs_portable() is False
+
+
+def test_kernel_units_are_declared_once_and_a_typo_fails_when_a_planner_registers():
+    """Every planner's kernel entries name declared units and robot kinds (checked as it
+    registers); a misspelt unit, an unknown kind, or a unit registered by another module than
+    the one that declares it is an error at import, not at the first run."""
+    from planarmp.planners.registry import planners, register
+    for spec in planners().values():
+        for entry in spec.kernels:
+            compiled.check_unit_entry(entry)
+    for name in compiled.UNIT_MODULES:  # each declared unit is registered by its module
+        assert compiled.unit_kinds(name)
+    with pytest.raises(ValueError, match="unknown kernel unit 'trees.conect'"):
+        register("typo-planner", ("arm",), kernels=("trees.conect",))
+    with pytest.raises(ValueError, match="unknown robot kinds"):
+        register("typo-planner", ("arm",), kernels=("state-checker@carlke",))
+    with pytest.raises(ValueError, match="declared in planarmp.planners.sst"):
+        compiled.on_warm_up("sst", ("needle",))(lambda kind: None)
+    assert "typo-planner" not in planners()
