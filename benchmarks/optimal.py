@@ -72,8 +72,8 @@ def main() -> int:
         if not tables:
             tables = [ln for ln in lines if not ln.startswith("| ") or ln.startswith("| scenario")][:4]
         tables += rows
-        plots += [os.path.join(out, "plots", n) for n in os.listdir(os.path.join(out, "plots"))
-                  if n.startswith("progress-")]
+        plots += [(os.path.basename(out), os.path.join(out, "plots", n))
+                  for n in os.listdir(os.path.join(out, "plots")) if n.startswith("progress-")]
     table = "\n".join(tables) + "\n"
     md = os.path.join(HERE, "results", "optimal.md")
     with open(md, "w") as f:
@@ -84,12 +84,17 @@ def main() -> int:
                 f"limit (max_time = the limit), every run in its own worker (`planarmp bench --fresh-process "
                 f"--progress`), on planarmp's compiled checker with certified motions. Cost: path length in the "
                 f"robot's metric (joint radians summed for the arm, the car's weighted SE(2) distance or curve "
-                f"length).\n\n")
+                f"length). OMPL reports its best cost while it optimises in its own metric: the same as "
+                f"planarmp's for the arm (joint radians summed) and the car-like car (curve length); for the "
+                f"holonomic car OMPL's SE(2) length |dxy| + rho |dtheta| is up to sqrt(2) longer than planarmp's "
+                f"sqrt(|dxy|^2 + (rho dtheta)^2), so on seed-car and car-slot OMPL's costs before its time "
+                f"limit read high, and only its last point (the returned path, costed in planarmp's metric) "
+                f"compares exactly.\n\n")
         f.write(table)
     figs = os.path.join(ROOT, "docs", "figures")
-    for path in plots:
-        name = os.path.basename(path)
-        shutil.copy(path, os.path.join(figs, "optimal-" + name[len("progress-"):]))
+    for scenario, path in plots:  # optimal-SCENARIO-goalK.png
+        goal = os.path.basename(path).rsplit("-", 1)[-1]
+        shutil.copy(path, os.path.join(figs, f"optimal-{scenario}-{goal}"))
     print(f"wrote {md}")
     return 0
 

@@ -1,4 +1,4 @@
 """The `planarmp` command (`main`: its arguments and subcommands)."""
-from .main import entry, load_kernels, main
+from .main import build_parser, entry, load_kernels, main
 
-__all__ = ["entry", "main", "load_kernels"]
+__all__ = ["build_parser", "entry", "main", "load_kernels"]

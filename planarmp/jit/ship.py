@@ -21,7 +21,7 @@ from pathlib import Path
 #: each on a 2-core machine (`planarmp warmup --all` prints every unit's).  Units that call one
 #: dispatcher (the tree units share `tree_kernels`; a unit's robot kinds share its kernels) must be
 #: in the same process: two processes writing one cache index would each keep only their own entries.
-FIRST = ("grid", "state-checker", "curves", "potential", "navigation", "walk", "metric")
+FIRST = ("grid", "state-checker", "curves", "curve-aox", "potential", "navigation", "walk", "metric")
 _COMPILE = ("import sys; from planarmp.jit import compiled, ship as _ship; "
             "compiled.warm_up([u for u in compiled.all_units() if (u[0] in _ship.FIRST) == (sys.argv[1] == 'first')])")
 

@@ -284,3 +284,12 @@ def lattice_search_failure(name: str, heap, expansions: int, max_expansions: int
 def tree_graph(states, parent) -> dict:
     """{"vertices", "edges"} of a search tree given as states and parent indices (-1: root first)."""
     return {"vertices": np.array(states), "edges": np.c_[parent[1:], np.arange(1, len(states))].astype(int)}
+
+
+def with_closest(problem: Problem, vertices: np.ndarray, why: str, stats: dict) -> str:
+    """A failed single tree's reason, with its closest approach to the goal (kept in stats as
+    `closest_to_goal`, in the robot's metric): a distance that stops shrinking as the tree grows
+    says the goal lies beyond a passage the tree does not find, which more time rarely fixes."""
+    d = float(np.min(problem.robot.distance(vertices, problem.goal.state[None])))
+    stats["closest_to_goal"] = d
+    return f"{why}; its closest node is {d:.3g} {problem.robot.metric_unit} from the goal"

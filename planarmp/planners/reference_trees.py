@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from .base import Problem, Result
+from .base import Problem, Result, with_closest
 
 
 class Tree:
@@ -64,7 +64,6 @@ class Extender:
 def numpy_rrt(problem: Problem, rng: np.random.Generator, *, h: float, tol: float, goal_bias: float,
               max_nodes: int, time_limit: float) -> Result:
     """RRT one step at a time on the problem's checker."""
-    from .rrt import _with_closest
     robot, chk, goal = problem.robot, problem.checker, problem.goal.state
     ext = Extender(problem, h)
     c0 = float(chk.clearance(problem.start[None])[0])
@@ -77,7 +76,7 @@ def numpy_rrt(problem: Problem, rng: np.random.Generator, *, h: float, tol: floa
         it += 1
         if it % 64 == 0 and time.perf_counter() > deadline:
             stats = {"nodes": tree.n, "iterations": it}
-            why = _with_closest(problem, tree.Q[:tree.n], f"time limit reached with {tree.n} nodes", stats)
+            why = with_closest(problem, tree.Q[:tree.n], f"time limit reached with {tree.n} nodes", stats)
             return Result.failure("rrt", why, stats=stats, graph={"vertices": tree.Q[:tree.n], "edges": tree.edges()})
         if rng.random() < goal_bias:
             target = goal
@@ -102,7 +101,7 @@ def numpy_rrt(problem: Problem, rng: np.random.Generator, *, h: float, tol: floa
                           stats={"nodes": tree.n, "iterations": it},
                           graph={"vertices": tree.Q[:tree.n].copy(), "edges": tree.edges()})
     stats = {"nodes": tree.n, "iterations": it}
-    why = _with_closest(problem, tree.Q[:tree.n],
+    why = with_closest(problem, tree.Q[:tree.n],
                         f"node budget exhausted: {max_nodes} nodes without reaching the goal tolerance", stats)
     return Result.failure("rrt", why, stats=stats, graph={"vertices": tree.Q[:tree.n].copy(), "edges": tree.edges()})
 

@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from .base import Param, Problem, Result, extension_step
+from .base import Param, Problem, Result, extension_step, with_closest
 from .registry import register
 
 _STEP = (Param("step_deg", float, 0.0, "arm: extension step in degrees of summed joint motion (0: the default "
@@ -55,7 +55,7 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
                                    goal_bias=goal_bias, deadline=time.perf_counter() + time_limit)
         res = _tree_result(problem, "rrt", run, max_nodes)
         if not res.success:
-            res.reason = _with_closest(problem, run.vertices, res.reason, res.stats)
+            res.reason = with_closest(problem, run.vertices, res.reason, res.stats)
         return res
     from .reference_trees import numpy_rrt
     return numpy_rrt(problem, rng, h=h, tol=tol, goal_bias=goal_bias, max_nodes=max_nodes, time_limit=time_limit)
@@ -64,15 +64,6 @@ def solve_rrt(problem: Problem, *, time_limit: float, seed: int, max_nodes: int,
 def _kernel(problem: Problem):
     from .tree_planning import TreeKernel
     return TreeKernel(problem.robot, problem.scene, problem.checker.eps, problem.checker.packed)
-
-
-def _with_closest(problem: Problem, vertices: np.ndarray, why: str, stats: dict) -> str:
-    """A failed single tree's reason, with its closest approach to the goal (kept in stats as
-    `closest_to_goal`, in the robot's metric): a distance that stops shrinking as the tree grows
-    says the goal lies beyond a passage the tree does not find, which more time rarely fixes."""
-    d = float(np.min(problem.robot.distance(vertices, problem.goal.state[None])))
-    stats["closest_to_goal"] = d
-    return f"{why}; its closest node is {d:.3g} {problem.robot.metric_unit} from the goal"
 
 
 def _tree_result(problem: Problem, name: str, run, max_nodes: int) -> Result:

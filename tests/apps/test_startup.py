@@ -177,15 +177,15 @@ def test_a_changed_callee_in_another_file_recompiles(tmp_path):
     pkg = tmp_path / "src" / "planarmp"
     shutil.copytree(PACKAGE, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
     (pkg / "_scratch_caller.py").write_text(
-        "from .compiled import njit\nfrom ._scratch_callee import g\n\n\n@njit\ndef f(x):\n    return g(x) + 1.0\n")
+        "from .jit.compiled import njit\nfrom ._scratch_callee import g\n\n\n@njit\ndef f(x):\n    return g(x) + 1.0\n")
     callee = pkg / "_scratch_callee.py"
-    callee.write_text("from .compiled import njit\n\n\n@njit\ndef g(x):\n    return 10.0 * x\n")
+    callee.write_text("from .jit.compiled import njit\n\n\n@njit\ndef g(x):\n    return 10.0 * x\n")
     env = {"PLANARMP_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": str(tmp_path / "src")}
     code = "from planarmp._scratch_caller import f; print(f(2.0))"
     assert _python(code, env, cwd=tmp_path).stdout.strip() == "21.0"
     assert _python(code, env, cwd=tmp_path).stdout.strip() == "21.0"  # cached: the same key
     assert len(list((tmp_path / "cache").iterdir())) == 1
-    callee.write_text("from .compiled import njit\n\n\n@njit\ndef g(x):\n    return 100.0 * x\n")
+    callee.write_text("from .jit.compiled import njit\n\n\n@njit\ndef g(x):\n    return 100.0 * x\n")
     p = _python(code, env, cwd=tmp_path)
     assert p.stdout.strip() == "201.0", p.stderr
     assert len(list((tmp_path / "cache").iterdir())) == 2  # a new key, compiled anew
@@ -212,7 +212,7 @@ def _scratch_package(tmp_path: Path, name: str) -> Path:
     src = tmp_path / name
     shutil.copytree(PACKAGE, src / "planarmp", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc", "_kernels"))
     (src / "planarmp" / "_scratch_kernel.py").write_text(
-        "from .compiled import njit\n\n\n@njit\ndef triple(x):\n    return 3.0 * x\n")
+        "from .jit.compiled import njit\n\n\n@njit\ndef triple(x):\n    return 3.0 * x\n")
     return src
 
 
