@@ -250,7 +250,7 @@ def _lprmslmrp(x, y, phi):  # 8.11
     return False, 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # one word search, split by family
 def _rs_csc(x, y, phi, best, kinds, lens):
     """CSC words (8.1, 8.2): turn, straight, turn."""
     N = N_
@@ -281,7 +281,7 @@ def _rs_csc(x, y, phi, best, kinds, lens):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # one word search, split by family
 def _rs_ccc(x, y, phi, xb, yb, best, kinds, lens):
     """CCC words (8.3, and backwards from the goal): three turns."""
     N = N_
@@ -312,7 +312,7 @@ def _rs_ccc(x, y, phi, xb, yb, best, kinds, lens):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # one word search, split by family
 def _rs_cccc(x, y, phi, best, kinds, lens):
     """CCCC words (8.7, 8.8): four turns, two of equal length."""
     N = N_
@@ -343,7 +343,7 @@ def _rs_cccc(x, y, phi, best, kinds, lens):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # one word search, split by family
 def _rs_ccsc(x, y, phi, xb, yb, best, kinds, lens):
     """CCSC and CSCC words (8.9, 8.10, and backwards): a quarter turn beside the straight."""
     N = N_
@@ -399,7 +399,7 @@ def _rs_ccsc(x, y, phi, xb, yb, best, kinds, lens):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # one word search, split by family
 def _rs_ccscc(x, y, phi, best, kinds, lens):
     """CCSCC words (8.11): quarter turns on both sides of the straight."""
     hp = HALF_PI
