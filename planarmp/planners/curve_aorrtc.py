@@ -50,13 +50,26 @@ def _chain(T: CurveTree, i: int) -> list[int]:
     return out
 
 
-def search(problem: Problem, c_max: float, h: float, rng: np.random.Generator, sample, deadline: float,
-           max_nodes: int) -> tuple[np.ndarray | None, int]:
+def curve_geometry(problem: Problem) -> CurveGeo:
+    """The car, the scene and scratch arrays as the compiled search takes them, on a checker of
+    the problem's own (its counts are the planner's)."""
+    return CurveGeo(*problem.single_checker().curve_args(), np.empty(5, np.int64), np.empty(5))
+
+
+def sampler(problem: Problem, cost: float):
+    """Uniform states of the informed set of `cost` (`informed`), its box and its pre-test set by
+    the curve length's lower bounds: the straight distance and R times the heading change."""
+    robot = problem.robot
+    R = robot.turning_radius
+    return informed_sampler(robot, problem.start, problem.goal.state, cost, problem.scene.bounds,
+                            weights=np.array([1.0, 1.0, R]), lower=lambda A, B: _lower_bounds(A, B, R))
+
+
+def search(problem: Problem, geo: CurveGeo, c_max: float, h: float, rng: np.random.Generator, sample,
+           deadline: float, max_nodes: int) -> tuple[np.ndarray | None, int]:
     """One cost-bounded search below c_max (`curve_aox_kernels.curve_aox_chunk`): (a path cheaper
     than c_max, or None at the deadline or the node budget; nodes grown)."""
     start, goal = np.asarray(problem.start, float), np.asarray(problem.goal.state, float)
-    chk = problem.single_checker()
-    geo = CurveGeo(*chk.curve_args(), np.empty(5, np.int64), np.empty(5))
     cap = min(INITIAL, max_nodes)
     A, B = _tree(start, True, cap), _tree(goal, False, cap)
     nA = nB = 1
@@ -93,19 +106,18 @@ def curve_aorrtc(problem: Problem, *, time_limit: float, seed: int, max_nodes: i
     first_s = time.perf_counter() - t0
     deadline = min(deadline, t0 + first_s + max_time)
     best = np.asarray(first.states, float)
-    best_cost = _cost(robot, best)
+    best_cost = robot.path_length(best)
     progress, done, nodes = [(first_s, best_cost)], 1, 0
     lowest = float(robot.distance(start, goal))
-    weights = np.array([1.0, 1.0, robot.turning_radius])
+    geo = curve_geometry(problem)
     while time.perf_counter() < deadline and not (searches and done >= searches) and \
             not (stop_cost > 0 and best_cost <= stop_cost) and best_cost > lowest * (1 + 1e-9):
         try:
-            sample = informed_sampler(robot, start, goal, best_cost, problem.scene.bounds, weights=weights,
-                                      lower=lambda A, B: _lower_bounds(A, B, robot.turning_radius))
+            sample = sampler(problem, best_cost)
         except Converged:
             break
         try:
-            path, grown = search(problem, best_cost, step, rng, sample, deadline, max_nodes)
+            path, grown = search(problem, geo, best_cost, step, rng, sample, deadline, max_nodes)
         except Converged:
             break
         done += 1
@@ -113,7 +125,7 @@ def curve_aorrtc(problem: Problem, *, time_limit: float, seed: int, max_nodes: i
         if path is None:
             continue
         Q = shortcut(problem, path, rng)
-        cost = _cost(robot, Q)
+        cost = robot.path_length(Q)
         if cost < best_cost:
             best, best_cost = Q, cost
             progress.append((time.perf_counter() - t0, cost))
@@ -128,10 +140,6 @@ def _lower_bounds(A: np.ndarray, B: np.ndarray, R: float) -> np.ndarray:
     return np.maximum(e, R * np.abs((B[..., 2] - A[..., 2] + np.pi) % TWO_PI - np.pi))
 
 
-def _cost(robot, Q: np.ndarray) -> float:
-    return float(np.sum(robot.distance(Q[:-1], Q[1:]))) if len(Q) > 1 else 0.0
-
-
 @on_warm_up("curve-aox", ("carlike",))
 def _warm_up(kind: str) -> None:
     """Compile the search on a shipped parking scene, a few iterations (one compiled loop serves
@@ -139,8 +147,6 @@ def _warm_up(kind: str) -> None:
     from ..scenario.scene import load_scenario
     from .base import Problem as _Problem
     problem = _Problem.from_scenario(load_scenario("parking-parallel"))
-    s, g, robot = problem.start, problem.goal.state, problem.robot
-    cost = 3.0 * float(robot.distance(s, g)) + 1.0
-    sample = informed_sampler(robot, s, g, cost, problem.scene.bounds,
-                              weights=np.array([1.0, 1.0, robot.turning_radius]))
-    search(problem, cost, 1.0, np.random.default_rng(0), sample, time.perf_counter() + 30.0, 64)
+    cost = 3.0 * float(problem.robot.distance(problem.start, problem.goal.state)) + 1.0
+    search(problem, curve_geometry(problem), cost, 1.0, np.random.default_rng(0), sampler(problem, cost),
+           time.perf_counter() + 30.0, 64)
