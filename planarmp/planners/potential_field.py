@@ -96,7 +96,7 @@ def potential(problem: Problem, *, time_limit: float, seed: int, zeta: float, rh
     try:
         path = run.plan()
     except _Stuck as exc:
-        return Result.failure("potential", f"goal not reached: {exc}", stats=dict(run.counts, raw_states=run.raw))
+        return Result.failure("potential", f"goal not reached: {exc}", stats=dict(run.counts, raw_states=len(run.path)))
     stats = dict(run.counts, raw_states=len(path))
     Q = np.array(path)
     if robot.distance(Q[-1], goal) > 1e-12:
@@ -144,7 +144,7 @@ class _Descent:
         self.corners = self.robot.local_corners
         self.counts = {"descent_steps": 0, "walk_steps": 0, "minima": 0, "walks": 0, "escapes": 0, "backtracks": 0}
         self.dead: list[np.ndarray] = []  # minima from which no walk escaped (dead ends)
-        self.raw = 1
+        self.path: list[np.ndarray] = []  # the raw path so far
 
     def at_goal(self, q) -> bool:
         g, s = self.goal, self.s
@@ -224,10 +224,10 @@ class _Descent:
     def plan(self) -> list[np.ndarray]:
         """The raw path from the start to within the goal's tolerance; raises _Stuck."""
         s, counts = self.s, self.counts
-        path = [np.asarray(self.problem.start, float)]
+        path = self.path
+        path.append(np.asarray(self.problem.start, float))
         seg, q, U, reached = self.descend(path[0])
         path += seg
-        self.raw = len(path)
         stack = [(len(path), q, U)]  # the minima along the current path: where to backtrack to
         while not reached:
             counts["minima"] += 1
@@ -240,7 +240,6 @@ class _Descent:
                 if reached or (dU < U - s.accept_drop and not self.is_dead(dq)):
                     counts["escapes"] += 1
                     path += wseg + dseg
-                    self.raw = len(path)
                     q, U = dq, dU
                     stack.append((len(path), q, U))
                     break
@@ -257,5 +256,4 @@ class _Descent:
                 counts["backtracks"] += 1
                 n, q, U = stack[-1]
                 del path[n:]
-                self.raw = len(path)
         return path
