@@ -39,11 +39,11 @@ from ..jit.compiled import njit
 from .tree_kernels import (
     _dist,
     _leaf_distances,
-    _robot_clearance,
     _robot_motion_known,
     _robot_store,
     _robot_sweep,
     _steer,
+    free_clearance,
 )
 
 #: a tree of one search: states Q (cap, dim), the same coordinate-major S (dim, cap), cost from
@@ -92,7 +92,7 @@ def _step_from(T, n, near, x, h, ccap, geo, m, q, cost, far, c_max):
     if T.g[near] + cost.min_rate * (d + _dist(q, far, m.ang, m.w, m.p)) >= c_max:
         return -1
     cap = np.inf if cost.w_clear > 0 else ccap  # the rate needs the true clearance
-    cq = _robot_clearance(geo.rb, q, geo.G, geo.K, geo.lo, geo.hi, geo.W, geo.cnt, cap)
+    cq = free_clearance(geo.rb, q, geo.G, geo.K, geo.lo, geo.hi, geo.W, geo.cnt, cap)
     if cq <= geo.eps:
         geo.cnt[1] += 1
         return -1

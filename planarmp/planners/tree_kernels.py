@@ -28,9 +28,11 @@ from ..validity.kernels import (
     arm_clearance,
     arm_motion,
     arm_motion_known,
+    arm_valid,
     poly_clearance,
     poly_motion,
     poly_motion_known,
+    poly_valid,
 )
 
 
@@ -259,6 +261,10 @@ def _robot_clearance(rb, q, G, K, lo, hi, W, cnt, cap):
     """min(clearance, cap) of the robot at q; W: work arrays."""
 
 
+def _robot_valid(rb, q, G, K, lo, hi, W, cnt):
+    """The robot at q is free: the boolean test, no distances."""
+
+
 def _robot_sweep(rb, a, b):
     """An upper bound on how far any body point moves along the motion a -> b."""
 
@@ -287,6 +293,20 @@ def _ol_clearance(rb, q, G, K, lo, hi, W, cnt, cap):
     def poly(rb, q, G, K, lo, hi, W, cnt, cap):
         local, walls, rho, bounds = rb
         return poly_clearance(q, cap, local, walls, bounds, G, K, lo, hi, W[4], cnt)
+    return poly
+
+
+@overload(_robot_valid)
+def _ol_valid(rb, q, G, K, lo, hi, W, cnt):
+    if _is_arm(rb):
+        def arm(rb, q, G, K, lo, hi, W, cnt):
+            base, L, lever, lever_parts, bounds, sc = rb
+            return arm_valid(q, base, L, sc, bounds, G, K, lo, hi, W[0], cnt)
+        return arm
+
+    def poly(rb, q, G, K, lo, hi, W, cnt):
+        local, walls, rho, bounds = rb
+        return poly_valid(q, local, walls, bounds, G, K, lo, hi, W[4], cnt)
     return poly
 
 
@@ -361,6 +381,17 @@ def clearance(rb, q, G, K, lo, hi, W, cnt, cap):
 
 
 @njit(cache=True)
+def free_clearance(rb, q, G, K, lo, hi, W, cnt, cap):
+    """`_robot_clearance` of a state that passes the boolean test first, 0 for one that fails it
+    (a state that fails has clearance 0 anyway).  Most random extensions of a long step end in
+    collision, and the test costs a fraction of a clearance: it exits at the first contact and
+    computes no distance."""
+    if not _robot_valid(rb, q, G, K, lo, hi, W, cnt):
+        return 0.0
+    return _robot_clearance(rb, q, G, K, lo, hi, W, cnt, cap)
+
+
+@njit(cache=True)
 def store_clearance(rb, c, W, row):
     """A node's clearance row (see `_robot_store`), for Python callers."""
     _robot_store(rb, c, W, row)
@@ -396,7 +427,7 @@ def _extend(Q, parent, clear, n, kd, tgt, h, ccap, rb, G, K, lo, hi, eps, ang, w
     _steer(a, tgt, h, ang, w, p, q)
     # every attempted extension is one motion check, as OMPL's validator counts it: also one
     # whose new end state is invalid, and one certified by an end clearance alone
-    cq = _robot_clearance(rb, q, G, K, lo, hi, W, cnt, ccap)
+    cq = free_clearance(rb, q, G, K, lo, hi, W, cnt, ccap)
     if cq <= eps:
         cnt[1] += 1
         return -1

@@ -12,7 +12,7 @@ from ..jit.compiled import on_warm_up
 from ..scenario.scene import Scene
 from ..spaces.base import Robot
 from ..spaces.body import kernel_body
-from ..validity.kernels import PackedScene, pack_scene
+from ..validity.primitives import PackedScene, pack_scene
 from . import tree_kernels as _t
 
 CHUNK = 256

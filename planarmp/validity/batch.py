@@ -18,7 +18,8 @@ from .. import geometry as geo
 from ..spaces.base import Robot
 from ..spaces.body import kernel_body
 from . import batch_kernels as _k
-from .kernels import MAX_EVALS, pack_scene
+from .kernels import MAX_EVALS
+from .primitives import pack_scene
 from .reference import ReferenceChecker
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type

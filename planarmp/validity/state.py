@@ -19,6 +19,7 @@ from ..spaces.base import Robot
 from ..spaces.body import kernel_body
 from . import kernels
 from .kernels import MAX_EVALS
+from .primitives import pack_scene
 
 if TYPE_CHECKING:  # scenes hold validity checkers; validity only needs their type
     from ..scenario.scene import Scene
@@ -38,7 +39,7 @@ class StateChecker:
         self.robot, self.scene = robot, scene
         self.eps = float(eps if eps is not None else 1e-6 * scene.size)
         self.max_evals = int(max_evals)
-        self._bounds, self._V, self._K, self._lo, self._hi = _s.pack_scene(scene)
+        self._bounds, self._V, self._K, self._lo, self._hi = pack_scene(scene)
         self._cnt = np.zeros(2, np.int64)
         self._stack = np.empty((_STACK, 2))
         if isinstance(robot, Arm):

@@ -85,7 +85,7 @@ def test_segment_contacts_agree_with_shapely_on_a_grid():
     """Segments with ends on a 4 x 4 integer grid: exact touches, shared ends and collinear
     overlaps everywhere; the numpy and compiled contact tests agree with shapely on each."""
     from planarmp.geometry import segments_touch
-    from planarmp.validity.kernels import _segs_touch
+    from planarmp.validity.primitives import _segs_touch
     rng = np.random.default_rng(6)
     S = rng.integers(0, 4, (3000, 4, 2)).astype(float)
     S = S[(S[:, 0] != S[:, 1]).any(1) & (S[:, 2] != S[:, 3]).any(1)]
