@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import importlib
 import os
+import re
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -14,10 +16,21 @@ from ..errors import PlannerError
 from .base import PlannerSpec
 
 _REGISTRY: dict[str, PlannerSpec] = {}
-_MODULES = ("prm", "rrt", "kpiece", "ompl_geometric", "potential_field", "ompl_control", "needle_rrt", "needle_lattice",
-            "hybrid_astar", "aorrtc", "sst")
 _loaded = False
 _discovered = False
+
+
+_REGISTERS = re.compile(r"^@?register\(", re.M)
+
+
+def planner_modules() -> list[str]:
+    """This package's modules that register planners: those whose source has a line starting
+    `register(` or `@register(`, found by reading rather than importing (importing every module
+    would load kernel modules that register nothing).  OMPL's discovered planners load on their
+    own (`_load`)."""
+    here = Path(__file__).parent
+    return sorted(p.stem for p in here.glob("*.py")
+                  if p.stem != "ompl_discovered" and _REGISTERS.search(p.read_text(encoding="utf-8")))
 
 
 def register(name: str, robots, params=(), description: str = "", families=(), refuses=None, kernels=(),
@@ -48,7 +61,7 @@ def _load(discovered: bool = False):
     global _loaded, _discovered
     if not _loaded:
         _loaded = True
-        for mod in _MODULES:
+        for mod in planner_modules():
             importlib.import_module(f"{__package__}.{mod}")
         for mod in filter(None, (m.strip() for m in os.environ.get("PLANARMP_PLUGINS", "").split(","))):
             try:

@@ -275,3 +275,14 @@ def test_settings_ompl_cannot_run_are_refused_before_any_work(planner):
     ok = cli("plan", "seed-car", "--planner", planner, "--param", "informed_sampling=0", "--param",
              "ordered_sampling=0", "--time-limit", "0.3")
     assert ok.returncode in (0, 1) and "Traceback" not in ok.stderr, ok.stderr
+
+
+def test_the_planner_modules_are_found_from_their_registrations():
+    """The registry finds its modules by their `register(` lines: exactly the modules whose
+    planners are registered (OMPL's discovered ones and test plugins aside)."""
+    from planarmp.planners import planners
+    from planarmp.planners.registry import planner_modules
+    found = {f"planarmp.planners.{m}" for m in planner_modules()}
+    registered = {spec.solve.__module__ for spec in planners().values()} - {"planarmp.planners.ompl_discovered"}
+    assert found == {m for m in registered if m.startswith("planarmp.planners.")}
+    assert {"planarmp.planners.rrt", "planarmp.planners.ompl_control", "planarmp.planners.hybrid_astar"} <= found
