@@ -105,7 +105,8 @@ class Result:
         sc = self._scenario()
         if not self.success:
             raise PlannerError("no path: a failed plan has no trajectory")
-        self.trajectory = trajectory(sc.robot, sc.scene, self.states, dt=dt)
+        if self.trajectory is None or not self.trajectory.drives(self.states, dt):  # else the planner's own
+            self.trajectory = trajectory(sc.robot, sc.scene, self.states, dt=dt)
         self.stats["trajectory_s"] = self.trajectory.stats["trajectory_s"]
         return self.trajectory
 

@@ -25,6 +25,9 @@ length apart, and its poses moved at random where that shortens the two curves m
 (certified), then shortcut again, until a round gains less than 0.5% (at most four).  The lattice
 fixes where a manoeuvre's cusps and turns may lie; moving them is what brings a path to within a
 few per cent of the shortest any planner finds (TPCAP case 1: 11.4 m shortcut, 9.9 m polished).
+A car with drive limits (`for_time`) also gets the lattice path shortcut for its estimated drive
+time (`trajectory.estimate`), and the path whose trajectory drives faster is returned, with that
+trajectory.
 
 When a search exhausts its lattice without reaching the goal (a resolution too coarse for a
 tight slot), the search is repeated finer, until the time limit: cells and primitives 1.5x
@@ -65,12 +68,14 @@ def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
     Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
     Param("smooth", bool, True, "polish the lattice path: shortcut with shortest curves, then move its poses "
                                 "where that shortens it (certified; seeded by `seed`)"),
+    Param("for_time", bool, True, "a car with drive limits: also shortcut the lattice path for drive time "
+                                  "(fewer cusps and steering reversals) and keep whichever path drives faster"),
 ), "hand-written Hybrid A*: full-lock and straight arcs (reverse too for Reeds-Shepp), cusp and steering costs, "
    "max(curve, 2D grid) heuristic, analytic curve shots to the goal",
    families=(), kernels=("state-checker", "navigation"))
 def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float, heading_bins: int, step: float,
                  reverse_cost: float, switch_cost: float, steer_cost: float, weight: float, shot_every: int,
-                 max_expansions: int, smooth: bool) -> Result:
+                 max_expansions: int, smooth: bool, for_time: bool) -> Result:
     robot = problem.robot
     chk = problem.single_checker()
     # defaults from the car: cells of width / 4.5 (0.4 for a 1.8-wide car), primitives 1.5 cell
@@ -135,8 +140,10 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
     res.stats["resolution"] = resolution
     if res.success and smooth:
         from .shortcut import polish
-        res.states = polish(problem, res.states, np.random.default_rng(seed), scale=robot.length / 2,
-                            deadline=deadline)
+        raw = res.states
+        res.states = polish(problem, raw, np.random.default_rng(seed), scale=robot.length / 2, deadline=deadline)
+        if for_time and robot.limits is not None and time.perf_counter() < deadline:
+            res.states, res.trajectory = _fastest_drive(problem, raw, res.states, seed, deadline)
     if not res.success and exhausted_levels:
         fine = (f"cell {resolution['cell']:.3g}, step {resolution['step']:.3g}, "
                 f"{resolution['heading_bins']} heading bins")
@@ -146,6 +153,24 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
             res.reason = (f"the goal is unreachable at {exhausted_levels} resolutions (each lattice exhausted); "
                           f"the time limit came during the next, finer one ({fine}, {res.reason})")
     return res
+
+
+def _fastest_drive(problem: Problem, raw: np.ndarray, polished: np.ndarray, seed: int, deadline: float):
+    """Of the polished path and the lattice path shortcut for drive time (`time_shortcut`), the
+    one whose trajectory is shorter in time, with that trajectory: the shortest path is often not
+    the fastest to drive (a cusp costs a stop, a start and a turn of the wheels).  The second
+    candidate is left out once `deadline` has passed."""
+    from ..trajectory import trajectory
+    from .shortcut import time_shortcut
+    best_Q, best = polished, trajectory(problem.robot, problem.scene, polished)
+    if time.perf_counter() > deadline:
+        return best_Q, best
+    timed = time_shortcut(problem, raw, np.random.default_rng(seed), rounds=30, deadline=deadline)
+    if len(timed) != len(polished) or not np.array_equal(timed, polished):
+        other = trajectory(problem.robot, problem.scene, timed)
+        if other.duration < best.duration:
+            best_Q, best = timed, other
+    return best_Q, best
 
 
 def _swapped(problem: Problem) -> Problem:

@@ -150,3 +150,42 @@ def polish(problem: Problem, Q: np.ndarray, rng: np.random.Generator, scale: flo
             break
         before = now
     return Q
+
+
+def time_shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rounds: int = 60, batch: int = 32,
+                  deadline: float = np.inf) -> np.ndarray:
+    """Lower the estimated drive time of a car-like car's path (`trajectory.estimate`: stretches
+    rest to rest under the drive limits, every change of steering at the steering rate) by
+    replacing sub-paths i..j with the car's curve i -> j.  Each round proposes `batch` random
+    pairs, keeps those whose whole path would drive faster, certifies them in one batched call
+    and applies the fastest (the estimate is not additive over motions: one at a time).  Where
+    `shortcut` lowers length, this lowers cusps and steering reversals, which cost seconds each."""
+    import time
+
+    from ..trajectory.estimate import pieces, pieces_time
+    robot, chk, lim = problem.robot, problem.checker, problem.robot.limits
+    Q = np.asarray(Q, float)
+    per = [pieces(robot.curve(a, b)) for a, b in zip(Q[:-1], Q[1:])]
+    for _ in range(rounds):
+        k = len(Q)
+        if k < 3 or time.perf_counter() > deadline:
+            break
+        base = pieces_time(np.vstack(per), lim)
+        i = rng.integers(0, k - 2, batch)
+        j = rng.integers(i + 2, k)
+        gains, curves = np.zeros(batch), [None] * batch
+        for n, (a, b) in enumerate(zip(i, j)):
+            curves[n] = pieces(robot.curve(Q[a], Q[b]))
+            gains[n] = base - pieces_time(np.vstack(per[:a] + [curves[n]] + per[b:]), lim)
+        good = np.flatnonzero(gains > 1e-6)
+        if not len(good):
+            continue
+        ok = chk.motions_valid(Q[i[good]], Q[j[good]])
+        good = good[ok]
+        if not len(good):
+            continue
+        n = good[np.argmax(gains[good])]
+        a, b = int(i[n]), int(j[n])
+        Q = np.vstack([Q[:a + 1], Q[b:]])
+        per = per[:a] + [curves[n]] + per[b:]
+    return Q

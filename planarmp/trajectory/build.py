@@ -273,6 +273,7 @@ def trajectory(robot, scene, states, *, dt: float = 0.05, smooth: bool = True) -
                 best, smoothed, kept = timed, len(optimised), 0
     best.stats.update(trajectory_s=time.perf_counter() - t0, stop_and_steer_s=own.duration,
                       stretches_smoothed=smoothed, stretches_kept=kept, max_steer=lim.max_steer(R))
+    best.path, best.dt = Q.copy(), dt
     return best
 
 

@@ -21,6 +21,14 @@ class Trajectory:
     #: what building it measured: planning seconds, the driven curve's length, how many steering
     #: jumps were smoothed or left to be steered at standstill
     stats: dict = field(default_factory=dict)
+    #: the path (k, 3) it drives and its sample step [s] (None: not known)
+    path: np.ndarray | None = field(default=None, repr=False, compare=False)
+    dt: float | None = None
+
+    def drives(self, states, dt: float) -> bool:
+        """True when this trajectory was built for the path through `states` at sample step dt."""
+        Q = np.asarray(states, float)
+        return self.dt == dt and self.path is not None and self.path.shape == Q.shape and np.array_equal(self.path, Q)
 
     def column(self, name: str) -> np.ndarray:
         return self.samples[:, COLUMNS.index(name)]

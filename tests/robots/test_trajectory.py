@@ -134,3 +134,43 @@ def test_an_animation_of_a_trajectory_plays_in_real_time():
     np.testing.assert_allclose(np.diff(times[:-1]), 0.05)
     np.testing.assert_allclose(D[0], sc.start, atol=1e-9)
     assert np.hypot(*(D[-1, :2] - sc.goals[0].state[:2])) < 0.05 * 2.5  # within a frame's travel
+
+
+def test_the_drive_time_estimate_is_the_stop_and_steer_drive_of_the_paths_own_curve():
+    """`trajectory.estimate`: exact for a straight line (the bang-bang bound); for a path with a
+    cusp and arcs, between the bound under |v| and |a| (stopping at cusps) and the stop-and-steer
+    drive of its own curve (which also stops at every steering jump)."""
+    from planarmp.trajectory.estimate import drive_time, stretch_time
+    assert stretch_time(20.0, 2.5, 1.0) == pytest.approx(20.0 / 2.5 + 2.5)
+    assert stretch_time(3.0, 2.5, 1.0) == pytest.approx(2 * np.sqrt(3.0))
+    sc = parse_scenario(with_limits("parking-parallel"), "pp")
+    straight = np.array([[0.0, 0.0, 0.0], [6.0, 0.0, 0.0]]) + [sc.start[0], sc.start[1], 0.0]
+    assert drive_time(sc.robot, straight) == pytest.approx(2 * np.sqrt(6.0))
+    res = planarmp.plan(sc, planner="hybrid-astar", seed=1, time_limit=20, for_time=False)
+    assert res.stats["cusps"] >= 1
+    own = trajectory(sc.robot, sc.scene, res.states, smooth=False)
+    lim = sc.robot.limits
+    bound = sum(stretch_time(L, lim.speed, lim.accel) for L in _stretch_lengths(sc.robot, res.states))
+    est = drive_time(sc.robot, res.states)
+    assert bound + 0.1 < est <= own.duration + 1e-6  # the steering counts, the jumps inside stretches stop no car
+
+
+def _stretch_lengths(robot, Q):
+    from planarmp.trajectory.estimate import pieces
+    P = np.vstack([pieces(robot.curve(a, b)) for a, b in zip(Q[:-1], Q[1:])])
+    cut = np.flatnonzero(np.diff(P[:, 1]) != 0) + 1
+    return [float(P[part, 0].sum()) for part in np.split(np.arange(len(P)), cut)]
+
+
+def test_hybrid_astar_keeps_the_path_that_drives_faster_and_its_trajectory():
+    """With drive limits, hybrid-astar returns whichever of its length-polished path and its
+    path shortcut for drive time drives faster, with that trajectory (reused by the result)."""
+    sc = parse_scenario(with_limits("parking-parallel"), "pp")
+    fast = planarmp.plan(sc, planner="hybrid-astar", seed=3, time_limit=20)
+    short = planarmp.plan(sc, planner="hybrid-astar", seed=3, time_limit=20, for_time=False)
+    assert fast.success and short.success
+    assert fast.trajectory.drives(fast.states, 0.05)
+    assert fast.trajectory.duration <= short.trajectory.duration + 1e-9
+    assert_trajectory_valid(sc, 0, fast.trajectory)
+    assert fast.make_trajectory() is fast.trajectory  # the planner's own, not built again
+    assert fast.make_trajectory(dt=0.1) is not fast.trajectory or fast.trajectory.dt == 0.1
