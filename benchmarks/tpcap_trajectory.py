@@ -67,7 +67,7 @@ def run(scenarios: dict, planners: list[str], runs: int, time_limit: float, out_
                           f"{'; '.join(bad)}", flush=True)
                     recs.append(None)
                     continue
-                recs.append({"dur": tr.duration, "plan": res.time_s, "traj": tr.stats["trajectory_s"], "wall": wall,
+                recs.append({"dur": tr.duration, "plan": res.time_s, "traj": res.stats["trajectory_s"], "wall": wall,
                              "cusps": res.stats.get("cusps", 0), "rate": float(np.abs(tr.column("steer_rate")).max()),
                              "sas": tr.stats["stop_and_steer_s"], "bound": bound(sc, tr), "res": res})
             ok = [r for r in recs if r is not None]
@@ -90,7 +90,7 @@ def run(scenarios: dict, planners: list[str], runs: int, time_limit: float, out_
                 f"from sample to sample, limits re-derived from the samples, the body clear every 2 cm: "
                 f"benchmarks/_trajectory_check.py). Duration: the trajectory planarmp returns; stop-and-steer: the same path "
                 f"driven on its own curve, stopping at every steering jump; bound: the time-optimal drive of the "
-                f"trajectory's own curve under |v| and |a| alone, at rest at its cusps. Planning: the path's time, then the trajectory's.\n\n")
+                f"trajectory's own curve under |v| and |a| alone, at rest at its cusps. Planning: the planner's time (hybrid-astar's includes building the trajectories it compares), then the time `make_trajectory` adds (0 when the planner's own trajectory is kept).\n\n")
         f.write("| case | planner | parked | duration [s] | stop-and-steer [s] | bound [s] | path [s] | trajectory [s] "
                 "| cusps | max steer rate [rad/s] |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")
         for name, planner, n, runs_, dur, plan_s, traj_s, cusps, rate, sas, bnd in rows:

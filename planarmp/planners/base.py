@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -105,9 +106,10 @@ class Result:
         sc = self._scenario()
         if not self.success:
             raise PlannerError("no path: a failed plan has no trajectory")
-        if self.trajectory is None or not self.trajectory.drives(self.states, dt):  # else the planner's own
-            self.trajectory = trajectory(sc.robot, sc.scene, self.states, dt=dt)
-        self.stats["trajectory_s"] = self.trajectory.stats["trajectory_s"]
+        t0 = time.perf_counter()
+        if self.trajectory is None or not self.trajectory.drives(self.states, dt):  # else the planner's own,
+            self.trajectory = trajectory(sc.robot, sc.scene, self.states, dt=dt)  # its time in the planner's
+        self.stats["trajectory_s"] = time.perf_counter() - t0
         return self.trajectory
 
     def plot(self, ax=None):
