@@ -60,9 +60,13 @@ def _key(q, cell: float, nbins: int) -> tuple[int, int, int]:
     Param("step", float, 0.0, "arc length of one motion primitive (units; 0: 1.5 cells x sqrt 2)", lo=0, hi=1e9),
     Param("reverse_cost", float, 1.0, "cost per unit driven in reverse, relative to forward (1: the path length; "
                                       "> 1 prefers driving forward)", lo=1, hi=1e6),
-    Param("switch_cost", float, 1.0, "cost of a change of driving direction (a cusp; units of length)",
-          lo=0, hi=1e9),
-    Param("steer_cost", float, 0.1, "cost of a change of steering (units of length)", lo=0, hi=1e9),
+    Param("switch_cost", float, -1.0, "cost of a change of driving direction (a cusp; units of length; negative: "
+                                      "from the car: with drive limits the distance at full speed that a stop, a "
+                                      "start and a lock-to-lock turn of the wheels take, v^2/a + 2 v steer_max/"
+                                      "steer_rate; else 1)", lo=-1, hi=1e9),
+    Param("steer_cost", float, -1.0, "cost of a change of steering (units of length; negative: from the car: with "
+                                     "drive limits v steer_max/steer_rate, the distance at full speed of a turn "
+                                     "from straight to full lock; else 0.1)", lo=-1, hi=1e9),
     Param("weight", float, 1.0, "heuristic weight (1: the heuristic is a lower bound; > 1 faster)", lo=1, hi=100),
     Param("shot_every", int, 1, "try the analytic curve to the goal every this many expansions", lo=1, hi=1_000_000),
     Param("max_expansions", int, 2_000_000, "expansions before giving up", lo=1, hi=100_000_000),
@@ -78,6 +82,7 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
                  max_expansions: int, smooth: bool, for_time: bool) -> Result:
     robot = problem.robot
     chk = problem.single_checker()
+    switch_cost, steer_cost = _maneuver_costs(robot, switch_cost, steer_cost)
     # defaults from the car: cells of width / 4.5 (0.4 for a 1.8-wide car), primitives 1.5 cell
     # diagonals long, and at least as many heading bins as a full-lock primitive turns per turn
     cell0 = cell if cell > 0 else robot.width / 4.5
@@ -153,6 +158,20 @@ def hybrid_astar(problem: Problem, *, time_limit: float, seed: int, cell: float,
             res.reason = (f"the goal is unreachable at {exhausted_levels} resolutions (each lattice exhausted); "
                           f"the time limit came during the next, finer one ({fine}, {res.reason})")
     return res
+
+
+def _maneuver_costs(robot, switch_cost: float, steer_cost: float) -> tuple[float, float]:
+    """The cusp and steering-change costs, negative ones from the car: with drive limits, the
+    distance at full speed that the time they cost would cover (a cusp: stopping and starting,
+    v/a, and turning the wheels lock to lock; a steering change: straight to full lock), so the
+    lattice weighs them as a trajectory does; without limits 1 and 0.1."""
+    lim = robot.limits
+    if lim is not None:
+        v, turn = lim.speed, lim.max_steer(robot.turning_radius) / lim.steer_rate
+        auto = (v * v / lim.accel + 2.0 * v * turn, v * turn)
+    else:
+        auto = (1.0, 0.1)
+    return (switch_cost if switch_cost >= 0 else auto[0]), (steer_cost if steer_cost >= 0 else auto[1])
 
 
 def _fastest_drive(problem: Problem, raw: np.ndarray, polished: np.ndarray, seed: int, deadline: float):

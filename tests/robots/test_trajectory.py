@@ -174,3 +174,18 @@ def test_hybrid_astar_keeps_the_path_that_drives_faster_and_its_trajectory():
     assert_trajectory_valid(sc, 0, fast.trajectory)
     assert fast.make_trajectory() is fast.trajectory  # the planner's own, not built again
     assert fast.make_trajectory(dt=0.1) is not fast.trajectory or fast.trajectory.dt == 0.1
+
+
+def test_hybrid_astars_cusp_and_steering_costs_come_from_the_drive_limits():
+    """A cusp costs the distance at full speed of a stop, a start and a lock-to-lock turn of the
+    wheels; a steering change that of a turn to full lock; without limits 1 and 0.1; a value given
+    is kept."""
+    from planarmp.planners.hybrid_astar import _maneuver_costs
+    sc = parse_scenario(with_limits("parking-parallel"), "pp")
+    lim, R = sc.robot.limits, sc.robot.turning_radius
+    turn = np.arctan(2.8 / R) / 0.5
+    assert _maneuver_costs(sc.robot, -1, -1) == pytest.approx((2.5 ** 2 / 1.0 + 2 * 2.5 * turn, 2.5 * turn))
+    assert lim.max_steer(R) == pytest.approx(np.arctan(2.8 / R))
+    assert _maneuver_costs(sc.robot, 3.0, 0.0) == (3.0, 0.0)
+    plain = parse_scenario((resources.files("planarmp") / "scenarios" / "parking-parallel.toml").read_text(), "pp")
+    assert _maneuver_costs(plain.robot, -1, -1) == (1.0, 0.1)
