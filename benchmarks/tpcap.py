@@ -69,6 +69,12 @@ def _recorded(out: str) -> list[dict]:
     return recs
 
 
+#: hybrid-astar's settings for the path table: shortest paths (its defaults, with TPCAP's drive
+#: limits, weigh cusps by their time and choose between paths by their trajectories)
+LENGTH_FIRST = ["--param", "hybrid-astar.for_time=false", "--param", "hybrid-astar.switch_cost=1",
+                "--param", "hybrid-astar.steer_cost=0.1"]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("cases", help="a directory of TPCAP CaseN.csv files")
@@ -135,7 +141,7 @@ def main() -> int:
     else:
         if lattice:
             recs += sweep(scenarios, lattice, args.runs, args.jobs, os.path.join(args.out, "bench-lattice"),
-                          args.time_limit, extra=["--paths", "on"])
+                          args.time_limit, extra=["--paths", "on", *LENGTH_FIRST])
         if sampling:
             recs += sweep(scenarios, sampling, args.sampling_runs, args.jobs,
                           os.path.join(args.out, "bench-sampling"), args.time_limit, extra=["--paths", "on"])
@@ -156,7 +162,9 @@ def main() -> int:
               f"--jobs {args.also_jobs}`, joined with `--also OUT`" if also else "") + ". "
              f"Machine: {platform.machine()}, {os.cpu_count()} cores. TPCAP's car (length 4.689, width 1.942, "
              "rear-axle pose point, turning radius 2.8 / tan 0.75), Reeds-Shepp; every planner on the compiled "
-             "checker, every returned path re-verified along its curves; times exclude kernel loading.", ""]
+             "checker, every returned path re-verified along its curves; times exclude kernel loading. "
+             f"hybrid-astar with its length-first settings (`{' '.join(LENGTH_FIRST[1::2])}`; its defaults plan "
+             "for drive time with TPCAP's limits: benchmarks/results/tpcap-trajectory.md).", ""]
     best = {case: min((r["path_length"] for p in planners for r in cells.get((case, p), []) if r["success"]),
                       default=math.nan) for case in cases}
     lines += ["| planner | runs parked | cases parked in every run / in any | median time [s] | "
