@@ -100,7 +100,9 @@ def curve_aorrtc(problem: Problem, *, time_limit: float, seed: int, max_nodes: i
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     spec = get("hybrid-astar")
-    first = spec.solve(problem, time_limit=time_limit, seed=seed, **{p.name: p.default for p in spec.params})
+    # its length-first settings: this search lowers the path's cost, not its drive time
+    settings = {p.name: p.default for p in spec.params} | {"for_time": False, "switch_cost": 1.0, "steer_cost": 0.1}
+    first = spec.solve(problem, time_limit=time_limit, seed=seed, **settings)
     if not first.success:
         return Result.failure("aorrtc", f"no first path (hybrid-astar: {first.reason})", stats=dict(first.stats))
     first_s = time.perf_counter() - t0
