@@ -415,10 +415,12 @@ def _steer(a, tgt, h, ang, w, p, out):
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _extend(Q, parent, clear, n, kd, tgt, h, ccap, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
     """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1.
-    Node clearances are stored capped at `ccap`, the most any motion of one step can sweep
+    Inlined into its callers: passed to a call, its twenty-odd arrays would each cost two atomic
+    reference-count operations, as much as a query's distances (seed-arm rrt-connect: 15-20%
+    of its time; `benchmarks/microseconds.py`).  Node clearances are stored capped at `ccap`, the most any motion of one step can sweep
     (plus a margin): a larger value certifies nothing more, and the cap lets the distance
     loops skip obstacles farther than that."""
     _maybe_rebuild(Q, n, kd)
