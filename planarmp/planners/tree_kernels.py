@@ -388,6 +388,7 @@ def free_clearance(rb, q, G, K, lo, hi, W, cnt, cap):
     computes no distance."""
     if not _robot_valid(rb, q, G, K, lo, hi, W, cnt):
         return 0.0
+    cnt[0] -= 1  # the same state's clearance next: one state evaluated, counted once
     return _robot_clearance(rb, q, G, K, lo, hi, W, cnt, cap)
 
 
@@ -419,10 +420,10 @@ def _steer(a, tgt, h, ang, w, p, out):
 def _extend(Q, parent, clear, n, kd, tgt, h, ccap, rb, G, K, lo, hi, eps, ang, w, p, W, q, cnt):
     """Grow the tree Q[:n] one certified step toward tgt; returns the new node's index or -1.
     Inlined into its callers: passed to a call, its twenty-odd arrays would each cost two atomic
-    reference-count operations, as much as a query's distances (seed-arm rrt-connect: 15-20%
-    of its time; `benchmarks/microseconds.py`).  Node clearances are stored capped at `ccap`, the most any motion of one step can sweep
-    (plus a margin): a larger value certifies nothing more, and the cap lets the distance
-    loops skip obstacles farther than that."""
+    reference-count operations, about as much as the query's distances.  Node clearances are
+    stored capped at `ccap`, the most any motion of one step can sweep (plus a margin): a larger
+    value certifies nothing more, and the cap lets the distance loops skip obstacles farther
+    than that."""
     _maybe_rebuild(Q, n, kd)
     near = nearest(n, tgt, kd, ang, w, p)
     a = Q[near]
