@@ -18,7 +18,6 @@ from numba.extending import overload
 
 from ..jit.compiled import njit
 from ..spaces.angle_kernels import wrap_angle as _wrap
-from ..validity.kernels import arm_valid, poly_valid
 from .tree_kernels import (
     _dist,
     _is_arm,
@@ -26,6 +25,7 @@ from .tree_kernels import (
     _robot_motion_known,
     _robot_store,
     _robot_sweep,
+    _robot_valid,
 )
 
 #: per-run counters and settings in one int array: the node count, the cell count, the exterior
@@ -55,24 +55,6 @@ def _ol_project(rb, q):
 
     def poly(rb, q):
         return q[0], q[1]
-    return poly
-
-
-def _robot_valid(rb, q, G, K, lo, hi, W, cnt):
-    """Is the robot free at q (a yes/no test, cheaper than a clearance)?"""
-
-
-@overload(_robot_valid)
-def _ol_valid(rb, q, G, K, lo, hi, W, cnt):
-    if _is_arm(rb):
-        def arm(rb, q, G, K, lo, hi, W, cnt):
-            base, L, lever, lever_parts, bounds, sc = rb
-            return arm_valid(q, base, L, sc, bounds, G, K, lo, hi, W[0], cnt)
-        return arm
-
-    def poly(rb, q, G, K, lo, hi, W, cnt):
-        local, walls, rho, bounds = rb
-        return poly_valid(q, local, walls, bounds, G, K, lo, hi, W[4], cnt)
     return poly
 
 

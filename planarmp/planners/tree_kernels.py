@@ -262,7 +262,7 @@ def _robot_clearance(rb, q, G, K, lo, hi, W, cnt, cap):
 
 
 def _robot_valid(rb, q, G, K, lo, hi, W, cnt):
-    """The robot at q is free: the boolean test, no distances."""
+    """Is the robot free at q (a yes/no test, cheaper than a clearance)?"""
 
 
 def _robot_sweep(rb, a, b):
