@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PlannerError
+from .estimate import pieces
 from .profile import timeline
 from .samples import Trajectory
 
@@ -78,11 +79,9 @@ def _pieces(curves) -> list[_Piece]:
     out = []
     for c in curves:
         s0 = 0.0
-        for kind, v in c.segments:
-            d = 1 if v > 0 else -1
-            kappa = 0.0 if kind == "S" else (1.0 if kind == "L" else -1.0) * d / c.R
-            out.append(_Piece(c, s0, abs(v), d, kappa))
-            s0 += abs(v)
+        for length, d, kappa in pieces(c):
+            out.append(_Piece(c, s0, float(length), int(d), float(kappa)))
+            s0 += float(length)
     return out
 
 

@@ -18,8 +18,9 @@ import numpy as np
 
 
 def pieces(curve) -> np.ndarray:
-    """(m, 3) rows [length (m), direction +-1, steering-free curvature sign/R (1/m)] of a curve's
-    segments in order (curvature: heading change per travelled metre, as driven)."""
+    """(m, 3) rows [length (m), direction +-1, curvature (1/m)] of a curve's segments in order; an
+    arc's heading turns left (L) or right (R) when driven forward, the other way in reverse, so
+    its curvature (heading change per travelled metre) is +-1/R times the direction."""
     rows = []
     for kind, v in curve.segments:
         d = 1.0 if v > 0 else -1.0
