@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from ..jit.compiled import njit
-from ..spaces.angle_kernels import wrap_angle as _wrap
+from .kernels import _arm_sweeps
 from .primitives import INORM, NC, NX, NY, VX, VY, _aabb_gap, _links_dist
 
 FREE, HIT, UNKNOWN = 1, 0, -1
@@ -230,11 +230,6 @@ def arm_rake_motions(A, B, base, L, sc, bounds, G, K, lo, hi, lever_parts, eps, 
     stack = np.empty((4096, 2))
     for e in range(A.shape[0]):
         cnt[1] += 1
-        for j in range(n):
-            D[j] = _wrap(B[e, j] - A[e, j])
-            M[j] = 0.0
-        for i in range(n):
-            for k in range(i + 1):
-                M[i] += abs(D[k]) * lever_parts[k, i]
+        _arm_sweeps(A[e], B[e], lever_parts, D, M)
         out[e] = arm_rake_cover(A[e], D, M, 0.0, 1.0, eps, max_evals, base, L, sc, bounds, G, K, lo, hi, R, P,
                                 stack, cnt)
