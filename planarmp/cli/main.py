@@ -177,29 +177,26 @@ def cmd_warmup(args):
 
 def cmd_import_tpcap(args):
     from ..scenario.tpcap import import_case
-    if args.out and (why := outputs.output_problem(args.out, "scenario")):
-        raise PlannerError(f"-o {why}")
-    toml, report = import_case(args.case)
-    if args.out:
-        outputs.write_text(args.out, toml)
-        sys.stderr.write(f"planarmp: {args.case}: {report}; wrote {args.out}\n")
-    else:
-        sys.stdout.write(toml)
-        sys.stderr.write(f"planarmp: {args.case}: {report}\n")
-    return 0
+    return _write_imported(args.out, args.case, import_case)
 
 
 def cmd_import_omplapp(args):
     from ..scenario.omplapp import import_problem
-    if args.out and (why := outputs.output_problem(args.out, "scenario")):
+    return _write_imported(args.out, args.problem, import_problem)
+
+
+def _write_imported(out: str | None, source: str, convert) -> int:
+    """A scenario imported from `source` by `convert(source) -> (toml, report)`: to `out`, or to
+    standard output; the report on standard error.  A bad -o fails before anything is read."""
+    if out and (why := outputs.output_problem(out, "scenario")):
         raise PlannerError(f"-o {why}")
-    toml, report = import_problem(args.problem)
-    if args.out:
-        outputs.write_text(args.out, toml)
-        sys.stderr.write(f"planarmp: {args.problem}: {report}; wrote {args.out}\n")
+    toml, report = convert(source)
+    if out:
+        outputs.write_text(out, toml)
+        sys.stderr.write(f"planarmp: {source}: {report}; wrote {out}\n")
     else:
         sys.stdout.write(toml)
-        sys.stderr.write(f"planarmp: {args.problem}: {report}\n")
+        sys.stderr.write(f"planarmp: {source}: {report}\n")
     return 0
 
 
