@@ -166,11 +166,17 @@ class _Reader:
     def fail(self, where: str, reason: str, cls=ScenarioError):
         raise cls(f"{self.source}: {where}: {reason}")
 
+    def has(self, data, key: str, full: str, required: bool, what: str = "key") -> bool:
+        """True when `key` is in `data`; a missing required one fails, naming `full`."""
+        if key in data:
+            return True
+        if required:
+            self.fail(full, f"missing required {what}")
+        return False
+
     def table(self, data, key, where="", required=True) -> dict:
         full = f"{where}{key}"
-        if key not in data:
-            if required:
-                self.fail(full, "missing required table")
+        if not self.has(data, key, full, required, "table"):
             return {}
         v = data[key]
         if not isinstance(v, dict):
@@ -185,9 +191,7 @@ class _Reader:
 
     def number(self, data, key, where, required=True, default=None, positive=False) -> float:
         full = f"{where}{key}"
-        if key not in data:
-            if required:
-                self.fail(full, "missing required key")
+        if not self.has(data, key, full, required):
             return default
         v = data[key]
         if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -203,9 +207,7 @@ class _Reader:
 
     def string(self, data, key, where, required=True, default=None) -> str:
         full = f"{where}{key}"
-        if key not in data:
-            if required:
-                self.fail(full, "missing required key")
+        if not self.has(data, key, full, required):
             return default
         v = data[key]
         if not isinstance(v, str):
@@ -222,9 +224,7 @@ class _Reader:
 
     def vector(self, data, key, where, n=None, required=True, min_len=None) -> np.ndarray:
         full = f"{where}{key}"
-        if key not in data:
-            if required:
-                self.fail(full, "missing required key")
+        if not self.has(data, key, full, required):
             return None
         v = data[key]
         if not isinstance(v, list) or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in v):
