@@ -166,17 +166,18 @@ def time_shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rou
     robot, chk, lim = problem.robot, problem.checker, problem.robot.limits
     Q = np.asarray(Q, float)
     per = [pieces(robot.curve(a, b)) for a, b in zip(Q[:-1], Q[1:])]
+    base = pieces_time(np.vstack(per), lim)
     for _ in range(rounds):
         k = len(Q)
         if k < 3 or time.perf_counter() > deadline:
             break
-        base = pieces_time(np.vstack(per), lim)
         i = rng.integers(0, k - 2, batch)
         j = rng.integers(i + 2, k)
-        gains, curves = np.zeros(batch), [None] * batch
+        times, curves = np.zeros(batch), [None] * batch
         for n, (a, b) in enumerate(zip(i, j)):
             curves[n] = pieces(robot.curve(Q[a], Q[b]))
-            gains[n] = base - pieces_time(np.vstack(per[:a] + [curves[n]] + per[b:]), lim)
+            times[n] = pieces_time(np.vstack(per[:a] + [curves[n]] + per[b:]), lim)
+        gains = base - times
         good = np.flatnonzero(gains > 1e-6)
         if not len(good):
             continue
@@ -188,4 +189,5 @@ def time_shortcut(problem: Problem, Q: np.ndarray, rng: np.random.Generator, rou
         a, b = int(i[n]), int(j[n])
         Q = np.vstack([Q[:a + 1], Q[b:]])
         per = per[:a] + [curves[n]] + per[b:]
+        base = times[n]
     return Q
